@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.20)
+project(tablegrasp VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless the user chose a build type.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(TABLEGRASP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TABLEGRASP_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(TABLEGRASP_WITH_PCL "Compare against PCL in the benchmarks (never needed by the library)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PNG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_library(tablegrasp_warnings INTERFACE)
+target_compile_options(tablegrasp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+
+add_subdirectory(cpp/tablegrasp)
+add_subdirectory(apps)
+
+if(TABLEGRASP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(TABLEGRASP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,11 @@
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace tablegrasp::app {
+
+// Each adds its subcommand to `app` and returns the function that runs it (its exit code).
+std::function<int()> add_synth_command(CLI::App& app);
+std::function<int()> add_info_command(CLI::App& app);
+
+}  // namespace tablegrasp::app

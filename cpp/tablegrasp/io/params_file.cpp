@@ -1,0 +1,173 @@
+#include "tablegrasp/io/params_file.hpp"
+
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/io/json_util.hpp"
+
+namespace tablegrasp::io {
+
+using detail::json;
+
+namespace {
+
+std::string join(const std::string& prefix, std::string_view name) {
+  return prefix.empty() ? std::string(name) : prefix + "." + std::string(name);
+}
+
+class JsonReader final : public ParamVisitor {
+ public:
+  JsonReader(const json& object, std::string prefix, std::string where)
+      : object_(object), prefix_(std::move(prefix)), where_(std::move(where)) {
+    if (!object_.is_object())
+      throw InvalidArgument(where_ + ": parameters" + (prefix_.empty() ? "" : " '" + prefix_ + "'") +
+                            " must be a mapping of names to values");
+  }
+
+  void section(std::string_view name, std::string_view, const std::function<void(ParamVisitor&)>& body) override {
+    const json* value = take(name);
+    if (!value) return;
+    JsonReader nested(*value, join(prefix_, name), where_);
+    body(nested);
+    nested.check_all_used();
+  }
+  void field(std::string_view name, double& value, std::string_view) override {
+    if (const json* v = take(name)) {
+      if (!v->is_number()) wrong_type(name, "a number");
+      value = v->get<double>();
+    }
+  }
+  void field(std::string_view name, int& value, std::string_view) override {
+    if (const json* v = take(name)) {
+      if (!v->is_number_integer()) wrong_type(name, "a whole number");
+      value = v->get<int>();
+    }
+  }
+  void field(std::string_view name, std::uint64_t& value, std::string_view) override {
+    if (const json* v = take(name)) {
+      if (!v->is_number_integer() || v->get<long long>() < 0) wrong_type(name, "a non-negative whole number");
+      value = v->get<std::uint64_t>();
+    }
+  }
+  void field(std::string_view name, bool& value, std::string_view) override {
+    if (const json* v = take(name)) {
+      if (!v->is_boolean()) wrong_type(name, "true or false");
+      value = v->get<bool>();
+    }
+  }
+
+  void check_all_used() const {
+    for (const auto& item : object_.items())
+      if (!used_.count(item.key()))
+        throw InvalidArgument(where_ + ": unknown parameter '" + join(prefix_, item.key()) + "'");
+  }
+
+ private:
+  const json* take(std::string_view name) {
+    const auto it = object_.find(std::string(name));
+    if (it == object_.end()) return nullptr;
+    used_.insert(std::string(name));
+    return &*it;
+  }
+  [[noreturn]] void wrong_type(std::string_view name, const char* expected) const {
+    throw InvalidArgument(where_ + ": parameter '" + join(prefix_, name) + "' must be " + expected);
+  }
+
+  const json& object_;
+  std::string prefix_, where_;
+  std::set<std::string> used_;
+};
+
+class JsonWriter final : public ParamVisitor {
+ public:
+  explicit JsonWriter(json& object) : object_(object) {}
+  void section(std::string_view name, std::string_view, const std::function<void(ParamVisitor&)>& body) override {
+    json& nested = object_[std::string(name)] = json::object();
+    JsonWriter writer(nested);
+    body(writer);
+  }
+  void field(std::string_view name, double& value, std::string_view) override { object_[std::string(name)] = value; }
+  void field(std::string_view name, int& value, std::string_view) override { object_[std::string(name)] = value; }
+  void field(std::string_view name, std::uint64_t& value, std::string_view) override { object_[std::string(name)] = value; }
+  void field(std::string_view name, bool& value, std::string_view) override { object_[std::string(name)] = value; }
+
+ private:
+  json& object_;
+};
+
+constexpr std::pair<const char*, const char*> kUnitSuffixes[] = {
+    {"_per_m", "1/m"}, {"_m", "m"}, {"_deg", "deg"}, {"_px", "px"}, {"_s", "s"}, {"_fraction", "0..1"}};
+
+std::string unit_of(std::string_view name) {
+  for (const auto& [suffix, unit] : kUnitSuffixes) {
+    const std::string_view s(suffix);
+    if (name.size() > s.size() && name.substr(name.size() - s.size()) == s) return unit;
+  }
+  return "";
+}
+
+class MarkdownWriter final : public ParamVisitor {
+ public:
+  explicit MarkdownWriter(std::ostringstream& out, std::string prefix = "") : out_(out), prefix_(std::move(prefix)) {}
+  void section(std::string_view name, std::string_view, const std::function<void(ParamVisitor&)>& body) override {
+    MarkdownWriter nested(out_, join(prefix_, name));
+    body(nested);
+  }
+  void field(std::string_view name, double& value, std::string_view doc) override { row(name, json(value), doc); }
+  void field(std::string_view name, int& value, std::string_view doc) override { row(name, json(value), doc); }
+  void field(std::string_view name, std::uint64_t& value, std::string_view doc) override { row(name, json(value), doc); }
+  void field(std::string_view name, bool& value, std::string_view doc) override { row(name, json(value), doc); }
+
+ private:
+  void row(std::string_view name, const json& value, std::string_view doc) {
+    out_ << "| `" << join(prefix_, name) << "` | " << unit_of(name) << " | " << value.dump() << " | " << doc << " |\n";
+  }
+  std::ostringstream& out_;
+  std::string prefix_;
+};
+
+void apply(const json& root, const VisitParams& visit, const std::string& where) {
+  if (root.is_null()) return;  // an empty YAML file changes nothing
+  JsonReader reader(root, "", where);
+  visit(reader);
+  reader.check_all_used();
+}
+
+}  // namespace
+
+void load_params_text(const std::string& text, bool yaml, const VisitParams& visit, const std::string& where) {
+  json root;
+  if (yaml) {
+    root = detail::yaml_text_to_json(text, where);
+  } else {
+    try {
+      root = json::parse(text);
+    } catch (const json::parse_error& e) {
+      throw IoError(where + ": invalid JSON (" + e.what() + ")");
+    }
+  }
+  apply(root, visit, where);
+}
+
+void load_params_file(const std::string& path, const VisitParams& visit) {
+  apply(detail::parse_json_or_yaml_file(path), visit, path);
+}
+
+std::string params_to_json(const VisitParams& visit) {
+  json root = json::object();
+  JsonWriter writer(root);
+  visit(writer);
+  return root.dump(2) + "\n";
+}
+
+std::string params_to_markdown(const VisitParams& visit) {
+  std::ostringstream out;
+  out << "| name | unit | default | meaning |\n|---|---|---|---|\n";
+  MarkdownWriter writer(out);
+  visit(writer);
+  return out.str();
+}
+
+}  // namespace tablegrasp::io

@@ -1,0 +1,58 @@
+#pragma once
+// Deterministic generator of synthetic scenes: a robot head camera looking at a table, a shelf or
+// the floor, with objects standing on the surface. The same (family, seed, index) gives the same scene.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tablegrasp/core/params.hpp"
+#include "tablegrasp/sim/render.hpp"
+#include "tablegrasp/sim/scene.hpp"
+
+namespace tablegrasp::sim {
+
+enum class Family {
+  kSingle,      // one object of any type on a table
+  kTabletop,    // 1-10 objects, apart
+  kClutter,     // 2-6 objects with 2-5 cm gaps
+  kShelf,       // shelf board with side and back walls, objects in its corners
+  kFarTable,    // a table about 2.5 m away
+  kEmptyTable,  // a table with nothing on it
+  kNoTable,     // floor and walls only
+  kArticle,     // the article's eight objects at 12 orientations, 30 degrees apart (index = 12 * object + step)
+};
+
+const std::vector<std::string>& family_names();
+Family family_from_name(const std::string& name);  // throws InvalidArgument naming the choices
+std::string family_name(Family family);
+
+// The article's eight household objects, in its order.
+const std::vector<std::string>& article_object_types();
+
+struct SceneParams {
+  int image_width_px = 640;
+  int image_height_px = 480;
+  double focal_px_at_640 = 525;      // fx = fy, scaled with the image width
+  double min_camera_height_m = 1.2;
+  double max_camera_height_m = 1.6;
+  double min_pitch_deg = 30;         // camera pitched down
+  double max_pitch_deg = 60;
+  int max_objects = 10;              // tabletop family: 1..max_objects
+  double min_gap_m = 0.05;           // tabletop family: gap between object footprints
+  double clutter_min_gap_m = 0.02;
+  double clutter_max_gap_m = 0.05;
+
+  void visit(ParamVisitor& v);
+  void validate() const;
+};
+
+struct SynthParams {
+  SceneParams scene;
+  SensorParams sensor;
+  void visit(ParamVisitor& v);
+  void validate() const;
+};
+
+Scene generate_scene(Family family, std::uint64_t seed, int index, const SceneParams& params);
+
+}  // namespace tablegrasp::sim
