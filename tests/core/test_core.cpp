@@ -1,1 +1,131 @@
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tablegrasp/core/camera.hpp"
+#include "tablegrasp/core/depth_image.hpp"
+#include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/core/organized_cloud.hpp"
+
+namespace tablegrasp {
+namespace {
+
+CameraIntrinsics kinect(int w = 640, int h = 480) { return {w, h, 525.0 * w / 640, 525.0 * w / 640, (w - 1) / 2.0, (h - 1) / 2.0}; }
+
+Pose looking_down(double height, double pitch) {
+  // Optical z forward-down, x right (= -y base), y down.
+  Pose T = Pose::Identity();
+  const Vec3d z(std::cos(pitch), 0, -std::sin(pitch)), x(0, -1, 0);
+  T.linear().col(0) = x;
+  T.linear().col(1) = z.cross(x);
+  T.linear().col(2) = z;
+  T.translation() = Vec3d(0.1, 0.2, height);
+  return T;
+}
+
+TEST(BackProjection, PixelAtKnownDepthLandsAtKnownBasePoint) {
+  const CameraIntrinsics k = kinect();
+  std::vector<std::uint16_t> raw(k.width * k.height, 0);
+  const int u = 500, v = 100;
+  raw[v * k.width + u] = 1500;  // 1.5 m
+  raw[0] = 800;
+  const DepthImage depth = DepthImage::from_uint16(k.width, k.height, raw, 0.001);
+  const Pose T = looking_down(1.4, 0.7);
+  OrganizedCloud cloud;
+  back_project(depth, k, T, cloud);
+  EXPECT_EQ(cloud.num_valid, 2);
+  const Vec3d p_cam(1.5 * (u - k.cx) / k.fx, 1.5 * (v - k.cy) / k.fy, 1.5);
+  const Vec3d expected = T * p_cam;
+  EXPECT_LT((cloud.points[v * k.width + u].cast<double>() - expected).norm(), 1e-5);
+  EXPECT_FLOAT_EQ(cloud.depth_m[v * k.width + u], 1.5f);
+  EXPECT_FALSE(cloud.valid(1));
+  EXPECT_TRUE(std::isnan(cloud.points[1].x()));
+  EXPECT_LT((cloud.viewpoint - T.translation()).norm(), 1e-12);
+}
+
+TEST(BackProjection, FloatDepthAndTumScale) {
+  const CameraIntrinsics k = kinect(160, 120);
+  std::vector<float> metres(k.width * k.height, 2.0f);
+  metres[3] = 0.0f;
+  metres[4] = std::nanf("");
+  OrganizedCloud cloud;
+  back_project(DepthImage::from_float(k.width, k.height, metres), k, Pose::Identity(), cloud);
+  EXPECT_EQ(cloud.num_valid, k.width * k.height - 2);
+  // TUM RGB-D: 5000 units per metre.
+  std::vector<std::uint16_t> raw(k.width * k.height, 5000);
+  back_project(DepthImage::from_uint16(k.width, k.height, raw, 0.0002), k, Pose::Identity(), cloud);
+  EXPECT_NEAR(cloud.depth_m[10], 1.0f, 1e-6);
+}
+
+TEST(BackProjection, ReusesBuffers) {
+  const CameraIntrinsics k = kinect(160, 120);
+  const DepthImage depth = DepthImage::from_uint16(k.width, k.height, std::vector<std::uint16_t>(k.width * k.height, 1000), 0.001);
+  OrganizedCloud cloud;
+  back_project(depth, k, Pose::Identity(), cloud);
+  const Vec3f* before = cloud.points.data();
+  back_project(depth, k, Pose::Identity(), cloud);
+  EXPECT_EQ(before, cloud.points.data());
+}
+
+TEST(BackProjection, RejectsMismatchedSizeAndNonRigidPose) {
+  const CameraIntrinsics k = kinect(160, 120);
+  const DepthImage depth = DepthImage::from_uint16(80, 60, std::vector<std::uint16_t>(80 * 60, 1000), 0.001);
+  OrganizedCloud cloud;
+  EXPECT_THROW(back_project(depth, k, Pose::Identity(), cloud), InvalidArgument);
+  const DepthImage right = DepthImage::from_uint16(160, 120, std::vector<std::uint16_t>(160 * 120, 1000), 0.001);
+  Pose scaled = Pose::Identity();
+  scaled.linear() *= 1.1;
+  EXPECT_THROW(back_project(right, k, scaled, cloud), InvalidArgument);
+  Pose nan_pose = Pose::Identity();
+  nan_pose.translation().x() = std::nan("");
+  EXPECT_THROW(back_project(right, k, nan_pose, cloud), InvalidArgument);
+  Pose mirrored = Pose::Identity();
+  mirrored.linear()(0, 0) = -1;
+  EXPECT_THROW(check_rigid(mirrored, "pose"), InvalidArgument);
+}
+
+TEST(DepthImage, ChecksSizeAndScale) {
+  EXPECT_THROW(DepthImage::from_uint16(0, 0, {}, 0.001), InvalidArgument);
+  EXPECT_THROW(DepthImage::from_uint16(4, 4, std::vector<std::uint16_t>(15), 0.001), InvalidArgument);
+  EXPECT_THROW(DepthImage::from_uint16(4, 4, std::vector<std::uint16_t>(16), 0.0), InvalidArgument);
+  EXPECT_THROW(DepthImage::from_uint16(4, 4, std::vector<std::uint16_t>(16), std::nan("")), InvalidArgument);
+  EXPECT_THROW(DepthImage::from_float(4, 3, std::vector<float>(16)), InvalidArgument);
+  const DepthImage d = DepthImage::from_uint16(2, 2, {0, 1000, 2000, 3000}, 0.001);
+  const DepthStats s = depth_stats(d);
+  EXPECT_EQ(s.num_valid, 3);
+  EXPECT_NEAR(s.min_m, 1.0, 1e-9);
+  EXPECT_NEAR(s.max_m, 3.0, 1e-9);
+  EXPECT_NEAR(s.valid_fraction(), 0.75, 1e-12);
+}
+
+TEST(Camera, Validation) {
+  Camera c;
+  c.intrinsics = kinect();
+  EXPECT_NO_THROW(c.validate());
+  c.intrinsics.fx = 0;
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  c.intrinsics = kinect();
+  c.intrinsics.width = 0;
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  c.intrinsics = kinect();
+  c.intrinsics.cy = std::nan("");
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  c.intrinsics = kinect();
+  c.depth_scale_m = -1;
+  EXPECT_THROW(c.validate(), InvalidArgument);
+}
+
+TEST(Pose, MakePoseChecksTheQuaternion) {
+  EXPECT_NO_THROW(make_pose(Vec3d(1, 2, 3), Eigen::Vector4d(1, 0, 0, 0), "p"));
+  EXPECT_THROW(make_pose(Vec3d(1, 2, 3), Eigen::Vector4d(2, 0, 0, 0), "p"), InvalidArgument);
+  EXPECT_THROW(make_pose(Vec3d(1, 2, std::nan("")), Eigen::Vector4d(1, 0, 0, 0), "p"), InvalidArgument);
+  try {
+    make_pose(Vec3d::Zero(), Eigen::Vector4d(0, 0, 0, 0), "camera.T_base_camera");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("camera.T_base_camera"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace tablegrasp

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# The command-line contract: outputs, exit codes (0 ok, 2 bad input) and one-line error messages.
+# Usage: cli_test.sh TABLEGRASP_BINARY DATA_DIR
+set -uo pipefail
+bin="$1"
+data="$2"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+passed=0
+failed=0
+
+# expect CODE PATTERN -- command...: the exit code must be CODE and stdout+stderr match PATTERN.
+expect() {
+  local code="$1" pattern="$2"
+  shift 3
+  local output actual
+  output="$("$@" 2>&1)"
+  actual=$?
+  if [[ $actual -eq $code ]] && grep -qE -- "$pattern" <<<"$output"; then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1))
+    echo "FAIL: $* -> exit $actual (want $code), output:"
+    echo "$output" | head -5
+    echo "  (wanted /$pattern/)"
+  fi
+}
+
+sample="$data/samples/tabletop_0000"
+expect 0 "synth" -- "$bin" --help
+expect 0 "--family" -- "$bin" synth --help
+expect 0 "units|m\b|PNG" -- "$bin" info --help
+expect 2 "error" -- "$bin" frobnicate
+expect 2 "error" -- "$bin"
+
+# synth writes the four files per scene, deterministically.
+expect 0 "tabletop_0000: [0-9]+ objects" -- "$bin" synth --family tabletop --seed 3 --count 2 --out "$tmp/a" --size 160x120
+expect 0 "" -- "$bin" synth --family tabletop --seed 3 --count 2 --out "$tmp/b" --size 160x120
+for f in tabletop_0001_depth.png tabletop_0001_label.png tabletop_0001_camera.json tabletop_0001_truth.json; do
+  if cmp -s "$tmp/a/$f" "$tmp/b/$f"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $f differs between runs"; fi
+done
+expect 0 "shelf_0012" -- "$bin" synth --family shelf --first 12 --count 1 --out "$tmp/c" --pictures
+[[ -s "$tmp/c/shelf_0012_truth.png" ]] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: no picture"; }
+expect 2 "unknown scene family 'kitchen'" -- "$bin" synth --family kitchen --out "$tmp/d"
+expect 2 "--count" -- "$bin" synth --count 0 --out "$tmp/d"
+expect 2 "--size" -- "$bin" synth --size 640by480 --out "$tmp/d"
+expect 2 "image_width_px" -- "$bin" synth --size 0x480 --out "$tmp/d"
+
+# Parameters: dump, file, override, unknown keys.
+expect 0 '"dropout_fraction": 0.005' -- "$bin" synth --out "$tmp/d" --dump-params
+echo '{"synth": {"sensor": {"dropout_fraction": 0.5}}}' > "$tmp/p.json"
+expect 0 '"dropout_fraction": 0.5' -- "$bin" info --params "$tmp/p.json" --dump-params
+printf 'synth:\n  sensor:\n    noise_free: true\n' > "$tmp/p.yaml"
+expect 0 '"noise_free": true' -- "$bin" info --params "$tmp/p.yaml" --dump-params
+expect 0 '"max_objects": 3' -- "$bin" info --set synth.scene.max_objects=3 --dump-params
+echo '{"synth": {"sensor": {"dropout": 0.5}}}' > "$tmp/typo.json"
+expect 2 "unknown parameter 'synth.sensor.dropout'" -- "$bin" info --params "$tmp/typo.json" --dump-params
+expect 2 "must be in \[0, 1\]" -- "$bin" info --set synth.sensor.dropout_fraction=3 --dump-params
+expect 2 "cannot open" -- "$bin" info --params "$tmp/none.yaml" --dump-params
+
+# info on good and bad inputs.
+expect 0 "valid pixels: +[0-9]+ of 307200" -- "$bin" info --depth "${sample}_depth.png" --camera "${sample}_camera.json"
+expect 2 "missing.png: cannot open" -- "$bin" info --depth "$tmp/missing.png" --camera "${sample}_camera.json"
+head -c 3000 "${sample}_depth.png" > "$tmp/cut.png"
+expect 2 "cut.png: corrupt or truncated PNG" -- "$bin" info --depth "$tmp/cut.png" --camera "${sample}_camera.json"
+echo "hello" > "$tmp/text.png"
+expect 2 "not a PNG" -- "$bin" info --depth "$tmp/text.png" --camera "${sample}_camera.json"
+expect 2 "640x480 but the camera file says 160x120" -- "$bin" info --depth "${sample}_depth.png" --camera "$data/samples/tabletop160_0000_camera.json"
+expect 2 "either --depth and --camera, or --pcd" -- "$bin" info
+expect 2 "--depth needs --camera" -- "$bin" info --depth "${sample}_depth.png"
+expect 2 "unit quaternion" -- "$bin" info --depth "${sample}_depth.png" --camera "${sample}_camera.json" --pose 0 0 1 2 0 0 0
+echo '{"width": 640, "height": 480, "fx": 525, "fy": 525, "cx": 319.5}' > "$tmp/nocy.json"
+expect 2 'missing "cy"' -- "$bin" info --depth "${sample}_depth.png" --camera "$tmp/nocy.json"
+expect 2 "PCD header line .hello." -- "$bin" info --pcd "$tmp/text.png"
+
+echo "$passed passed, $failed failed"
+[[ $failed -eq 0 ]]
