@@ -2,17 +2,23 @@
 // The parameters every subcommand reads with --params and prints with --dump-params: the
 // library's own structs, nested by section. Nothing here repeats a default.
 #include "tablegrasp/core/params.hpp"
+#include "tablegrasp/pipeline/pipeline.hpp"
 #include "tablegrasp/sim/generator.hpp"
 
 namespace tablegrasp::app {
 
 struct AppParams {
+  PipelineParams pipeline;  // its sections sit at the top level of the file
   sim::SynthParams synth;
 
   void visit(ParamVisitor& v) {
+    pipeline.visit(v);
     v.section("synth", "synthetic scenes (tablegrasp synth)", [this](ParamVisitor& s) { synth.visit(s); });
   }
-  void validate() const { synth.validate(); }
+  void validate() const {
+    pipeline.validate();
+    synth.validate();
+  }
 };
 
 }  // namespace tablegrasp::app

@@ -7,5 +7,7 @@ namespace tablegrasp::app {
 // Each adds its subcommand to `app` and returns the function that runs it (its exit code).
 std::function<int()> add_synth_command(CLI::App& app);
 std::function<int()> add_info_command(CLI::App& app);
+std::function<int()> add_segment_command(CLI::App& app);
+std::function<int()> add_bench_command(CLI::App& app);
 
 }  // namespace tablegrasp::app

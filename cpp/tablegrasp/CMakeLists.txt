@@ -29,3 +29,15 @@ tablegrasp_module(sim_io
 tablegrasp_module(viz
   SOURCES viz/picture.cpp
   PUBLIC tablegrasp_core)
+
+tablegrasp_module(perception
+  SOURCES perception/normals.cpp perception/plane.cpp perception/support_plane.cpp perception/clustering.cpp
+          perception/objects.cpp
+  PUBLIC tablegrasp_core)
+
+tablegrasp_module(pipeline
+  SOURCES pipeline/pipeline.cpp
+  PUBLIC tablegrasp_perception)
+
+tablegrasp_module(eval
+  SOURCES eval/segmentation_score.cpp)

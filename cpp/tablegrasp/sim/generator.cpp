@@ -114,7 +114,10 @@ struct Surface {
 class Generator {
  public:
   Generator(Family family, std::uint64_t seed, int index, const SceneParams& params)
-      : family_(family), params_(params), rng_(seed * 0x9E3779B97F4A7C15ull + std::uint64_t(index) * 0xBF58476D1CE4E5B9ull + 1) {
+      : family_(family),
+        params_(params),
+        rng_(seed * 0x9E3779B97F4A7C15ull + std::uint64_t(index) * 0xBF58476D1CE4E5B9ull +
+             std::uint64_t(family) * 0x94D049BB133111EBull + 1) {
     scene_.family = family_name(family);
     scene_.seed = seed;
     scene_.index = index;
@@ -348,10 +351,11 @@ class Generator {
 
   double footprint_radius(const ObjectTruth& o) const { return 0.5 * o.dimensions_m.head<2>().norm(); }
 
+  // In the image, with a margin, and far enough for the sensor to see it.
   bool visible(const Vec3d& p) const {
     const Vec3d c = scene_.camera.T_base_camera->inverse() * p;
     const auto& k = scene_.camera.intrinsics;
-    if (c.z() < 0.3) return false;
+    if (c.z() < 0.65) return false;
     const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
     const double margin = 0.03 * k.width;
     return u >= margin && u <= k.width - margin && v >= margin && v <= k.height - margin;

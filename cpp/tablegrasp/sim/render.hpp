@@ -20,8 +20,8 @@ struct SensorParams {
   double disparity_focal_px = 525;   // focal length at which disparity is quantized (native resolution)
   int disparity_subpixel = 8;        // disparity steps per pixel
   double dropout_fraction = 0.005;   // share of pixels lost at random
-  double grazing_start_deg = 75;     // incidence angle where pixels start to drop out...
-  double grazing_end_deg = 86;       // ...and where all are lost
+  double grazing_start_deg = 80;     // incidence angle where pixels start to drop out...
+  double grazing_end_deg = 88;       // ...and where all are lost
 
   void visit(ParamVisitor& v);
   void validate() const;

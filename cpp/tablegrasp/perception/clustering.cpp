@@ -1,0 +1,76 @@
+#include "tablegrasp/perception/clustering.hpp"
+
+#include <algorithm>
+
+namespace tablegrasp::perception {
+
+void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
+                                  double tolerance_m, double tolerance_per_m2, int min_points, int window_px,
+                                  std::vector<std::vector<int>>& clusters) {
+  const int W = cloud.width, H = cloud.height, n = cloud.size();
+  parent_.resize(n);
+  const float base = float(tolerance_m), quadratic = float(tolerance_per_m2);
+  const auto root = [this](int i) {
+    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];  // path halving
+    return i;
+  };
+  // Union by smaller index: a cluster's root is its first pixel in row order.
+  const auto join = [&](int a, int b) {
+    a = root(a), b = root(b);
+    if (a < b) parent_[b] = a;
+    else if (b < a) parent_[a] = b;
+  };
+  for (int i = 0; i < n; ++i) parent_[i] = mask[i] ? i : -1;
+
+  const int k = window_px;
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const int i = v * W + u;
+      if (parent_[i] < 0) continue;
+      const Vec3f& p = cloud.points[i];
+      const float z = cloud.depth_m[i];
+      // Pairs join within the tolerance of the nearer point.
+      const auto close = [&](int j) {
+        const float zn = std::min(z, cloud.depth_m[j]);
+        const float limit = base + quadratic * zn * zn;
+        return (cloud.points[j] - p).squaredNorm() <= limit * limit;
+      };
+      // The forward half of the (2k+1)^2 window: the rest of this row, then k rows below.
+      for (int du = 1; du <= k && u + du < W; ++du) {
+        const int j = i + du;
+        if (parent_[j] >= 0 && close(j)) join(i, j);
+      }
+      for (int dv = 1; dv <= k && v + dv < H; ++dv)
+        for (int du = std::max(-k, -u); du <= k && u + du < W; ++du) {
+          const int j = i + dv * W + du;
+          if (parent_[j] >= 0 && close(j)) join(i, j);
+        }
+    }
+  }
+
+  // Gather: count per root, keep the large ones, fill in row order.
+  slot_.assign(n, 0);
+  for (int i = 0; i < n; ++i)
+    if (parent_[i] >= 0) ++slot_[root(i)];
+  int kept = 0;
+  for (int i = 0; i < n; ++i) {
+    if (parent_[i] != i) continue;
+    if (slot_[i] >= min_points) {
+      if (int(clusters.size()) <= kept) clusters.emplace_back();
+      clusters[kept].clear();
+      clusters[kept].reserve(slot_[i]);
+      slot_[i] = -(kept + 1);  // mark the root with its cluster slot
+      ++kept;
+    } else {
+      slot_[i] = 0;
+    }
+  }
+  clusters.resize(kept);
+  for (int i = 0; i < n; ++i) {
+    if (parent_[i] < 0) continue;
+    const int s = slot_[root(i)];
+    if (s < 0) clusters[-s - 1].push_back(i);
+  }
+}
+
+}  // namespace tablegrasp::perception

@@ -1,0 +1,148 @@
+#include "tablegrasp/perception/objects.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace tablegrasp::perception {
+
+void ObjectParams::visit(ParamVisitor& v) {
+  v.field("min_height_m", min_height_m, "least height above the plane (3 x 3 smoothed) of an object point");
+  v.field("max_height_m", max_height_m, "most height above the plane of an object point");
+  v.field("hull_margin_m", hull_margin_m, "shrink the plane's convex hull by this before the inside test (shelf walls)");
+  v.field("cluster_tolerance_m", cluster_tolerance_m, "points closer than this (plus the depth term) are one object");
+  v.field("cluster_tolerance_per_m2", cluster_tolerance_per_m2, "depth term of the tolerance: this times depth squared");
+  v.field("cluster_window_px", cluster_window_px, "image neighbours up to this many pixels away are compared");
+  v.field("min_points", min_points, "clusters with fewer points are dropped as noise");
+}
+
+void ObjectParams::validate() const {
+  check::positive("objects.min_height_m", min_height_m);
+  check::less("objects.min_height_m", min_height_m, "objects.max_height_m", max_height_m);
+  check::non_negative("objects.hull_margin_m", hull_margin_m);
+  check::positive("objects.cluster_tolerance_m", cluster_tolerance_m);
+  check::non_negative("objects.cluster_tolerance_per_m2", cluster_tolerance_per_m2);
+  if (cluster_window_px < 1 || cluster_window_px > 10)
+    check::fail("objects.cluster_window_px", cluster_window_px, "must be in [1, 10]");
+  if (min_points < 1) check::fail("objects.min_points", min_points, "must be >= 1");
+}
+
+ObjectExtractor::ObjectExtractor(const ObjectParams& params) : params_(params) { params_.validate(); }
+
+void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& support, double max_distance_m,
+                              std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels,
+                              int& num_candidates) {
+  const int W = cloud.width, H = cloud.height, n = cloud.size();
+  labels.assign(n, 0);
+  num_candidates = 0;
+  if (!support.found) {
+    objects.clear();
+    return;
+  }
+  const Plane& plane = support.plane;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+
+  // Height above the plane per pixel, then its 3 x 3 mean over valid pixels: a pen 1 cm high stands
+  // out of sensor noise and disparity steps after smoothing, while the raw height keeps the table
+  // pixels beside tall objects out.
+  height_.resize(n);
+  for (int i = 0; i < n; ++i) height_[i] = cloud.valid(i) ? plane.signed_distance(cloud.points[i]) : nan;
+  row_sum_.assign(std::size_t(W) * H, 0.0f);
+  row_count_.assign(std::size_t(W) * H, 0);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      float sum = 0;
+      std::uint16_t count = 0;
+      for (int du = -1; du <= 1; ++du) {
+        if (u + du < 0 || u + du >= W) continue;
+        const float h = height_[std::size_t(v) * W + u + du];
+        if (h == h) sum += h, ++count;
+      }
+      row_sum_[std::size_t(v) * W + u] = sum;
+      row_count_[std::size_t(v) * W + u] = count;
+    }
+
+  const ConvexRegion region(support.hull, params_.hull_margin_m);
+  const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
+  const float raw_min = 0.5f * min_h;
+  const float max_r2 = float(max_distance_m * max_distance_m);
+  mask_.assign(n, 0);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::size_t i = std::size_t(v) * W + u;
+      const float h = height_[i];
+      if (!(h >= raw_min && h <= max_h)) continue;
+      float sum = 0;
+      int count = 0;
+      for (int dv = -1; dv <= 1; ++dv) {
+        if (v + dv < 0 || v + dv >= H) continue;
+        sum += row_sum_[i + dv * W];
+        count += row_count_[i + dv * W];
+      }
+      if (sum < min_h * float(count)) continue;
+      const Vec3f& p = cloud.points[i];
+      if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
+      const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
+      if (!region.contains(foot.head<2>())) continue;
+      mask_[i] = 1;
+      ++num_candidates;
+    }
+
+  clustering_.cluster(cloud, mask_, params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2, params_.min_points, params_.cluster_window_px, clusters_);
+  objects.resize(clusters_.size());
+  for (std::size_t k = 0; k < clusters_.size(); ++k) {
+    ObjectSegment& object = objects[k];
+    object.id = int(k) + 1;
+    object.pixels.swap(clusters_[k]);  // keep both buffers' capacity for the next frame
+    for (int i : object.pixels) labels[i] = std::uint16_t(object.id);
+    describe(cloud, plane, object);
+  }
+}
+
+void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object) {
+  const Vec3d& up = plane.normal;
+  Vec3d e1 = Vec3d::UnitX() - up * up.x();
+  e1.normalize();
+  const Vec3d e2 = up.cross(e1);
+
+  Vec3d sum = Vec3d::Zero();
+  for (int i : object.pixels) sum += cloud.points[i].cast<double>();
+  const double count = double(object.pixels.size());
+  object.centroid = sum / count;
+
+  // Principal axes of the points projected on the plane.
+  double cxx = 0, cxy = 0, cyy = 0;
+  for (int i : object.pixels) {
+    const Vec3d d = cloud.points[i].cast<double>() - object.centroid;
+    const double a = d.dot(e1), b = d.dot(e2);
+    cxx += a * a, cxy += a * b, cyy += b * b;
+  }
+  const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);
+  object.major_axis = std::cos(angle) * e1 + std::sin(angle) * e2;
+  object.minor_axis = up.cross(object.major_axis);
+
+  double lo_a = 1e300, hi_a = -1e300, lo_b = 1e300, hi_b = -1e300;
+  scratch_.clear();
+  for (int i : object.pixels) {
+    const Vec3d d = cloud.points[i].cast<double>() - object.centroid;
+    const double a = d.dot(object.major_axis), b = d.dot(object.minor_axis);
+    lo_a = std::min(lo_a, a), hi_a = std::max(hi_a, a);
+    lo_b = std::min(lo_b, b), hi_b = std::max(hi_b, b);
+    scratch_.push_back(plane.signed_distance(cloud.points[i]));
+  }
+  // The top: the highest point after dropping the top 0.5 % (flying pixels at silhouettes).
+  const std::size_t top = scratch_.size() - 1 - scratch_.size() / 200;
+  std::nth_element(scratch_.begin(), scratch_.begin() + std::ptrdiff_t(top), scratch_.end());
+  object.height_m = scratch_[top];
+  object.extent_m = Vec3d(hi_a - lo_a, hi_b - lo_b, object.height_m);
+
+  const Vec3d centre_2d = object.centroid + object.major_axis * (lo_a + hi_a) / 2 + object.minor_axis * (lo_b + hi_b) / 2;
+  const Vec3d foot = centre_2d - plane.signed_distance(centre_2d) * up;
+  object.box_pose = Pose::Identity();
+  object.box_pose.linear().col(0) = object.major_axis;
+  object.box_pose.linear().col(1) = object.minor_axis;
+  object.box_pose.linear().col(2) = up;
+  object.box_pose.translation() = foot + up * (object.height_m / 2);
+}
+
+}  // namespace tablegrasp::perception

@@ -1,0 +1,59 @@
+#pragma once
+// Objects on the support plane (article section 4.1, steps 6-8): candidates above the plane inside
+// its (shrunk) hull, clustered on the image grid, and each cluster's shape.
+#include <cstdint>
+#include <vector>
+
+#include "tablegrasp/core/organized_cloud.hpp"
+#include "tablegrasp/core/params.hpp"
+#include "tablegrasp/perception/clustering.hpp"
+#include "tablegrasp/perception/support_plane.hpp"
+
+namespace tablegrasp::perception {
+
+struct ObjectParams {
+  double min_height_m = 0.006;         // least height above the plane (after 3 x 3 smoothing) of an object point
+  double max_height_m = 0.6;           // most height above the plane of an object point
+  double hull_margin_m = 0.02;         // shrink the plane's hull by this (drops shelf walls, table edges)
+  double cluster_tolerance_m = 0.01;   // points closer than this plus...
+  double cluster_tolerance_per_m2 = 0.003;  // ...this times depth squared belong to the same object
+  int cluster_window_px = 2;           // image neighbours up to this far are compared
+  int min_points = 12;                 // smaller clusters are noise
+
+  void visit(ParamVisitor& v);
+  void validate() const;
+};
+
+struct ObjectSegment {
+  int id = 0;                                 // 1..N, its value in the label image
+  std::vector<int> pixels;                    // row-major pixel indices
+  Vec3d centroid = Vec3d::Zero();             // mean of the points, base frame
+  double height_m = 0.0;                      // top of the object above the plane
+  Vec3d major_axis = Vec3d::UnitX();          // principal axes of the points projected on the plane
+  Vec3d minor_axis = Vec3d::UnitY();
+  Vec3d extent_m = Vec3d::Zero();             // box size along major, minor, up
+  Pose box_pose = Pose::Identity();           // box centre; x major, y minor, z the plane normal
+};
+
+class ObjectExtractor {
+ public:
+  explicit ObjectExtractor(const ObjectParams& params);
+
+  // `max_distance_m` is the search space's horizontal limit. `labels` (reused) receives the object
+  // id per pixel, 0 elsewhere. `num_candidates` counts candidate points before clustering.
+  void extract(const OrganizedCloud& cloud, const SupportPlane& plane, double max_distance_m,
+               std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels, int& num_candidates);
+
+ private:
+  void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
+
+  ObjectParams params_;
+  OrganizedClustering clustering_;
+  std::vector<float> height_, row_sum_;
+  std::vector<std::uint16_t> row_count_;
+  std::vector<std::uint8_t> mask_;
+  std::vector<std::vector<int>> clusters_;
+  std::vector<float> scratch_;
+};
+
+}  // namespace tablegrasp::perception

@@ -1,0 +1,54 @@
+#include "tablegrasp/perception/plane.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+
+namespace tablegrasp::perception {
+
+Plane PlaneAccumulator::fit(const Vec3d& up) const {
+  const Vec3d mean_rel = sum_ / count_;
+  const Mat3d covariance = outer_ / count_ - mean_rel * mean_rel.transpose();
+  const Eigen::SelfAdjointEigenSolver<Mat3d> solver(covariance);
+  Plane plane;
+  plane.normal = solver.eigenvectors().col(0);
+  if (plane.normal.dot(up) < 0.0) plane.normal = -plane.normal;
+  plane.offset = -plane.normal.dot(mean());
+  return plane;
+}
+
+std::vector<Vec2d> convex_hull(std::vector<Vec2d> points) {
+  std::sort(points.begin(), points.end(),
+            [](const Vec2d& a, const Vec2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.size() < 3) return points;
+  const auto cross = [](const Vec2d& o, const Vec2d& a, const Vec2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Vec2d> hull(2 * points.size());
+  std::size_t k = 0;
+  for (const Vec2d& p : points) {  // lower hull
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper hull
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+ConvexRegion::ConvexRegion(const std::vector<Vec2d>& hull, double margin) {
+  if (hull.size() < 3) return;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Vec2d& a = hull[i];
+    const Vec2d& b = hull[(i + 1) % hull.size()];
+    const Vec2d along = b - a;
+    const double length = along.norm();
+    if (length < 1e-9) continue;
+    const Vec2d inward(-along.y() / length, along.x() / length);  // left of a counter-clockwise edge
+    edges_.push_back({inward, inward.dot(a) + margin});
+  }
+}
+
+}  // namespace tablegrasp::perception

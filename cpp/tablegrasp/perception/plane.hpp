@@ -1,0 +1,68 @@
+#pragma once
+// Planes, the least-squares plane fit and the 2D convex hull used by the support-plane stage.
+#include <vector>
+
+#include "tablegrasp/core/types.hpp"
+
+namespace tablegrasp::perception {
+
+// n . p + offset = 0, |n| = 1.
+struct Plane {
+  Vec3d normal = Vec3d::UnitZ();
+  double offset = 0.0;
+  double signed_distance(const Vec3d& p) const { return normal.dot(p) + offset; }
+  float signed_distance(const Vec3f& p) const {
+    return float(normal.x()) * p.x() + float(normal.y()) * p.y() + float(normal.z()) * p.z() + float(offset);
+  }
+};
+
+// Accumulates points (double) for a least-squares plane: the normal is the covariance's
+// eigenvector of the smallest eigenvalue.
+class PlaneAccumulator {
+ public:
+  void add(const Vec3f& p) {
+    const Vec3d q = p.cast<double>() - origin_;
+    sum_ += q;
+    outer_ += q * q.transpose();
+    ++count_;
+  }
+  void reset(const Vec3d& origin) {
+    origin_ = origin;  // accumulate relative to a point near the data for precision
+    sum_.setZero();
+    outer_.setZero();
+    count_ = 0;
+  }
+  int count() const { return count_; }
+  Vec3d mean() const { return origin_ + sum_ / count_; }
+  // Orients the normal along `up` (n . up > 0).
+  Plane fit(const Vec3d& up) const;
+
+ private:
+  Vec3d origin_ = Vec3d::Zero(), sum_ = Vec3d::Zero();
+  Mat3d outer_ = Mat3d::Zero();
+  int count_ = 0;
+};
+
+// Convex hull of 2D points (Andrew's monotone chain), counter-clockwise, without collinear points.
+std::vector<Vec2d> convex_hull(std::vector<Vec2d> points);
+
+// A convex polygon shrunk by `margin` (> 0 inwards) for inside tests.
+class ConvexRegion {
+ public:
+  ConvexRegion() = default;
+  ConvexRegion(const std::vector<Vec2d>& hull_ccw, double margin);
+  bool contains(const Vec2d& p) const {
+    for (const Edge& e : edges_)
+      if (e.normal.dot(p) < e.limit) return false;
+    return !edges_.empty();
+  }
+
+ private:
+  struct Edge {
+    Vec2d normal;  // inward unit normal
+    double limit;  // normal . p >= limit inside
+  };
+  std::vector<Edge> edges_;
+};
+
+}  // namespace tablegrasp::perception

@@ -1,0 +1,227 @@
+#include "tablegrasp/perception/support_plane.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace tablegrasp::perception {
+
+void SupportPlaneParams::visit(ParamVisitor& v) {
+  v.field("max_tilt_deg", max_tilt_deg, "horizontal points: normal within this angle of +z; also bounds the plane's tilt");
+  v.field("max_height_m", max_height_m, "search space: ignore points higher than this");
+  v.field("min_height_m", min_height_m, "search space: ignore points lower than this (the floor; only with a known camera pose)");
+  v.field("max_distance_m", max_distance_m, "search space: ignore points farther than this horizontally from the robot");
+  v.field("inlier_distance_m", inlier_distance_m, "points within this distance of the plane are on it");
+  v.field("max_iterations", max_iterations, "RANSAC hypotheses");
+  v.field("score_sample_points", score_sample_points, "horizontal points each hypothesis is scored on");
+  v.field("min_inliers", min_inliers, "fewer horizontal inliers than this: no plane");
+  v.field("seed", seed, "RANSAC random seed");
+}
+
+void SupportPlaneParams::validate() const {
+  check::in_range("support_plane.max_tilt_deg", max_tilt_deg, 0.1, 80.0);
+  check::finite("support_plane.max_height_m", max_height_m);
+  check::finite("support_plane.min_height_m", min_height_m);
+  check::less("support_plane.min_height_m", min_height_m, "support_plane.max_height_m", max_height_m);
+  check::positive("support_plane.max_distance_m", max_distance_m);
+  check::positive("support_plane.inlier_distance_m", inlier_distance_m);
+  if (max_iterations < 1 || max_iterations > 100000)
+    check::fail("support_plane.max_iterations", max_iterations, "must be in [1, 100000]");
+  if (score_sample_points < 10) check::fail("support_plane.score_sample_points", score_sample_points, "must be >= 10");
+  if (min_inliers < 3) check::fail("support_plane.min_inliers", min_inliers, "must be >= 3");
+}
+
+SupportPlaneFinder::SupportPlaneFinder(const SupportPlaneParams& params) : params_(params) { params_.validate(); }
+
+bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& best,
+                                int& best_support) {
+  best_support = 0;
+  const int n = int(candidates_.size());
+  if (n < 3) return false;
+  // Score on an evenly strided subset: deterministic and cheap.
+  sample_.clear();
+  const int step = std::max(1, n / params_.score_sample_points);
+  for (int k = 0; k < n; k += step) sample_.push_back(candidates_[k]);
+  const float threshold = float(params_.inlier_distance_m);
+
+  std::mt19937_64 rng(params_.seed);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  for (int iteration = 0; iteration < params_.max_iterations; ++iteration) {
+    const Vec3d a = cloud.points[candidates_[pick(rng)]].cast<double>();
+    const Vec3d b = cloud.points[candidates_[pick(rng)]].cast<double>();
+    const Vec3d c = cloud.points[candidates_[pick(rng)]].cast<double>();
+    Vec3d normal = (b - a).cross(c - a);
+    const double length = normal.norm();
+    if (length < 1e-9) continue;
+    normal /= length;
+    if (normal.dot(up) < 0) normal = -normal;
+    if (normal.dot(up) < min_cos_tilt) continue;
+    const Plane hypothesis{normal, -normal.dot(a)};
+    int support = 0;
+    for (int i : sample_) support += std::abs(hypothesis.signed_distance(cloud.points[i])) <= threshold;
+    if (support > best_support) {
+      best_support = support;
+      best = hypothesis;
+    }
+  }
+  if (best_support == 0) return false;
+  // Refine by least squares on the candidates near the best hypothesis, twice.
+  PlaneAccumulator accumulator;
+  for (int round = 0; round < 2; ++round) {
+    accumulator.reset(cloud.points[candidates_[0]].cast<double>());
+    for (int i : candidates_)
+      if (std::abs(best.signed_distance(cloud.points[i])) <= threshold) accumulator.add(cloud.points[i]);
+    if (accumulator.count() < 3) return false;
+    best = accumulator.fit(up);
+  }
+  best_support = accumulator.count();
+  return true;
+}
+
+void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals, bool floor_known,
+                              SupportPlane& out, std::vector<std::uint8_t>& inlier_mask) {
+  out.found = false;
+  out.reason.clear();
+  out.hull.clear();
+  out.num_inliers = out.num_horizontal = out.ransac_inliers = 0;
+  inlier_mask.assign(cloud.size(), 0);
+
+  const float cos_tilt = float(std::cos(params_.max_tilt_deg * std::numbers::pi / 180.0));
+  const float max_z = float(params_.max_height_m);
+  const float min_z = floor_known ? float(params_.min_height_m) : -std::numeric_limits<float>::infinity();
+  const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
+  candidates_.clear();
+  for (int i = 0; i < cloud.size(); ++i) {
+    const Vec3f& n = normals[i];
+    if (!(n.z() >= cos_tilt)) continue;  // also rejects NaN
+    const Vec3f& p = cloud.points[i];
+    if (p.z() > max_z || p.z() < min_z || p.x() * p.x() + p.y() * p.y() > max_r2) continue;
+    candidates_.push_back(i);
+  }
+  out.num_horizontal = int(candidates_.size());
+  if (out.num_horizontal < params_.min_inliers) {
+    out.reason = "too few horizontal points in the search space (" + std::to_string(out.num_horizontal) + " < " +
+                 std::to_string(params_.min_inliers) + ")";
+    return;
+  }
+  Plane plane;
+  int support = 0;
+  if (!ransac(cloud, Vec3d::UnitZ(), cos_tilt, plane, support) || support < params_.min_inliers) {
+    out.reason = "no horizontal plane with enough inliers (" + std::to_string(support) + " < " +
+                 std::to_string(params_.min_inliers) + ")";
+    return;
+  }
+  out.plane = plane;
+  out.ransac_inliers = support;
+
+  // Inliers among all valid points of the search space (non-horizontal normals included).
+  const float threshold = float(params_.inlier_distance_m);
+  for (int i = 0; i < cloud.size(); ++i) {
+    const Vec3f& p = cloud.points[i];
+    if (!(std::abs(plane.signed_distance(p)) <= threshold)) continue;  // NaN fails too
+    if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
+    // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near the
+    // plane but not horizontal, and would stretch it.
+    inlier_mask[i] = normals[i].z() >= cos_tilt ? 2 : 1;
+    ++out.num_inliers;
+  }
+  hull_of_largest_region(cloud, inlier_mask, out);
+  if (out.hull.size() < 3) {
+    out.reason = "the plane's inliers span no area";
+    return;
+  }
+  // Height of the plane under the hull's centre.
+  Vec2d centre = Vec2d::Zero();
+  for (const Vec2d& h : out.hull) centre += h;
+  centre /= double(out.hull.size());
+  out.height_m = -(plane.offset + plane.normal.x() * centre.x() + plane.normal.y() * centre.y()) / plane.normal.z();
+  out.found = true;
+}
+
+void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
+                                                SupportPlane& out) {
+  // Connected inlier regions on a coarse grid of cells (4 x 4 pixels), so that a far surface at the
+  // same height (another table, a chair) does not stretch the hull. Within the largest region only
+  // the horizontal inliers (mask 2) give hull points.
+  constexpr int kCell = 4;
+  const int W = cloud.width, H = cloud.height;
+  const int cw = (W + kCell - 1) / kCell, ch = (H + kCell - 1) / kCell;
+  cell_parent_.assign(std::size_t(cw) * ch, -1);  // -1: no inlier in the cell
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      if (mask[std::size_t(v) * W + u]) {
+        const int c = (v / kCell) * cw + u / kCell;
+        cell_parent_[c] = c;
+      }
+  const auto root = [this](int c) {
+    while (cell_parent_[c] != c) c = cell_parent_[c] = cell_parent_[cell_parent_[c]];
+    return c;
+  };
+  const auto join = [&](int a, int b) {
+    a = root(a), b = root(b);
+    if (a != b) cell_parent_[std::max(a, b)] = std::min(a, b);
+  };
+  for (int cy = 0; cy < ch; ++cy)
+    for (int cx = 0; cx < cw; ++cx) {
+      const int c = cy * cw + cx;
+      if (cell_parent_[c] < 0) continue;
+      if (cx + 1 < cw && cell_parent_[c + 1] >= 0) join(c, c + 1);
+      if (cy + 1 < ch && cell_parent_[c + cw] >= 0) join(c, c + cw);
+    }
+  // The largest region by inlier pixels.
+  std::vector<int>& count = cell_count_;
+  count.assign(cell_parent_.size(), 0);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      if (mask[std::size_t(v) * W + u]) ++count[root((v / kCell) * cw + u / kCell)];
+  const int best = int(std::max_element(count.begin(), count.end()) - count.begin());
+  if (count[best] == 0) return;
+  // Homographies keep convexity, so the hull's vertices are among each row's outermost inliers.
+  hull_points_.clear();
+  for (int v = 0; v < H; ++v) {
+    int first = -1, last = -1;
+    for (int u = 0; u < W; ++u) {
+      const std::size_t i = std::size_t(v) * W + u;
+      if (mask[i] == 2 && root((v / kCell) * cw + u / kCell) == best) {
+        if (first < 0) first = u;
+        last = u;
+      }
+    }
+    if (first < 0) continue;
+    for (int u : {first, last}) {
+      const Vec3d p = cloud.points[std::size_t(v) * W + u].cast<double>();
+      const Vec3d on_plane = p - out.plane.signed_distance(p) * out.plane.normal;
+      hull_points_.push_back(on_plane.head<2>());
+    }
+  }
+  out.hull = convex_hull(hull_points_);
+}
+
+bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals,
+                                        const Vec3d& up, double max_angle_rad, Plane& plane) {
+  const Vec3f up_f = up.cast<float>();
+  const float min_cos = float(std::cos(max_angle_rad));
+  candidates_.clear();
+  for (int i = 0; i < cloud.size(); ++i)
+    if (normals[i].dot(up_f) >= min_cos) candidates_.push_back(i);  // NaN fails
+  if (int(candidates_.size()) < params_.min_inliers) return false;
+  int support = 0;
+  return ransac(cloud, up, min_cos, plane, support) && support >= params_.min_inliers;
+}
+
+Pose base_from_plane(const Plane& plane) {
+  const Vec3d z = plane.normal;
+  Vec3d x = Vec3d::UnitZ() - z * z.z();  // optical axis projected onto the plane
+  if (x.norm() < 1e-6) x = Vec3d::UnitX() - z * z.x();
+  x.normalize();
+  const Vec3d y = z.cross(x);
+  Mat3d R_camera_base;  // columns: base axes in camera coordinates
+  R_camera_base << x, y, z;
+  const Vec3d origin_in_camera = -plane.offset * z;  // the camera's foot point on the plane
+  Pose T_base_camera = Pose::Identity();
+  T_base_camera.linear() = R_camera_base.transpose();
+  T_base_camera.translation() = -(R_camera_base.transpose() * origin_in_camera);
+  return T_base_camera;
+}
+
+}  // namespace tablegrasp::perception

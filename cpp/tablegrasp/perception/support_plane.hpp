@@ -1,0 +1,71 @@
+#pragma once
+// The support plane (article section 4.1, steps 3-5): horizontal points in the search space, RANSAC
+// for the dominant horizontal plane among them, least-squares refinement, its inliers among all
+// points, and the convex hull of the largest connected inlier region.
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "tablegrasp/core/organized_cloud.hpp"
+#include "tablegrasp/core/params.hpp"
+#include "tablegrasp/perception/plane.hpp"
+
+namespace tablegrasp::perception {
+
+struct SupportPlaneParams {
+  double max_tilt_deg = 20.0;        // horizontal points: normal within this angle of +z (also the plane's)
+  double max_height_m = 1.0;         // search space: ignore points higher than this...
+  double min_height_m = 0.2;         // ...and lower (the floor) when the camera pose is known
+  double max_distance_m = 3.0;       // ...and farther than this horizontally from the robot
+  double inlier_distance_m = 0.012;  // a point within this of the plane is on it
+  int max_iterations = 50;           // RANSAC hypotheses
+  int score_sample_points = 1500;    // hypotheses are scored on this many horizontal points
+  int min_inliers = 150;             // fewer horizontal inliers: no plane
+  std::uint64_t seed = 0;            // RANSAC random seed
+
+  void visit(ParamVisitor& v);
+  void validate() const;
+};
+
+struct SupportPlane {
+  bool found = false;
+  std::string reason;                // why not found
+  Plane plane;                       // base frame, normal up
+  double height_m = 0.0;             // height of the plane under the plane's inlier centroid
+  std::vector<Vec2d> hull;           // convex hull in base x/y (counter-clockwise)
+  int num_inliers = 0;               // all points within inlier distance
+  int num_horizontal = 0;            // horizontal points in the search space (RANSAC candidates)
+  int ransac_inliers = 0;            // horizontal points on the best hypothesis
+};
+
+class SupportPlaneFinder {
+ public:
+  explicit SupportPlaneFinder(const SupportPlaneParams& params);
+
+  // `normals` per pixel (NaN: none). `floor_known`: the base frame's z = 0 is the floor, so the
+  // min_height_m limit applies. `inlier_mask` receives 1 for plane inliers, 2 for those with a horizontal normal (reused).
+  void find(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals, bool floor_known, SupportPlane& out,
+            std::vector<std::uint8_t>& inlier_mask);
+
+  // The dominant plane among points whose normal is within `max_angle_rad` of `up` (any height,
+  // any distance). Used to estimate the camera pose when it is unknown.
+  bool dominant_plane(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals, const Vec3d& up,
+                      double max_angle_rad, Plane& plane);
+
+ private:
+  bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);
+  void hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
+                              SupportPlane& out);
+
+  SupportPlaneParams params_;
+  std::vector<int> candidates_, sample_;      // reused per frame
+  std::vector<int> cell_parent_, cell_count_;  // union-find over the coarse inlier grid
+  std::vector<Vec2d> hull_points_;
+};
+
+// Camera pose estimated from a plane seen in the camera frame: base z along the plane normal,
+// x along the optical axis projected onto the plane, origin under the camera on the plane.
+Pose base_from_plane(const Plane& plane_in_camera);
+
+}  // namespace tablegrasp::perception

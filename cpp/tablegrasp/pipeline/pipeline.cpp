@@ -1,0 +1,146 @@
+#include "tablegrasp/pipeline/pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "tablegrasp/core/errors.hpp"
+
+namespace tablegrasp {
+
+void PipelineParams::visit(ParamVisitor& v) {
+  v.section("normals", "integral-image normals", [this](ParamVisitor& s) { normals.visit(s); });
+  v.section("support_plane", "search space and RANSAC support plane", [this](ParamVisitor& s) { support_plane.visit(s); });
+  v.section("objects", "object candidates, clustering and shape", [this](ParamVisitor& s) { objects.visit(s); });
+  v.field("max_up_angle_deg", max_up_angle_deg,
+          "unknown camera pose: the support plane's normal is within this angle of the image's up direction");
+}
+
+void PipelineParams::validate() const {
+  normals.validate();
+  support_plane.validate();
+  objects.validate();
+  check::in_range("max_up_angle_deg", max_up_angle_deg, 1.0, 89.0);
+}
+
+namespace {
+
+double now_ms() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// The depth scale is wrong when typical depths are absurd for an RGB-D camera.
+void check_plausible_depth(const OrganizedCloud& cloud) {
+  std::vector<float> sample;
+  sample.reserve(cloud.size() / 64 + 1);
+  for (int i = 0; i < cloud.size(); i += 61)
+    if (cloud.valid(i)) sample.push_back(cloud.depth_m[i]);
+  if (sample.size() < 10) return;
+  std::nth_element(sample.begin(), sample.begin() + std::ptrdiff_t(sample.size() / 2), sample.end());
+  const float median = sample[sample.size() / 2];
+  if (median < 0.1f || median > 20.0f)
+    throw InvalidArgument("depth values are implausible for a depth camera (median " + std::to_string(median) +
+                          " m); is depth_scale_m right (0.001 for millimetres, 0.0002 for TUM RGB-D)?");
+}
+
+void transform_cloud(const Pose& T, OrganizedCloud& cloud) {
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Vec3f t = T.translation().cast<float>();
+  for (int i = 0; i < cloud.size(); ++i)
+    if (cloud.valid(i)) cloud.points[i] = R * cloud.points[i] + t;
+  cloud.viewpoint = T * cloud.viewpoint;
+}
+
+}  // namespace
+
+Pipeline::Pipeline(const PipelineParams& params)
+    : params_(params),
+      normal_estimator_(params.normals),
+      plane_finder_(params.support_plane),
+      object_extractor_(params.objects) {
+  params_.validate();
+}
+
+const SegmentationResult& Pipeline::segment(const DepthImage& depth, const Camera& camera) {
+  const double start = now_ms();
+  camera.validate();
+  back_project(depth, camera.intrinsics, camera.T_base_camera.value_or(Pose::Identity()), cloud_);
+  check_plausible_depth(cloud_);
+  if (camera.T_base_camera) result_.T_base_camera = *camera.T_base_camera;
+  run(camera.T_base_camera.has_value(), camera.intrinsics.fx, start, now_ms() - start);
+  return result_;
+}
+
+const SegmentationResult& Pipeline::segment_cloud(const OrganizedCloud& cloud_in_camera,
+                                                  const std::optional<Pose>& T_base_camera, double focal_px) {
+  const double start = now_ms();
+  if (cloud_in_camera.points.size() != std::size_t(cloud_in_camera.size()) ||
+      cloud_in_camera.depth_m.size() != std::size_t(cloud_in_camera.size()) || cloud_in_camera.size() == 0)
+    throw InvalidArgument("organized cloud buffers do not match its " + std::to_string(cloud_in_camera.width) + "x" +
+                          std::to_string(cloud_in_camera.height) + " size");
+  if (T_base_camera) check_rigid(*T_base_camera, "T_base_camera");
+  cloud_ = cloud_in_camera;
+  check_plausible_depth(cloud_);
+  if (T_base_camera) {
+    transform_cloud(*T_base_camera, cloud_);
+    result_.T_base_camera = *T_base_camera;
+  }
+  run(T_base_camera.has_value(), focal_px, start, now_ms() - start);
+  return result_;
+}
+
+void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_ms) {
+  SegmentationResult& r = result_;
+  r.width = cloud_.width;
+  r.height = cloud_.height;
+  r.num_valid = cloud_.num_valid;
+  r.num_candidates = 0;
+  r.pose_estimated = false;
+  r.pose_reason.clear();
+  r.timing = StageTimings{};
+  r.timing.cloud_ms = cloud_ms;
+
+  double t = now_ms();
+  normal_estimator_.compute(cloud_, normals_, focal_px);
+  r.timing.normals_ms = now_ms() - t;
+
+  if (!pose_known) {
+    // In the camera frame the image's up is -y. The dominant plane facing that way is the support
+    // surface; it defines the base frame (z up, origin under the camera, on the plane).
+    t = now_ms();
+    perception::Plane plane;
+    const double max_angle = params_.max_up_angle_deg * std::numbers::pi / 180.0;
+    if (plane_finder_.dominant_plane(cloud_, normals_, -Vec3d::UnitY(), max_angle, plane)) {
+      r.T_base_camera = perception::base_from_plane(plane);
+      r.pose_estimated = true;
+      transform_cloud(r.T_base_camera, cloud_);
+      const Eigen::Matrix3f R = r.T_base_camera.linear().cast<float>();
+      for (auto& n : normals_)
+        if (n == n) n = R * n;
+    } else {
+      r.T_base_camera = Pose::Identity();
+      r.pose_reason = "no plane facing up in the image: the camera pose cannot be estimated";
+    }
+    r.timing.pose_ms = now_ms() - t;
+  }
+
+  t = now_ms();
+  if (pose_known || r.pose_estimated) {
+    plane_finder_.find(cloud_, normals_, pose_known, r.plane, r.plane_mask);
+  } else {
+    r.plane = perception::SupportPlane{};
+    r.plane.reason = r.pose_reason;
+    r.plane_mask.assign(cloud_.size(), 0);
+  }
+  if (cloud_.num_valid == 0) r.plane.reason = "no valid depth in the frame";
+  r.timing.plane_ms = now_ms() - t;
+
+  t = now_ms();
+  object_extractor_.extract(cloud_, r.plane, params_.support_plane.max_distance_m, r.objects, r.labels, r.num_candidates);
+  r.timing.objects_ms = now_ms() - t;
+  r.timing.total_ms = now_ms() - start;
+}
+
+}  // namespace tablegrasp

@@ -1,0 +1,75 @@
+#pragma once
+// One object that runs a frame end to end: depth -> organized cloud -> normals -> support plane ->
+// objects with shapes. It owns every buffer, so a stream of same-sized frames allocates nothing.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tablegrasp/core/camera.hpp"
+#include "tablegrasp/core/depth_image.hpp"
+#include "tablegrasp/core/organized_cloud.hpp"
+#include "tablegrasp/core/params.hpp"
+#include "tablegrasp/perception/normals.hpp"
+#include "tablegrasp/perception/objects.hpp"
+#include "tablegrasp/perception/support_plane.hpp"
+
+namespace tablegrasp {
+
+struct PipelineParams {
+  perception::NormalParams normals;
+  perception::SupportPlaneParams support_plane;
+  perception::ObjectParams objects;
+  double max_up_angle_deg = 60.0;  // unknown pose: the support plane's normal is within this of the image's up
+
+  void visit(ParamVisitor& v);
+  void validate() const;
+};
+
+struct StageTimings {
+  double cloud_ms = 0, normals_ms = 0, pose_ms = 0, plane_ms = 0, objects_ms = 0, total_ms = 0;
+};
+
+struct SegmentationResult {
+  perception::SupportPlane plane;
+  std::vector<perception::ObjectSegment> objects;
+  std::vector<std::uint16_t> labels;        // per pixel: 0 none, i object i
+  std::vector<std::uint8_t> plane_mask;     // per pixel: 1 on the support plane
+  Pose T_base_camera = Pose::Identity();    // as given, or estimated
+  bool pose_estimated = false;              // true when the camera pose was estimated from the scene
+  std::string pose_reason;                  // why the pose could not be estimated, when it could not
+  int width = 0, height = 0;
+  int num_valid = 0;                        // valid depth pixels
+  int num_candidates = 0;                   // object candidate points before clustering
+  StageTimings timing;
+};
+
+class Pipeline {
+ public:
+  explicit Pipeline(const PipelineParams& params = {});
+
+  // Segments a depth frame. Without camera.T_base_camera the pose is estimated from the scene.
+  // Throws InvalidArgument for an image that does not match the camera, or depth values so far
+  // off (median beyond 0.1 .. 20 m) that the depth scale must be wrong.
+  const SegmentationResult& segment(const DepthImage& depth, const Camera& camera);
+  // Segments an organized cloud given in the camera frame (a PCD), with a pose or without one.
+  const SegmentationResult& segment_cloud(const OrganizedCloud& cloud_in_camera, const std::optional<Pose>& T_base_camera,
+                                          double focal_px);
+
+  const OrganizedCloud& cloud() const { return cloud_; }  // the last frame's cloud, base frame
+  const std::vector<Vec3f>& normals() const { return normals_; }
+  const PipelineParams& params() const { return params_; }
+
+ private:
+  void run(bool pose_known, double focal_px, double start_ms, double cloud_ms);
+
+  PipelineParams params_;
+  perception::NormalEstimator normal_estimator_;
+  perception::SupportPlaneFinder plane_finder_;
+  perception::ObjectExtractor object_extractor_;
+  OrganizedCloud cloud_;
+  std::vector<Vec3f> normals_;
+  SegmentationResult result_;
+};
+
+}  // namespace tablegrasp
