@@ -15,6 +15,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(TABLEGRASP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TABLEGRASP_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(TABLEGRASP_NATIVE "Optimize for this machine's CPU (-march=native)" OFF)
 option(TABLEGRASP_WITH_PCL "Compare against PCL in the benchmarks (never needed by the library)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -22,6 +23,10 @@ find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+
+if(TABLEGRASP_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 add_library(tablegrasp_warnings INTERFACE)
 target_compile_options(tablegrasp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)

@@ -29,12 +29,22 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, c
   const float inv_fx = float(1.0 / intrinsics.fx), cx = float(intrinsics.cx);
 
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float scale = float(depth.depth_scale_m());
+  const bool u16 = depth.encoding() == DepthEncoding::kUint16;
   int num_valid = 0;
   for (int v = 0; v < height; ++v) {
     const Vec3f row_term = R.col(1) * float((v - intrinsics.cy) / intrinsics.fy) + R.col(2);
     const int row = v * width;
     for (int u = 0; u < width; ++u) {
-      const float z = depth.depth_m(row + u);
+      // Depth of the pixel in metres; NaN when invalid (0, or NaN/negative float).
+      float z;
+      if (u16) {
+        const std::uint16_t raw = depth.uint16_data()[row + u];
+        z = raw ? float(raw) * scale : nan;
+      } else {
+        const float d = depth.float_data()[row + u];
+        z = d > 0.0f ? d : nan;
+      }
       cloud.depth_m[row + u] = z;
       if (z == z) {
         cloud.points[row + u] = t + z * (((float(u) - cx) * inv_fx) * col_axis + row_term);

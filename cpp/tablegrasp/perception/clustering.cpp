@@ -1,15 +1,17 @@
 #include "tablegrasp/perception/clustering.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace tablegrasp::perception {
 
 void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
-                                  double tolerance_m, double tolerance_per_m2, int min_points, int window_px,
+                                  const Tolerance& tolerance, int min_points, int window_px,
                                   std::vector<std::vector<int>>& clusters) {
   const int W = cloud.width, H = cloud.height, n = cloud.size();
   parent_.resize(n);
-  const float base = float(tolerance_m), quadratic = float(tolerance_per_m2);
+  const float base = float(tolerance.base_m), quadratic = float(tolerance.per_m2);
+  const float per_pixel = float(tolerance.per_pixel / tolerance.focal_px);
   const auto root = [this](int i) {
     while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];  // path halving
     return i;
@@ -20,40 +22,42 @@ void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector
     if (a < b) parent_[b] = a;
     else if (b < a) parent_[a] = b;
   };
-  for (int i = 0; i < n; ++i) parent_[i] = mask[i] ? i : -1;
+  members_.clear();
+  for (int i = 0; i < n; ++i) {
+    parent_[i] = mask[i] ? i : -1;
+    if (mask[i]) members_.push_back(i);
+  }
 
   const int k = window_px;
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const int i = v * W + u;
-      if (parent_[i] < 0) continue;
+  {
+    for (int i : members_) {
+      const int v = i / W, u = i - v * W;
       const Vec3f& p = cloud.points[i];
       const float z = cloud.depth_m[i];
       // Pairs join within the tolerance of the nearer point.
-      const auto close = [&](int j) {
+      const auto close = [&](int j, float pixel_distance) {
         const float zn = std::min(z, cloud.depth_m[j]);
-        const float limit = base + quadratic * zn * zn;
+        const float limit = base + zn * (quadratic * zn + per_pixel * pixel_distance);
         return (cloud.points[j] - p).squaredNorm() <= limit * limit;
       };
       // The forward half of the (2k+1)^2 window: the rest of this row, then k rows below.
       for (int du = 1; du <= k && u + du < W; ++du) {
         const int j = i + du;
-        if (parent_[j] >= 0 && close(j)) join(i, j);
+        if (parent_[j] >= 0 && close(j, float(du))) join(i, j);
       }
       for (int dv = 1; dv <= k && v + dv < H; ++dv)
         for (int du = std::max(-k, -u); du <= k && u + du < W; ++du) {
           const int j = i + dv * W + du;
-          if (parent_[j] >= 0 && close(j)) join(i, j);
+          if (parent_[j] >= 0 && close(j, std::sqrt(float(du * du + dv * dv)))) join(i, j);
         }
     }
   }
 
   // Gather: count per root, keep the large ones, fill in row order.
   slot_.assign(n, 0);
-  for (int i = 0; i < n; ++i)
-    if (parent_[i] >= 0) ++slot_[root(i)];
+  for (int i : members_) ++slot_[root(i)];
   int kept = 0;
-  for (int i = 0; i < n; ++i) {
+  for (int i : members_) {
     if (parent_[i] != i) continue;
     if (slot_[i] >= min_points) {
       if (int(clusters.size()) <= kept) clusters.emplace_back();
@@ -66,8 +70,7 @@ void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector
     }
   }
   clusters.resize(kept);
-  for (int i = 0; i < n; ++i) {
-    if (parent_[i] < 0) continue;
+  for (int i : members_) {
     const int s = slot_[root(i)];
     if (s < 0) clusters[-s - 1].push_back(i);
   }

@@ -12,16 +12,24 @@ namespace tablegrasp::perception {
 
 class OrganizedClustering {
  public:
-  // `mask[i]` != 0 marks candidates. Two neighbours join when their distance is at most
-  // tolerance_m + tolerance_per_m2 * z^2, z the nearer one's depth (sensor noise and disparity
-  // steps grow with the square of the depth). Clusters of at least `min_points` pixels are written
+  struct Tolerance {
+    double base_m = 0.01;      // fixed part
+    double per_m2 = 0.0;       // times depth squared: sensor noise and disparity steps
+    double per_pixel = 0.0;    // times the pixel footprint (depth / focal length) and the pixel distance
+    double focal_px = 525.0;
+  };
+  // `mask[i]` != 0 marks candidates. Two neighbours join when their distance is at most the
+  // tolerance, evaluated at the nearer one's depth z:
+  //   base_m + per_m2 z^2 + per_pixel (z / focal_px) pixel_distance.
+  // The last term lets surfaces seen obliquely (whose neighbouring pixels lie far apart) hold
+  // together at any resolution. Clusters of at least `min_points` pixels are written
   // to `clusters` (pixel indices in row order), ordered by their first pixel in row order.
   // `window_px`: neighbours up to this many pixels away are compared (>= 1).
-  void cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, double tolerance_m,
-               double tolerance_per_m2, int min_points, int window_px, std::vector<std::vector<int>>& clusters);
+  void cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const Tolerance& tolerance,
+               int min_points, int window_px, std::vector<std::vector<int>>& clusters);
 
  private:
-  std::vector<int> parent_, slot_;
+  std::vector<int> parent_, slot_, members_;
 };
 
 }  // namespace tablegrasp::perception

@@ -12,6 +12,7 @@ void NormalParams::visit(ParamVisitor& v) {
           "neighbours whose depth differs by more than this times the depth end a window (no normal across)");
   v.field("depth_dependent_window", depth_dependent_window, "use a window of constant metric size");
   v.field("smoothing_radius_m", smoothing_radius_m, "half size of the depth-dependent window");
+  v.field("stride_px", stride_px, "normals on every stride-th pixel of every stride-th row, each serving its block (1: all; 0: 2 from 320 px wide, else 1)");
 }
 
 void NormalParams::validate() const {
@@ -19,77 +20,109 @@ void NormalParams::validate() const {
     check::fail("normals.smoothing_radius_px", smoothing_radius_px, "must be in [1, 100]");
   check::positive("normals.max_depth_change_factor", max_depth_change_factor);
   check::positive("normals.smoothing_radius_m", smoothing_radius_m);
+  if (stride_px < 0 || stride_px > 8) check::fail("normals.stride_px", stride_px, "must be in [0, 8]");
 }
 
 NormalEstimator::NormalEstimator(const NormalParams& params) : params_(params) { params_.validate(); }
 
-void NormalEstimator::compute(const OrganizedCloud& cloud, std::vector<Vec3f>& normals, double focal_px) {
-  const int W = cloud.width, H = cloud.height, stride = W + 1;
+void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<Vec3f>& normals,
+                              std::vector<std::uint8_t>& facing, double focal_px) {
+  const int W = cloud.width, H = cloud.height;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   normals.assign(std::size_t(W) * H, Vec3f::Constant(nan));
-  integral_.resize(std::size_t(stride) * (H + 1));
-  std::fill_n(integral_.begin(), stride, Cell{});  // the zero row above the image
-  const float factor = float(params_.max_depth_change_factor);
+  facing.assign(std::size_t(W) * H, 0);
 
-  // Integral images, one row at a time: running sums along the row added to the row above.
-  for (int v = 0; v < H; ++v) {
-    const Vec3f* p = cloud.points.data() + std::size_t(v) * W;
-    const float* z = cloud.depth_m.data() + std::size_t(v) * W;
-    const bool last_row = v + 1 == H;
-    const Cell* above = integral_.data() + std::size_t(v) * stride;
-    Cell* here = integral_.data() + std::size_t(v + 1) * stride;
-    here[0] = Cell{};
-    float run[7] = {0, 0, 0, 0, 0, 0, 0};
-    for (int u = 0; u < W; ++u) {
-      const float zc = z[u];
-      const float zr = u + 1 < W ? z[u + 1] : nan;
-      const float zd = last_row ? nan : z[u + W];
+  // The grid the normals are computed on: every s-th pixel of every s-th row. Each grid normal
+  // serves its s x s block of pixels.
+  const int s = params_.stride_px > 0 ? params_.stride_px : (W >= 320 ? 2 : 1);
+  const int GW = (W + s - 1) / s, GH = (H + s - 1) / s, stride = GW + 1;
+  const auto pixel = [&](int gu, int gv) { return std::size_t(gv) * s * W + std::size_t(gu) * s; };
+  const float factor = float(params_.max_depth_change_factor);
+  const bool adaptive = params_.depth_dependent_window && focal_px > 0.0;
+  const float radius_scale = float(params_.smoothing_radius_m * focal_px / s);
+  const int fixed_r = std::max(1, (params_.smoothing_radius_px + s / 2) / s);
+  const int max_r = adaptive ? std::max(1, 100 / s) : fixed_r;
+  const int ring_rows = std::min(2 * max_r + 2, GH + 1);
+  ring_.resize(std::size_t(stride) * ring_rows);
+  tangents_.resize(GW);
+  const auto ring_row = [&](int integral_row) { return ring_.data() + std::size_t(integral_row % ring_rows) * stride; };
+  std::fill_n(ring_row(0), stride, Cell::Zero());  // integral row 0: above the image
+
+  // Integral row k + 1 holds the sums over grid rows 0..k. It is built just before the first grid
+  // row whose window reaches it: grid row v needs integral rows v - r .. v + r.
+  const auto build_row = [&](int gv) {
+    const bool last_row = gv + 1 == GH;
+    // First the row's tangents as whole cells, then their running sum as vector adds. (Mixing
+    // scalar lane writes and vector reads of the same cell stalls store forwarding.)
+    for (int gu = 0; gu < GW; ++gu) {
+      const std::size_t i = pixel(gu, gv), right = i + s, down = i + std::size_t(s) * W;
+      const float zc = cloud.depth_m[i];
+      const float zr = gu + 1 < GW ? cloud.depth_m[right] : nan;
+      const float zd = last_row ? nan : cloud.depth_m[down];
       const float limit = factor * zc;
+      Cell& t = tangents_[gu];
       // NaN compares false, so an invalid pixel or neighbour counts as broken.
-      const bool ok = std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit;
-      if (ok) {
-        const Vec3f tr = p[u + 1] - p[u], tc = p[u + W] - p[u];
-        run[0] += tr.x(), run[1] += tr.y(), run[2] += tr.z();
-        run[3] += tc.x(), run[4] += tc.y(), run[5] += tc.z();
+      if (std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit) {
+        const Vec3f tr = cloud.points[right] - cloud.points[i], tc = cloud.points[down] - cloud.points[i];
+        t << tr.x(), tr.y(), tr.z(), tc.x(), tc.y(), tc.z(), 0.0f, 0.0f;
       } else {
-        run[6] += 1.0f;
+        t << 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f;
       }
-      Cell& c = here[u + 1];
-      const Cell& a = above[u + 1];
-      c.row[0] = a.row[0] + run[0], c.row[1] = a.row[1] + run[1], c.row[2] = a.row[2] + run[2];
-      c.col[0] = a.col[0] + run[3], c.col[1] = a.col[1] + run[4], c.col[2] = a.col[2] + run[5];
-      c.broken = a.broken + run[6];
     }
-  }
+    const Cell* above = ring_row(gv);
+    Cell* here = ring_row(gv + 1);
+    here[0].setZero();
+    Cell run = Cell::Zero();
+    for (int gu = 0; gu < GW; ++gu) {
+      run += tangents_[gu];
+      here[gu + 1] = above[gu + 1] + run;
+    }
+  };
 
   const Vec3f eye = cloud.viewpoint.cast<float>();
-  const bool adaptive = params_.depth_dependent_window && focal_px > 0.0;
-  const float radius_scale = float(params_.smoothing_radius_m * focal_px);
-  const int fixed_r = params_.smoothing_radius_px;
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const std::size_t i = std::size_t(v) * W + u;
-      const float zc = cloud.depth_m[i];
-      if (!(zc == zc)) continue;
-      const int r = adaptive ? std::clamp(int(radius_scale / zc + 0.5f), 1, 100) : fixed_r;
-      // Window [u - r, u + r) x [v - r, v + r): the tangents of those pixels reach one further.
-      const int u0 = u - r, u1 = u + r, v0 = v - r, v1 = v + r;
-      if (u0 < 0 || v0 < 0 || u1 >= W || v1 >= H) continue;
-      const Cell& a = integral_[std::size_t(v0) * stride + u0];
-      const Cell& b = integral_[std::size_t(v0) * stride + u1];
-      const Cell& c = integral_[std::size_t(v1) * stride + u0];
-      const Cell& d = integral_[std::size_t(v1) * stride + u1];
-      if (d.broken - b.broken - c.broken + a.broken > 0.5f) continue;
-      const Vec3f tr(d.row[0] - b.row[0] - c.row[0] + a.row[0], d.row[1] - b.row[1] - c.row[1] + a.row[1],
-                     d.row[2] - b.row[2] - c.row[2] + a.row[2]);
-      const Vec3f tc(d.col[0] - b.col[0] - c.col[0] + a.col[0], d.col[1] - b.col[1] - c.col[1] + a.col[1],
-                     d.col[2] - b.col[2] - c.col[2] + a.col[2]);
-      Vec3f n = tr.cross(tc);
-      const float length = n.norm();
-      if (!(length > 0.0f)) continue;
-      n /= length;
-      if (n.dot(eye - cloud.points[i]) < 0.0f) n = -n;
-      normals[i] = n;
+  // The normal of grid point (gu, gv) from the window whose integral corners are a, b (top) and c,
+  // d (bottom), written to the valid pixels of its block.
+  const auto normal_at = [&](int gu, int gv, const Cell& a, const Cell& b, const Cell& c, const Cell& d) {
+    // The window's sums: 2 x 4 x 3 reads for the tangents, 4 for the broken count, as vectors.
+    const Cell w = (d - b) - (c - a);
+    if (w[6] > 0.5f) return;
+    const Vec3f tr(w[0], w[1], w[2]), tc(w[3], w[4], w[5]);
+    Vec3f n = tr.cross(tc);
+    const float length = n.norm();
+    if (!(length > 0.0f)) return;
+    n /= length;
+    const std::size_t i = pixel(gu, gv);
+    if (n.dot(eye - cloud.points[i]) < 0.0f) n = -n;
+    const std::uint8_t up_facing = n.dot(up) >= min_cos;
+    for (int dv = 0; dv < s && gv * s + dv < H; ++dv)
+      for (int du = 0; du < s && gu * s + du < W; ++du) {
+        const std::size_t j = i + std::size_t(dv) * W + du;
+        if (!cloud.valid(int(j))) continue;
+        normals[j] = n;
+        facing[j] = up_facing;
+      }
+  };
+
+  int built = 0;  // integral rows 0..built exist
+  for (int gv = 0; gv < GH; ++gv) {
+    while (built < std::min(GH - 1, gv + max_r)) build_row(built++);
+    if (!adaptive) {
+      // Window [gu - r, gu + r) x [gv - r, gv + r): those tangents reach one grid step further.
+      const int r = fixed_r;
+      if (gv - r < 0 || gv + r >= GH) continue;
+      const Cell* top = ring_row(gv - r);
+      const Cell* bottom = ring_row(gv + r);
+      for (int gu = r; gu + r < GW; ++gu)
+        if (cloud.valid(int(pixel(gu, gv)))) normal_at(gu, gv, top[gu - r], top[gu + r], bottom[gu - r], bottom[gu + r]);
+      continue;
+    }
+    for (int gu = 0; gu < GW; ++gu) {
+      const float z = cloud.depth_m[pixel(gu, gv)];
+      if (!(z == z)) continue;
+      const int r = std::clamp(int(radius_scale / z + 0.5f), 1, max_r);
+      if (gu - r < 0 || gv - r < 0 || gu + r >= GW || gv + r >= GH) continue;
+      normal_at(gu, gv, ring_row(gv - r)[gu - r], ring_row(gv - r)[gu + r], ring_row(gv + r)[gu - r],
+                ring_row(gv + r)[gu + r]);
     }
   }
 }

@@ -5,7 +5,10 @@
 // cross product, oriented towards the camera. A seventh integral image counts the "broken" pixels
 // (invalid, or a depth jump larger than max_depth_change_factor * depth) so that no normal is
 // computed across a discontinuity. Cost linear in the number of pixels, whatever the window.
+#include <cstdint>
 #include <vector>
+
+#include <Eigen/StdVector>
 
 #include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/params.hpp"
@@ -14,9 +17,13 @@ namespace tablegrasp::perception {
 
 struct NormalParams {
   int smoothing_radius_px = 5;            // half size of the square window (fixed window)
-  double max_depth_change_factor = 0.02;  // neighbours differing by more than this * depth break the window
-  bool depth_dependent_window = false;    // window of a constant metric size instead of constant pixels
+  double max_depth_change_factor = 0.04;  // neighbours differing by more than this * depth break the window
+  bool depth_dependent_window = true;     // window of a constant metric size instead of constant pixels
   double smoothing_radius_m = 0.02;       // ...of this half size (depth_dependent_window only)
+  // Normals on a grid of every stride-th pixel, each serving its stride x stride block; radii stay
+  // in full-resolution pixels. 2 keeps the window and the result nearly the same at 4x less cost.
+  // 0: automatic, 2 for images 320 pixels wide or more, else 1.
+  int stride_px = 0;
 
   void visit(ParamVisitor& v);
   void validate() const;
@@ -25,20 +32,23 @@ struct NormalParams {
 class NormalEstimator {
  public:
   explicit NormalEstimator(const NormalParams& params);
-  // Writes one normal per pixel into `normals` (NaN where there is none), reusing its buffer.
-  // `focal_px` is needed for the depth-dependent window only.
-  void compute(const OrganizedCloud& cloud, std::vector<Vec3f>& normals, double focal_px = 0.0);
+  // Writes one normal per pixel into `normals` (NaN where there is none), reusing its buffer, and
+  // into `facing` 1 where the normal is within acos(min_cos) of `up` (the horizontal points, in
+  // the same pass so that nobody reads the normals again for it). `focal_px` is needed for the
+  // depth-dependent window only.
+  void compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<Vec3f>& normals,
+               std::vector<std::uint8_t>& facing, double focal_px = 0.0);
 
  private:
-  // One integral-image cell: sums of the row tangent, the column tangent, and the broken count.
-  struct Cell {
-    float row[3];
-    float col[3];
-    float broken;
-    float pad;
-  };
+  // One integral-image cell, eight lanes so that whole cells add as vectors: the sums of the row
+  // tangent (lanes 0-2), of the column tangent (3-5) and the count of broken pixels (6).
+  using Cell = Eigen::Array<float, 8, 1>;
   NormalParams params_;
-  std::vector<Cell> integral_;  // (width + 1) x (height + 1), reused across frames
+  // The integral image's rows live in a ring of (2 r_max + 2) rows: a pixel's window needs the
+  // rows r above and r below it only, and a ring that fits in cache is much faster than the whole
+  // (width + 1) x (height + 1) image. Reused across frames.
+  std::vector<Cell, Eigen::aligned_allocator<Cell>> ring_;
+  std::vector<Cell, Eigen::aligned_allocator<Cell>> tangents_;  // one row of tangents
 };
 
 }  // namespace tablegrasp::perception

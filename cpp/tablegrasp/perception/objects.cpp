@@ -12,6 +12,8 @@ void ObjectParams::visit(ParamVisitor& v) {
   v.field("hull_margin_m", hull_margin_m, "shrink the plane's convex hull by this before the inside test (shelf walls)");
   v.field("cluster_tolerance_m", cluster_tolerance_m, "points closer than this (plus the depth term) are one object");
   v.field("cluster_tolerance_per_m2", cluster_tolerance_per_m2, "depth term of the tolerance: this times depth squared");
+  v.field("cluster_tolerance_per_px", cluster_tolerance_per_px,
+          "resolution term of the tolerance: this times the pixel footprint (depth / focal) per pixel apart");
   v.field("cluster_window_px", cluster_window_px, "image neighbours up to this many pixels away are compared");
   v.field("min_points", min_points, "clusters with fewer points are dropped as noise");
 }
@@ -22,6 +24,7 @@ void ObjectParams::validate() const {
   check::non_negative("objects.hull_margin_m", hull_margin_m);
   check::positive("objects.cluster_tolerance_m", cluster_tolerance_m);
   check::non_negative("objects.cluster_tolerance_per_m2", cluster_tolerance_per_m2);
+  check::non_negative("objects.cluster_tolerance_per_px", cluster_tolerance_per_px);
   if (cluster_window_px < 1 || cluster_window_px > 10)
     check::fail("objects.cluster_window_px", cluster_window_px, "must be in [1, 10]");
   if (min_points < 1) check::fail("objects.min_points", min_points, "must be >= 1");
@@ -29,7 +32,8 @@ void ObjectParams::validate() const {
 
 ObjectExtractor::ObjectExtractor(const ObjectParams& params) : params_(params) { params_.validate(); }
 
-void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& support, double max_distance_m,
+void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& support,
+                              const std::vector<float>& height, double max_distance_m, double focal_px,
                               std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels,
                               int& num_candidates) {
   const int W = cloud.width, H = cloud.height, n = cloud.size();
@@ -40,44 +44,26 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
     return;
   }
   const Plane& plane = support.plane;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-
-  // Height above the plane per pixel, then its 3 x 3 mean over valid pixels: a pen 1 cm high stands
-  // out of sensor noise and disparity steps after smoothing, while the raw height keeps the table
-  // pixels beside tall objects out.
-  height_.resize(n);
-  for (int i = 0; i < n; ++i) height_[i] = cloud.valid(i) ? plane.signed_distance(cloud.points[i]) : nan;
-  row_sum_.assign(std::size_t(W) * H, 0.0f);
-  row_count_.assign(std::size_t(W) * H, 0);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      float sum = 0;
-      std::uint16_t count = 0;
-      for (int du = -1; du <= 1; ++du) {
-        if (u + du < 0 || u + du >= W) continue;
-        const float h = height_[std::size_t(v) * W + u + du];
-        if (h == h) sum += h, ++count;
-      }
-      row_sum_[std::size_t(v) * W + u] = sum;
-      row_count_[std::size_t(v) * W + u] = count;
-    }
-
+  // A candidate needs its raw height above half the minimum and
+  // its 3 x 3 mean height above the minimum: a pen 1 cm high stands out of sensor noise and
+  // disparity steps after smoothing, while the raw height keeps the table pixels beside tall
+  // objects out. Only the few pixels passing the raw test pay for the mean.
   const ConvexRegion region(support.hull, params_.hull_margin_m);
   const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
   const float raw_min = 0.5f * min_h;
   const float max_r2 = float(max_distance_m * max_distance_m);
   mask_.assign(n, 0);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
+  for (int v = 1; v + 1 < H; ++v)
+    for (int u = 1; u + 1 < W; ++u) {
       const std::size_t i = std::size_t(v) * W + u;
-      const float h = height_[i];
+      const float h = height[i];
       if (!(h >= raw_min && h <= max_h)) continue;
       float sum = 0;
       int count = 0;
       for (int dv = -1; dv <= 1; ++dv) {
-        if (v + dv < 0 || v + dv >= H) continue;
-        sum += row_sum_[i + dv * W];
-        count += row_count_[i + dv * W];
+        const float* row = height.data() + i + std::ptrdiff_t(dv) * W;
+        for (int du = -1; du <= 1; ++du)
+          if (row[du] == row[du]) sum += row[du], ++count;
       }
       if (sum < min_h * float(count)) continue;
       const Vec3f& p = cloud.points[i];
@@ -88,7 +74,9 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       ++num_candidates;
     }
 
-  clustering_.cluster(cloud, mask_, params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2, params_.min_points, params_.cluster_window_px, clusters_);
+  const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
+                                                 params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
+  clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
   objects.resize(clusters_.size());
   for (std::size_t k = 0; k < clusters_.size(); ++k) {
     ObjectSegment& object = objects[k];

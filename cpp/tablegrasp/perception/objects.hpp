@@ -15,8 +15,9 @@ struct ObjectParams {
   double min_height_m = 0.006;         // least height above the plane (after 3 x 3 smoothing) of an object point
   double max_height_m = 0.6;           // most height above the plane of an object point
   double hull_margin_m = 0.02;         // shrink the plane's hull by this (drops shelf walls, table edges)
-  double cluster_tolerance_m = 0.01;   // points closer than this plus...
-  double cluster_tolerance_per_m2 = 0.003;  // ...this times depth squared belong to the same object
+  double cluster_tolerance_m = 0.006;       // points closer than this, plus...
+  double cluster_tolerance_per_m2 = 0.003;  // ...this times depth squared, plus...
+  double cluster_tolerance_per_px = 1.5;    // ...this many pixel footprints per pixel apart, are one object
   int cluster_window_px = 2;           // image neighbours up to this far are compared
   int min_points = 12;                 // smaller clusters are noise
 
@@ -39,18 +40,19 @@ class ObjectExtractor {
  public:
   explicit ObjectExtractor(const ObjectParams& params);
 
+  // `height`: every point's signed distance to the plane (from SupportPlaneFinder::find).
   // `max_distance_m` is the search space's horizontal limit. `labels` (reused) receives the object
   // id per pixel, 0 elsewhere. `num_candidates` counts candidate points before clustering.
-  void extract(const OrganizedCloud& cloud, const SupportPlane& plane, double max_distance_m,
-               std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels, int& num_candidates);
+  // `focal_px`: the camera's focal length, for the pixel-footprint part of the cluster tolerance.
+  void extract(const OrganizedCloud& cloud, const SupportPlane& plane, const std::vector<float>& height,
+               double max_distance_m, double focal_px, std::vector<ObjectSegment>& objects,
+               std::vector<std::uint16_t>& labels, int& num_candidates);
 
  private:
   void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
 
   ObjectParams params_;
   OrganizedClustering clustering_;
-  std::vector<float> height_, row_sum_;
-  std::vector<std::uint16_t> row_count_;
   std::vector<std::uint8_t> mask_;
   std::vector<std::vector<int>> clusters_;
   std::vector<float> scratch_;

@@ -16,6 +16,14 @@ struct Plane {
   }
 };
 
+// The plane in float, for per-pixel loops.
+struct PlaneF {
+  explicit PlaneF(const Plane& p) : normal(p.normal.cast<float>()), offset(float(p.offset)) {}
+  Vec3f normal;
+  float offset;
+  float signed_distance(const Vec3f& p) const { return normal.dot(p) + offset; }
+};
+
 // Accumulates points (double) for a least-squares plane: the normal is the covariance's
 // eigenvector of the smallest eigenvalue.
 class PlaneAccumulator {

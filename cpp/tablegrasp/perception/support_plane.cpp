@@ -56,21 +56,22 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
     normal /= length;
     if (normal.dot(up) < 0) normal = -normal;
     if (normal.dot(up) < min_cos_tilt) continue;
-    const Plane hypothesis{normal, -normal.dot(a)};
+    const PlaneF hypothesis(Plane{normal, -normal.dot(a)});
     int support = 0;
     for (int i : sample_) support += std::abs(hypothesis.signed_distance(cloud.points[i])) <= threshold;
     if (support > best_support) {
       best_support = support;
-      best = hypothesis;
+      best = Plane{normal, -normal.dot(a)};
     }
   }
   if (best_support == 0) return false;
-  // Refine by least squares on the candidates near the best hypothesis, twice.
+  // Refine by least squares: first on the scoring sample, then on all candidates near the plane.
   PlaneAccumulator accumulator;
-  for (int round = 0; round < 2; ++round) {
-    accumulator.reset(cloud.points[candidates_[0]].cast<double>());
-    for (int i : candidates_)
-      if (std::abs(best.signed_distance(cloud.points[i])) <= threshold) accumulator.add(cloud.points[i]);
+  for (const std::vector<int>* points : {&sample_, &candidates_}) {
+    accumulator.reset(cloud.points[(*points)[0]].cast<double>());
+    const PlaneF plane(best);
+    for (int i : *points)
+      if (std::abs(plane.signed_distance(cloud.points[i])) <= threshold) accumulator.add(cloud.points[i]);
     if (accumulator.count() < 3) return false;
     best = accumulator.fit(up);
   }
@@ -78,8 +79,9 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   return true;
 }
 
-void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals, bool floor_known,
-                              SupportPlane& out, std::vector<std::uint8_t>& inlier_mask) {
+void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal,
+                              bool floor_known, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
+                              std::vector<float>& height) {
   out.found = false;
   out.reason.clear();
   out.hull.clear();
@@ -92,8 +94,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
   candidates_.clear();
   for (int i = 0; i < cloud.size(); ++i) {
-    const Vec3f& n = normals[i];
-    if (!(n.z() >= cos_tilt)) continue;  // also rejects NaN
+    if (!horizontal[i]) continue;
     const Vec3f& p = cloud.points[i];
     if (p.z() > max_z || p.z() < min_z || p.x() * p.x() + p.y() * p.y() > max_r2) continue;
     candidates_.push_back(i);
@@ -114,15 +115,19 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec
   out.plane = plane;
   out.ransac_inliers = support;
 
-  // Inliers among all valid points of the search space (non-horizontal normals included).
+  // Height of every point; inliers among all valid points of the search space (non-horizontal
+  // normals included).
   const float threshold = float(params_.inlier_distance_m);
+  height.resize(cloud.size());
+  const PlaneF plane_f(plane);
   for (int i = 0; i < cloud.size(); ++i) {
     const Vec3f& p = cloud.points[i];
-    if (!(std::abs(plane.signed_distance(p)) <= threshold)) continue;  // NaN fails too
+    const float h = height[i] = plane_f.signed_distance(p);  // NaN for invalid points
+    if (!(std::abs(h) <= threshold)) continue;
     if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
     // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near the
     // plane but not horizontal, and would stretch it.
-    inlier_mask[i] = normals[i].z() >= cos_tilt ? 2 : 1;
+    inlier_mask[i] = horizontal[i] ? 2 : 1;
     ++out.num_inliers;
   }
   hull_of_largest_region(cloud, inlier_mask, out);
@@ -147,12 +152,14 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   const int W = cloud.width, H = cloud.height;
   const int cw = (W + kCell - 1) / kCell, ch = (H + kCell - 1) / kCell;
   cell_parent_.assign(std::size_t(cw) * ch, -1);  // -1: no inlier in the cell
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u)
-      if (mask[std::size_t(v) * W + u]) {
-        const int c = (v / kCell) * cw + u / kCell;
-        cell_parent_[c] = c;
-      }
+  cell_count_.assign(std::size_t(cw) * ch, 0);     // inlier pixels per cell
+  for (int v = 0; v < H; ++v) {
+    const std::uint8_t* row = mask.data() + std::size_t(v) * W;
+    int* counts = cell_count_.data() + std::size_t(v / kCell) * cw;
+    for (int u = 0; u < W; ++u) counts[u / kCell] += row[u] != 0;
+  }
+  for (std::size_t c = 0; c < cell_count_.size(); ++c)
+    if (cell_count_[c]) cell_parent_[c] = int(c);
   const auto root = [this](int c) {
     while (cell_parent_[c] != c) c = cell_parent_[c] = cell_parent_[cell_parent_[c]];
     return c;
@@ -168,26 +175,31 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
       if (cx + 1 < cw && cell_parent_[c + 1] >= 0) join(c, c + 1);
       if (cy + 1 < ch && cell_parent_[c + cw] >= 0) join(c, c + cw);
     }
-  // The largest region by inlier pixels.
-  std::vector<int>& count = cell_count_;
+  // Flatten every cell to its region's root and add the cells' counts up at the roots.
+  std::vector<int>& count = region_count_;
   count.assign(cell_parent_.size(), 0);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u)
-      if (mask[std::size_t(v) * W + u]) ++count[root((v / kCell) * cw + u / kCell)];
+  for (std::size_t c = 0; c < cell_parent_.size(); ++c)
+    if (cell_parent_[c] >= 0) count[cell_parent_[c] = root(int(c))] += cell_count_[c];
   const int best = int(std::max_element(count.begin(), count.end()) - count.begin());
   if (count[best] == 0) return;
-  // Homographies keep convexity, so the hull's vertices are among each row's outermost inliers.
+  // Homographies keep convexity, so the hull's vertices are among each row's outermost
+  // horizontal inliers.
   hull_points_.clear();
   for (int v = 0; v < H; ++v) {
+    const std::uint8_t* row = mask.data() + std::size_t(v) * W;
+    const int* cells = cell_parent_.data() + std::size_t(v / kCell) * cw;
     int first = -1, last = -1;
-    for (int u = 0; u < W; ++u) {
-      const std::size_t i = std::size_t(v) * W + u;
-      if (mask[i] == 2 && root((v / kCell) * cw + u / kCell) == best) {
-        if (first < 0) first = u;
-        last = u;
+    for (int u = 0; u < W; ++u)
+      if (row[u] == 2 && cells[u / kCell] == best) {
+        first = u;
+        break;
       }
-    }
     if (first < 0) continue;
+    for (int u = W - 1; u >= first; --u)
+      if (row[u] == 2 && cells[u / kCell] == best) {
+        last = u;
+        break;
+      }
     for (int u : {first, last}) {
       const Vec3d p = cloud.points[std::size_t(v) * W + u].cast<double>();
       const Vec3d on_plane = p - out.plane.signed_distance(p) * out.plane.normal;
@@ -197,13 +209,12 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   out.hull = convex_hull(hull_points_);
 }
 
-bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals,
+bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up,
                                         const Vec3d& up, double max_angle_rad, Plane& plane) {
-  const Vec3f up_f = up.cast<float>();
   const float min_cos = float(std::cos(max_angle_rad));
   candidates_.clear();
   for (int i = 0; i < cloud.size(); ++i)
-    if (normals[i].dot(up_f) >= min_cos) candidates_.push_back(i);  // NaN fails
+    if (facing_up[i]) candidates_.push_back(i);
   if (int(candidates_.size()) < params_.min_inliers) return false;
   int support = 0;
   return ransac(cloud, up, min_cos, plane, support) && support >= params_.min_inliers;

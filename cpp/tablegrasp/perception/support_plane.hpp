@@ -43,14 +43,16 @@ class SupportPlaneFinder {
  public:
   explicit SupportPlaneFinder(const SupportPlaneParams& params);
 
-  // `normals` per pixel (NaN: none). `floor_known`: the base frame's z = 0 is the floor, so the
-  // min_height_m limit applies. `inlier_mask` receives 1 for plane inliers, 2 for those with a horizontal normal (reused).
-  void find(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals, bool floor_known, SupportPlane& out,
-            std::vector<std::uint8_t>& inlier_mask);
+  // `horizontal[i]` != 0 where the normal is within max_tilt_deg of +z. `floor_known`: the base
+  // frame's z = 0 is the floor, so the min_height_m limit applies. Reused outputs: `inlier_mask`
+  // 1 for plane inliers, 2 for those that are horizontal too; `height` the signed distance of
+  // every point to the plane (NaN for invalid points) when a plane was found.
+  void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, bool floor_known,
+            SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height);
 
-  // The dominant plane among points whose normal is within `max_angle_rad` of `up` (any height,
-  // any distance). Used to estimate the camera pose when it is unknown.
-  bool dominant_plane(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals, const Vec3d& up,
+  // The dominant plane among the points marked in `facing_up` (normal within `max_angle_rad` of
+  // `up`; any height, any distance). Used to estimate the camera pose when it is unknown.
+  bool dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up, const Vec3d& up,
                       double max_angle_rad, Plane& plane);
 
  private:
@@ -60,7 +62,7 @@ class SupportPlaneFinder {
 
   SupportPlaneParams params_;
   std::vector<int> candidates_, sample_;      // reused per frame
-  std::vector<int> cell_parent_, cell_count_;  // union-find over the coarse inlier grid
+  std::vector<int> cell_parent_, cell_count_, region_count_;  // union-find over the coarse inlier grid
   std::vector<Vec2d> hull_points_;
 };
 

@@ -102,23 +102,30 @@ void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_
   r.timing = StageTimings{};
   r.timing.cloud_ms = cloud_ms;
 
+  // With a known pose, the normals' pass marks the horizontal points directly. Without one, it
+  // marks the points facing the image's up (-y in the camera frame) to estimate the pose from.
+  const double max_up_angle = params_.max_up_angle_deg * std::numbers::pi / 180.0;
+  const float cos_tilt = float(std::cos(params_.support_plane.max_tilt_deg * std::numbers::pi / 180.0));
   double t = now_ms();
-  normal_estimator_.compute(cloud_, normals_, focal_px);
+  normal_estimator_.compute(cloud_, pose_known ? Vec3f(Vec3f::UnitZ()) : Vec3f(-Vec3f::UnitY()),
+                            pose_known ? cos_tilt : float(std::cos(max_up_angle)), normals_, facing_up_, focal_px);
   r.timing.normals_ms = now_ms() - t;
 
   if (!pose_known) {
-    // In the camera frame the image's up is -y. The dominant plane facing that way is the support
-    // surface; it defines the base frame (z up, origin under the camera, on the plane).
+    // The dominant plane facing up is the support surface; it defines the base frame (z up,
+    // origin under the camera, on the plane).
     t = now_ms();
     perception::Plane plane;
-    const double max_angle = params_.max_up_angle_deg * std::numbers::pi / 180.0;
-    if (plane_finder_.dominant_plane(cloud_, normals_, -Vec3d::UnitY(), max_angle, plane)) {
+    if (plane_finder_.dominant_plane(cloud_, facing_up_, -Vec3d::UnitY(), max_up_angle, plane)) {
       r.T_base_camera = perception::base_from_plane(plane);
       r.pose_estimated = true;
       transform_cloud(r.T_base_camera, cloud_);
       const Eigen::Matrix3f R = r.T_base_camera.linear().cast<float>();
-      for (auto& n : normals_)
+      for (std::size_t i = 0; i < normals_.size(); ++i) {
+        Vec3f& n = normals_[i];
         if (n == n) n = R * n;
+        facing_up_[i] = n.z() >= cos_tilt;  // NaN compares false
+      }
     } else {
       r.T_base_camera = Pose::Identity();
       r.pose_reason = "no plane facing up in the image: the camera pose cannot be estimated";
@@ -128,7 +135,7 @@ void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_
 
   t = now_ms();
   if (pose_known || r.pose_estimated) {
-    plane_finder_.find(cloud_, normals_, pose_known, r.plane, r.plane_mask);
+    plane_finder_.find(cloud_, facing_up_, pose_known, r.plane, r.plane_mask, height_);
   } else {
     r.plane = perception::SupportPlane{};
     r.plane.reason = r.pose_reason;
@@ -138,7 +145,7 @@ void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_
   r.timing.plane_ms = now_ms() - t;
 
   t = now_ms();
-  object_extractor_.extract(cloud_, r.plane, params_.support_plane.max_distance_m, r.objects, r.labels, r.num_candidates);
+  object_extractor_.extract(cloud_, r.plane, height_, params_.support_plane.max_distance_m, focal_px, r.objects, r.labels, r.num_candidates);
   r.timing.objects_ms = now_ms() - t;
   r.timing.total_ms = now_ms() - start;
 }

@@ -69,6 +69,8 @@ class Pipeline {
   perception::ObjectExtractor object_extractor_;
   OrganizedCloud cloud_;
   std::vector<Vec3f> normals_;
+  std::vector<std::uint8_t> facing_up_;  // horizontal points (or, pose unknown, those facing the image's up)
+  std::vector<float> height_;            // signed distance to the support plane per pixel
   SegmentationResult result_;
 };
 
