@@ -10,6 +10,8 @@ void ObjectParams::visit(ParamVisitor& v) {
   v.field("min_height_m", min_height_m, "least height above the plane (3 x 3 smoothed) of an object point");
   v.field("max_height_m", max_height_m, "most height above the plane of an object point");
   v.field("hull_margin_m", hull_margin_m, "shrink the plane's convex hull by this before the inside test (shelf walls)");
+  v.field("hull_extension_m", hull_extension_m,
+          "points this far beyond the shrunk hull join objects that are mostly inside it (occluded table corners)");
   v.field("cluster_tolerance_m", cluster_tolerance_m, "points closer than this (plus the depth term) are one object");
   v.field("cluster_tolerance_per_m2", cluster_tolerance_per_m2, "depth term of the tolerance: this times depth squared");
   v.field("cluster_tolerance_per_px", cluster_tolerance_per_px,
@@ -22,6 +24,7 @@ void ObjectParams::validate() const {
   check::positive("objects.min_height_m", min_height_m);
   check::less("objects.min_height_m", min_height_m, "objects.max_height_m", max_height_m);
   check::non_negative("objects.hull_margin_m", hull_margin_m);
+  check::non_negative("objects.hull_extension_m", hull_extension_m);
   check::positive("objects.cluster_tolerance_m", cluster_tolerance_m);
   check::non_negative("objects.cluster_tolerance_per_m2", cluster_tolerance_per_m2);
   check::non_negative("objects.cluster_tolerance_per_px", cluster_tolerance_per_px);
@@ -48,7 +51,11 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   // its 3 x 3 mean height above the minimum: a pen 1 cm high stands out of sensor noise and
   // disparity steps after smoothing, while the raw height keeps the table pixels beside tall
   // objects out. Only the few pixels passing the raw test pay for the mean.
-  const ConvexRegion region(support.hull, params_.hull_margin_m);
+  // Inside the shrunk hull a point is "core"; in a band beyond it, "fringe". A cluster stays when
+  // most of it is core, and keeps its fringe: an object in front of the table's corner hides that
+  // corner, cutting the visible table's hull through the object's foot.
+  const ConvexRegion core_region(support.hull, params_.hull_margin_m);
+  const ConvexRegion outer_region(support.hull, -params_.hull_extension_m);
   const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
   const float raw_min = 0.5f * min_h;
   const float max_r2 = float(max_distance_m * max_distance_m);
@@ -69,22 +76,29 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       const Vec3f& p = cloud.points[i];
       if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
       const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
-      if (!region.contains(foot.head<2>())) continue;
-      mask_[i] = 1;
+      const Vec2d xy = foot.head<2>();
+      if (core_region.contains(xy)) mask_[i] = 1;
+      else if (outer_region.contains(xy)) mask_[i] = 2;
+      else continue;
       ++num_candidates;
     }
 
   const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
                                                  params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
   clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
-  objects.resize(clusters_.size());
-  for (std::size_t k = 0; k < clusters_.size(); ++k) {
-    ObjectSegment& object = objects[k];
-    object.id = int(k) + 1;
-    object.pixels.swap(clusters_[k]);  // keep both buffers' capacity for the next frame
+  std::size_t kept = 0;
+  for (auto& cluster : clusters_) {
+    std::size_t core = 0;
+    for (int i : cluster) core += mask_[i] == 1;
+    if (2 * core < cluster.size()) continue;
+    if (objects.size() <= kept) objects.emplace_back();
+    ObjectSegment& object = objects[kept++];
+    object.id = int(kept);
+    object.pixels.swap(cluster);  // keep both buffers' capacity for the next frame
     for (int i : object.pixels) labels[i] = std::uint16_t(object.id);
     describe(cloud, plane, object);
   }
+  objects.resize(kept);
 }
 
 void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object) {

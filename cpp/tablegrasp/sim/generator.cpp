@@ -442,7 +442,14 @@ class Generator {
     }
   }
 
-  const std::string& random_type() { return kRandomObjects[uniform_int(0, int(kRandomObjects.size()) - 1)]; }
+  // Any type; on the far table none lower than 3 cm: a 1 cm pen at 2.5 m is below the sensor's
+  // noise (sigma 1 cm there), so it is no fair test of the perception.
+  const std::string& random_type() {
+    for (;;) {
+      const std::string& type = kRandomObjects[uniform_int(0, int(kRandomObjects.size()) - 1)];
+      if (family_ != Family::kFarTable || (type != "pen" && type != "cloth")) return type;
+    }
+  }
 
   Family family_;
   SceneParams params_;
