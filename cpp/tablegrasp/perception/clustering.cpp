@@ -53,6 +53,36 @@ void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector
     }
   }
 
+  // Border pass: a pixel with a 4-neighbour outside its cluster also meets every candidate of
+  // another cluster within the image radius its tolerance can reach at its depth. This joins
+  // what the fixed window misses (points close in 3D but a few pixels apart, e.g. across a
+  // dropout line), so that no cluster that a 3D Euclidean clustering keeps whole is split.
+  const float inv_focal = float(1.0 / tolerance.focal_px);
+  for (int i : members_) {
+    const int v = i / W, u = i - v * W;
+    const int ri = root(i);
+    const bool border = u == 0 || v == 0 || u + 1 == W || v + 1 == H || parent_[i - 1] < 0 || root(i - 1) != ri ||
+                        parent_[i + 1] < 0 || root(i + 1) != ri || parent_[i - W] < 0 || root(i - W) != ri ||
+                        parent_[i + W] < 0 || root(i + W) != ri;
+    if (!border) continue;
+    const float z = cloud.depth_m[i];
+    const float reach = base + quadratic * z * z;
+    const int K = std::min(8, int(std::ceil(reach / (z * inv_focal))));
+    if (K <= k) continue;  // the first pass saw all of it
+    const Vec3f& p = cloud.points[i];
+    for (int dv = -K; dv <= K; ++dv) {
+      if (v + dv < 0 || v + dv >= H) continue;
+      for (int du = -K; du <= K; ++du) {
+        if (u + du < 0 || u + du >= W) continue;
+        const int j = i + dv * W + du;
+        if (parent_[j] < 0 || root(j) == root(i)) continue;
+        const float zn = std::min(z, cloud.depth_m[j]);
+        const float limit = base + quadratic * zn * zn;
+        if ((cloud.points[j] - p).squaredNorm() <= limit * limit) join(i, j);
+      }
+    }
+  }
+
   // Gather: count per root, keep the large ones, fill in row order.
   slot_.assign(n, 0);
   for (int i : members_) ++slot_[root(i)];

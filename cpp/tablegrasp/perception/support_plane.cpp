@@ -80,7 +80,7 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
 }
 
 void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal,
-                              bool floor_known, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
+                              bool apply_min_height, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
                               std::vector<float>& height) {
   out.found = false;
   out.reason.clear();
@@ -90,7 +90,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
 
   const float cos_tilt = float(std::cos(params_.max_tilt_deg * std::numbers::pi / 180.0));
   const float max_z = float(params_.max_height_m);
-  const float min_z = floor_known ? float(params_.min_height_m) : -std::numeric_limits<float>::infinity();
+  const float min_z = apply_min_height ? float(params_.min_height_m) : -std::numeric_limits<float>::infinity();
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
   candidates_.clear();
   for (int i = 0; i < cloud.size(); ++i) {
@@ -210,13 +210,13 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
 }
 
 bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up,
-                                        const Vec3d& up, double max_angle_rad, Plane& plane) {
+                                        const Vec3d& up, double max_angle_rad, Plane& plane, int& support) {
   const float min_cos = float(std::cos(max_angle_rad));
   candidates_.clear();
   for (int i = 0; i < cloud.size(); ++i)
     if (facing_up[i]) candidates_.push_back(i);
+  support = 0;
   if (int(candidates_.size()) < params_.min_inliers) return false;
-  int support = 0;
   return ransac(cloud, up, min_cos, plane, support) && support >= params_.min_inliers;
 }
 

@@ -43,17 +43,19 @@ class SupportPlaneFinder {
  public:
   explicit SupportPlaneFinder(const SupportPlaneParams& params);
 
-  // `horizontal[i]` != 0 where the normal is within max_tilt_deg of +z. `floor_known`: the base
-  // frame's z = 0 is the floor, so the min_height_m limit applies. Reused outputs: `inlier_mask`
+  // `horizontal[i]` != 0 where the normal is within max_tilt_deg of +z. `apply_min_height`: the
+  // base frame's z = 0 is the floor (or the dominant plane below), so points lower than
+  // min_height_m are ignored. Reused outputs: `inlier_mask`
   // 1 for plane inliers, 2 for those that are horizontal too; `height` the signed distance of
   // every point to the plane (NaN for invalid points) when a plane was found.
-  void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, bool floor_known,
+  void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, bool apply_min_height,
             SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height);
 
   // The dominant plane among the points marked in `facing_up` (normal within `max_angle_rad` of
-  // `up`; any height, any distance). Used to estimate the camera pose when it is unknown.
+  // `up`; any height, any distance), and how many of them it holds. Used to estimate the camera
+  // pose when it is unknown.
   bool dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up, const Vec3d& up,
-                      double max_angle_rad, Plane& plane);
+                      double max_angle_rad, Plane& plane, int& support);
 
  private:
   bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);

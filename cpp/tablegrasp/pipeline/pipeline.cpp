@@ -26,6 +26,10 @@ void PipelineParams::validate() const {
 
 namespace {
 
+// Pose unknown: a plane above the dominant one is the support surface when it holds at least this
+// share of the dominant plane's horizontal points (a table above the floor, not a box's top).
+constexpr double kShareAboveDominant = 0.2;
+
 double now_ms() {
   using namespace std::chrono;
   return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
@@ -112,11 +116,13 @@ void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_
   r.timing.normals_ms = now_ms() - t;
 
   if (!pose_known) {
-    // The dominant plane facing up is the support surface; it defines the base frame (z up,
-    // origin under the camera, on the plane).
+    // The dominant plane facing up defines the base frame (z up, origin under the camera, on the
+    // plane). It may be the floor with a table above it: the table is taken when a horizontal
+    // plane at least min_height_m above holds a fair share of the dominant one's points.
     t = now_ms();
     perception::Plane plane;
-    if (plane_finder_.dominant_plane(cloud_, facing_up_, -Vec3d::UnitY(), max_up_angle, plane)) {
+    int dominant_support = 0;
+    if (plane_finder_.dominant_plane(cloud_, facing_up_, -Vec3d::UnitY(), max_up_angle, plane, dominant_support)) {
       r.T_base_camera = perception::base_from_plane(plane);
       r.pose_estimated = true;
       transform_cloud(r.T_base_camera, cloud_);
@@ -131,15 +137,19 @@ void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_
       r.pose_reason = "no plane facing up in the image: the camera pose cannot be estimated";
     }
     r.timing.pose_ms = now_ms() - t;
-  }
-
-  t = now_ms();
-  if (pose_known || r.pose_estimated) {
-    plane_finder_.find(cloud_, facing_up_, pose_known, r.plane, r.plane_mask, height_);
+    t = now_ms();
+    if (r.pose_estimated) {
+      plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_);
+      if (!r.plane.found || r.plane.ransac_inliers < kShareAboveDominant * dominant_support)
+        plane_finder_.find(cloud_, facing_up_, false, r.plane, r.plane_mask, height_);
+    } else {
+      r.plane = perception::SupportPlane{};
+      r.plane.reason = r.pose_reason;
+      r.plane_mask.assign(cloud_.size(), 0);
+    }
   } else {
-    r.plane = perception::SupportPlane{};
-    r.plane.reason = r.pose_reason;
-    r.plane_mask.assign(cloud_.size(), 0);
+    t = now_ms();
+    plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_);
   }
   if (cloud_.num_valid == 0) r.plane.reason = "no valid depth in the frame";
   r.timing.plane_ms = now_ms() - t;
