@@ -1,0 +1,8 @@
+add_executable(tablegrasp_bench bench_segmentation.cpp)
+target_link_libraries(tablegrasp_bench PRIVATE tablegrasp_pipeline tablegrasp_sim benchmark::benchmark)
+if(TABLEGRASP_WITH_PCL)
+  find_package(PCL 1.13 REQUIRED COMPONENTS common features segmentation surface search kdtree filters sample_consensus)
+  target_compile_definitions(tablegrasp_bench PRIVATE TABLEGRASP_WITH_PCL)
+  target_include_directories(tablegrasp_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(tablegrasp_bench PRIVATE ${PCL_LIBRARIES})
+endif()

@@ -29,30 +29,30 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, c
   const float inv_fx = float(1.0 / intrinsics.fx), cx = float(intrinsics.cx);
 
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float scale = float(depth.depth_scale_m());
-  const bool u16 = depth.encoding() == DepthEncoding::kUint16;
   int num_valid = 0;
-  for (int v = 0; v < height; ++v) {
-    const Vec3f row_term = R.col(1) * float((v - intrinsics.cy) / intrinsics.fy) + R.col(2);
-    const int row = v * width;
-    for (int u = 0; u < width; ++u) {
-      // Depth of the pixel in metres; NaN when invalid (0, or NaN/negative float).
-      float z;
-      if (u16) {
-        const std::uint16_t raw = depth.uint16_data()[row + u];
-        z = raw ? float(raw) * scale : nan;
-      } else {
-        const float d = depth.float_data()[row + u];
-        z = d > 0.0f ? d : nan;
-      }
-      cloud.depth_m[row + u] = z;
-      if (z == z) {
-        cloud.points[row + u] = t + z * (((float(u) - cx) * inv_fx) * col_axis + row_term);
-        ++num_valid;
-      } else {
-        cloud.points[row + u] = Vec3f::Constant(nan);
+  // One loop per encoding; `metres(k)` gives pixel k's depth or NaN.
+  const auto project_all = [&](auto metres) {
+    for (int v = 0; v < height; ++v) {
+      const Vec3f row_term = R.col(1) * float((v - intrinsics.cy) / intrinsics.fy) + R.col(2);
+      const int row = v * width;
+      Vec3f* out = cloud.points.data() + row;
+      float* out_z = cloud.depth_m.data() + row;
+      for (int u = 0; u < width; ++u) {
+        const float z = metres(row + u);
+        out_z[u] = z;
+        const bool ok = z == z;
+        num_valid += ok;
+        out[u] = ok ? Vec3f(t + z * (((float(u) - cx) * inv_fx) * col_axis + row_term)) : Vec3f::Constant(nan);
       }
     }
+  };
+  if (depth.encoding() == DepthEncoding::kUint16) {
+    const std::uint16_t* raw = depth.uint16_data().data();
+    const float scale = float(depth.depth_scale_m());
+    project_all([&](int k) { return raw[k] ? float(raw[k]) * scale : nan; });
+  } else {
+    const float* metres = depth.float_data().data();
+    project_all([&](int k) { return metres[k] > 0.0f ? metres[k] : nan; });
   }
   cloud.num_valid = num_valid;
 }

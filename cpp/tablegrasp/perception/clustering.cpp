@@ -10,6 +10,7 @@ void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector
                                   std::vector<std::vector<int>>& clusters) {
   const int W = cloud.width, H = cloud.height, n = cloud.size();
   parent_.resize(n);
+  first_root_.resize(n);
   const float base = float(tolerance.base_m), quadratic = float(tolerance.per_m2);
   const float per_pixel = float(tolerance.per_pixel / tolerance.focal_px);
   const auto root = [this](int i) {
@@ -58,24 +59,25 @@ void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector
   // what the fixed window misses (points close in 3D but a few pixels apart, e.g. across a
   // dropout line), so that no cluster that a 3D Euclidean clustering keeps whole is split.
   const float inv_focal = float(1.0 / tolerance.focal_px);
+  for (int i : members_) first_root_[i] = root(i);  // labels after the first pass, flat
+  const auto first = [&](int j) { return parent_[j] < 0 ? -1 : first_root_[j]; };
   for (int i : members_) {
     const int v = i / W, u = i - v * W;
-    const int ri = root(i);
-    const bool border = u == 0 || v == 0 || u + 1 == W || v + 1 == H || parent_[i - 1] < 0 || root(i - 1) != ri ||
-                        parent_[i + 1] < 0 || root(i + 1) != ri || parent_[i - W] < 0 || root(i - W) != ri ||
-                        parent_[i + W] < 0 || root(i + W) != ri;
+    const int li = first_root_[i];
+    const bool border = u == 0 || v == 0 || u + 1 == W || v + 1 == H || first(i - 1) != li || first(i + 1) != li ||
+                        first(i - W) != li || first(i + W) != li;
     if (!border) continue;
     const float z = cloud.depth_m[i];
     const float reach = base + quadratic * z * z;
     const int K = std::min(8, int(std::ceil(reach / (z * inv_focal))));
     if (K <= k) continue;  // the first pass saw all of it
     const Vec3f& p = cloud.points[i];
-    for (int dv = -K; dv <= K; ++dv) {
-      if (v + dv < 0 || v + dv >= H) continue;
-      for (int du = -K; du <= K; ++du) {
-        if (u + du < 0 || u + du >= W) continue;
-        const int j = i + dv * W + du;
-        if (parent_[j] < 0 || root(j) == root(i)) continue;
+    for (int dv = std::max(-K, -v); dv <= K && v + dv < H; ++dv) {
+      const int row = i + dv * W;
+      for (int du = std::max(-K, -u); du <= K && u + du < W; ++du) {
+        const int j = row + du;
+        const int lj = first(j);
+        if (lj < 0 || lj == li) continue;
         const float zn = std::min(z, cloud.depth_m[j]);
         const float limit = base + quadratic * zn * zn;
         if ((cloud.points[j] - p).squaredNorm() <= limit * limit) join(i, j);

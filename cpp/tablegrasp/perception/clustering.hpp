@@ -29,7 +29,7 @@ class OrganizedClustering {
                int min_points, int window_px, std::vector<std::vector<int>>& clusters);
 
  private:
-  std::vector<int> parent_, slot_, members_;
+  std::vector<int> parent_, first_root_, slot_, members_;
 };
 
 }  // namespace tablegrasp::perception

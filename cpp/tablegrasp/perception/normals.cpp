@@ -45,6 +45,8 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
   const int ring_rows = std::min(2 * max_r + 2, GH + 1);
   ring_.resize(std::size_t(stride) * ring_rows);
   tangents_.resize(GW);
+  window_top_.assign(max_r + 1, nullptr);
+  window_bottom_.assign(max_r + 1, nullptr);
   const auto ring_row = [&](int integral_row) { return ring_.data() + std::size_t(integral_row % ring_rows) * stride; };
   std::fill_n(ring_row(0), stride, Cell::Zero());  // integral row 0: above the image
 
@@ -116,13 +118,19 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
         if (cloud.valid(int(pixel(gu, gv)))) normal_at(gu, gv, top[gu - r], top[gu + r], bottom[gu - r], bottom[gu + r]);
       continue;
     }
+    // Depth-dependent window: the ring rows of every radius this grid row may use, looked up once.
+    for (int r = 1; r <= max_r; ++r) {
+      window_top_[r] = gv - r >= 0 ? ring_row(gv - r) : nullptr;
+      window_bottom_[r] = gv + r < GH ? ring_row(gv + r) : nullptr;
+    }
     for (int gu = 0; gu < GW; ++gu) {
       const float z = cloud.depth_m[pixel(gu, gv)];
       if (!(z == z)) continue;
       const int r = std::clamp(int(radius_scale / z + 0.5f), 1, max_r);
-      if (gu - r < 0 || gv - r < 0 || gu + r >= GW || gv + r >= GH) continue;
-      normal_at(gu, gv, ring_row(gv - r)[gu - r], ring_row(gv - r)[gu + r], ring_row(gv + r)[gu - r],
-                ring_row(gv + r)[gu + r]);
+      const Cell* top = window_top_[r];
+      const Cell* bottom = window_bottom_[r];
+      if (gu - r < 0 || gu + r >= GW || !top || !bottom) continue;
+      normal_at(gu, gv, top[gu - r], top[gu + r], bottom[gu - r], bottom[gu + r]);
     }
   }
 }

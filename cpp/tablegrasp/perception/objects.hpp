@@ -19,7 +19,7 @@ struct ObjectParams {
   double cluster_tolerance_m = 0.006;       // points closer than this, plus...
   double cluster_tolerance_per_m2 = 0.003;  // ...this times depth squared, plus...
   double cluster_tolerance_per_px = 1.5;    // ...this many pixel footprints per pixel apart, are one object
-  int cluster_window_px = 2;           // image neighbours up to this far are compared
+  int cluster_window_px = 1;           // image neighbours up to this far are compared (a border pass reaches further)
   int min_points = 12;                 // smaller clusters are noise
 
   void visit(ParamVisitor& v);

@@ -1,0 +1,227 @@
+// Segmentation benchmarks: each stage and the whole frame, on generated tabletop frames with five
+// objects at 640x480 and 160x120; with TABLEGRASP_WITH_PCL, the same stages done with PCL 1.13 on
+// the same frames. Run: build/bench/tablegrasp_bench --benchmark_repetitions=10
+//   --benchmark_report_aggregates_only=true   (docs/benchmarks.md)
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "tablegrasp/pipeline/pipeline.hpp"
+#include "tablegrasp/sim/generator.hpp"
+#include "tablegrasp/sim/render.hpp"
+
+#ifdef TABLEGRASP_WITH_PCL
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/filters/project_inliers.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/euclidean_cluster_comparator.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/extract_polygonal_prism_data.h>
+#include <pcl/segmentation/organized_connected_component_segmentation.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/surface/convex_hull.h>
+#endif
+
+namespace tablegrasp {
+namespace {
+
+struct BenchFrame {
+  DepthImage depth;
+  Camera camera;
+};
+
+// A generated tabletop frame with exactly five objects, the same on every run.
+const BenchFrame& frame(int width) {
+  static std::map<int, BenchFrame> frames;  // benchmark fixtures only; the library has no statics
+  auto it = frames.find(width);
+  if (it != frames.end()) return it->second;
+  sim::SceneParams params;
+  params.image_width_px = width;
+  params.image_height_px = width * 3 / 4;
+  for (std::uint64_t seed = 1;; ++seed) {
+    sim::Scene scene = sim::generate_scene(sim::Family::kTabletop, seed, 0, params);
+    if (scene.objects.size() != 5) continue;
+    sim::Rendering r = sim::render(scene, sim::SensorParams{}, seed);
+    return frames[width] = BenchFrame{std::move(r.depth), scene.camera};
+  }
+}
+
+void BM_Pipeline(benchmark::State& state) {
+  const BenchFrame& f = frame(int(state.range(0)));
+  Pipeline pipeline;
+  std::size_t objects = 0;
+  for (auto _ : state) objects = pipeline.segment(f.depth, f.camera).objects.size();
+  state.counters["objects"] = double(objects);
+}
+BENCHMARK(BM_Pipeline)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
+
+void BM_BackProject(benchmark::State& state) {
+  const BenchFrame& f = frame(int(state.range(0)));
+  OrganizedCloud cloud;
+  for (auto _ : state) back_project(f.depth, f.camera.intrinsics, *f.camera.T_base_camera, cloud);
+}
+BENCHMARK(BM_BackProject)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
+
+void BM_Normals(benchmark::State& state) {
+  const BenchFrame& f = frame(int(state.range(0)));
+  OrganizedCloud cloud;
+  back_project(f.depth, f.camera.intrinsics, *f.camera.T_base_camera, cloud);
+  perception::NormalParams params;
+  params.stride_px = int(state.range(1));
+  perception::NormalEstimator estimator(params);
+  std::vector<Vec3f> normals;
+  std::vector<std::uint8_t> facing;
+  for (auto _ : state) estimator.compute(cloud, Vec3f::UnitZ(), 0.94f, normals, facing, f.camera.intrinsics.fx);
+}
+BENCHMARK(BM_Normals)->Args({640, 0})->Args({640, 1})->Args({160, 0})->Unit(benchmark::kMillisecond);
+
+// The per-stage figures as the pipeline measures them inside one run, medians over iterations.
+void BM_Stages(benchmark::State& state) {
+  const BenchFrame& f = frame(int(state.range(0)));
+  Pipeline pipeline;
+  std::vector<double> cloud, normals, plane, objects;
+  for (auto _ : state) {
+    const StageTimings& t = pipeline.segment(f.depth, f.camera).timing;
+    cloud.push_back(t.cloud_ms), normals.push_back(t.normals_ms), plane.push_back(t.plane_ms), objects.push_back(t.objects_ms);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["cloud_ms"] = median(cloud);
+  state.counters["normals_ms"] = median(normals);
+  state.counters["plane_ms"] = median(plane);
+  state.counters["objects_ms"] = median(objects);
+}
+BENCHMARK(BM_Stages)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
+
+#ifdef TABLEGRASP_WITH_PCL
+// The same stages with PCL: integral-image normals, horizontal points, RANSAC plane, convex hull,
+// polygonal prism, then Euclidean (kd-tree) or organized connected-component clustering.
+struct PclStages {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZ>};
+  explicit PclStages(const BenchFrame& f) {
+    OrganizedCloud organized;
+    back_project(f.depth, f.camera.intrinsics, *f.camera.T_base_camera, organized);
+    cloud->width = organized.width;
+    cloud->height = organized.height;
+    cloud->is_dense = false;
+    cloud->resize(std::size_t(organized.size()));
+    for (int i = 0; i < organized.size(); ++i) {
+      const Vec3f& p = organized.points[i];
+      (*cloud)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
+    }
+    cloud->sensor_origin_ = Eigen::Vector4f(float(organized.viewpoint.x()), float(organized.viewpoint.y()),
+                                            float(organized.viewpoint.z()), 1.0f);
+  }
+
+  // Everything up to the object candidates; returns them.
+  pcl::PointIndices::Ptr candidates() {
+    pcl::PointCloud<pcl::Normal> normals;
+    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setNormalEstimationMethod(ne.AVERAGE_3D_GRADIENT);
+    ne.setMaxDepthChangeFactor(0.02f);
+    ne.setNormalSmoothingSize(10.0f);
+    ne.setViewPoint(cloud->sensor_origin_.x(), cloud->sensor_origin_.y(), cloud->sensor_origin_.z());
+    ne.setInputCloud(cloud);
+    ne.compute(normals);
+    pcl::PointIndices::Ptr horizontal(new pcl::PointIndices);
+    const float cos_tilt = float(std::cos(20.0 * std::numbers::pi / 180.0));
+    for (std::size_t i = 0; i < cloud->size(); ++i) {
+      const auto& n = normals[i];
+      const auto& p = (*cloud)[i];
+      if (std::isfinite(n.normal_z) && std::abs(n.normal_z) >= cos_tilt && p.z >= 0.2f && p.z <= 1.0f)
+        horizontal->indices.push_back(int(i));
+    }
+    pcl::SACSegmentation<pcl::PointXYZ> sac;
+    sac.setOptimizeCoefficients(true);
+    sac.setModelType(pcl::SACMODEL_PLANE);
+    sac.setMethodType(pcl::SAC_RANSAC);
+    sac.setDistanceThreshold(0.012);
+    sac.setMaxIterations(50);
+    sac.setInputCloud(cloud);
+    sac.setIndices(horizontal);
+    pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+    pcl::ModelCoefficients::Ptr coefficients(new pcl::ModelCoefficients);
+    sac.segment(*inliers, *coefficients);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr projected(new pcl::PointCloud<pcl::PointXYZ>), hull(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl::ProjectInliers<pcl::PointXYZ> project;
+    project.setModelType(pcl::SACMODEL_PLANE);
+    project.setInputCloud(cloud);
+    project.setIndices(inliers);
+    project.setModelCoefficients(coefficients);
+    project.filter(*projected);
+    pcl::ConvexHull<pcl::PointXYZ> chull;
+    chull.setDimension(2);
+    chull.setInputCloud(projected);
+    chull.reconstruct(*hull);
+    pcl::ExtractPolygonalPrismData<pcl::PointXYZ> prism;
+    prism.setInputCloud(cloud);
+    prism.setInputPlanarHull(hull);
+    prism.setHeightLimits(0.006, 0.6);
+    pcl::PointIndices::Ptr objects(new pcl::PointIndices);
+    prism.segment(*objects);
+    return objects;
+  }
+};
+
+void BM_PclEuclidean(benchmark::State& state) {
+  PclStages pcl_stages(frame(int(state.range(0))));
+  std::size_t clusters = 0;
+  for (auto _ : state) {
+    const pcl::PointIndices::Ptr objects = pcl_stages.candidates();
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    ec.setClusterTolerance(0.012);
+    ec.setMinClusterSize(12);
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(pcl_stages.cloud);
+    ec.setIndices(objects);
+    std::vector<pcl::PointIndices> found;
+    ec.extract(found);
+    clusters = found.size();
+  }
+  state.counters["objects"] = double(clusters);
+}
+BENCHMARK(BM_PclEuclidean)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
+
+void BM_PclOrganized(benchmark::State& state) {
+  PclStages pcl_stages(frame(int(state.range(0))));
+  std::size_t clusters = 0;
+  for (auto _ : state) {
+    const pcl::PointIndices::Ptr objects = pcl_stages.candidates();
+    pcl::PointCloud<pcl::Label>::Ptr labels(new pcl::PointCloud<pcl::Label>);
+    labels->width = pcl_stages.cloud->width;
+    labels->height = pcl_stages.cloud->height;
+    labels->resize(pcl_stages.cloud->size());
+    for (auto& l : *labels) l.label = 1;
+    for (int i : objects->indices) (*labels)[i].label = 0;
+    auto exclude = std::make_shared<std::set<std::uint32_t>>(std::set<std::uint32_t>{1});
+    auto comparator = std::make_shared<pcl::EuclideanClusterComparator<pcl::PointXYZ, pcl::Label>>();
+    comparator->setInputCloud(pcl_stages.cloud);
+    comparator->setLabels(labels);
+    comparator->setExcludeLabels(exclude);
+    comparator->setDistanceThreshold(0.012f, false);
+    pcl::OrganizedConnectedComponentSegmentation<pcl::PointXYZ, pcl::Label> occ(comparator);
+    occ.setInputCloud(pcl_stages.cloud);
+    pcl::PointCloud<pcl::Label> out;
+    std::vector<pcl::PointIndices> found;
+    occ.segment(out, found);
+    clusters = 0;
+    for (const auto& c : found) clusters += c.indices.size() >= 12;
+  }
+  state.counters["objects"] = double(clusters);
+}
+BENCHMARK(BM_PclOrganized)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
+#endif
+
+}  // namespace
+}  // namespace tablegrasp
+
+BENCHMARK_MAIN();
