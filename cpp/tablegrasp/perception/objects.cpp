@@ -18,6 +18,7 @@ void ObjectParams::visit(ParamVisitor& v) {
           "resolution term of the tolerance: this times the pixel footprint (depth / focal) per pixel apart");
   v.field("cluster_window_px", cluster_window_px, "image neighbours up to this many pixels away are compared");
   v.field("min_points", min_points, "clusters with fewer points are dropped as noise");
+  v.field("min_size_m", min_size_m, "clusters covering less visible surface than a square of this side are dropped");
 }
 
 void ObjectParams::validate() const {
@@ -31,6 +32,7 @@ void ObjectParams::validate() const {
   if (cluster_window_px < 1 || cluster_window_px > 10)
     check::fail("objects.cluster_window_px", cluster_window_px, "must be in [1, 10]");
   if (min_points < 1) check::fail("objects.min_points", min_points, "must be >= 1");
+  check::non_negative("objects.min_size_m", min_size_m);
 }
 
 ObjectExtractor::ObjectExtractor(const ObjectParams& params) : params_(params) { params_.validate(); }
@@ -86,11 +88,19 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
                                                  params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
   clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
+  // A cluster stays when most of it is core and it covers enough visible surface: the pixel
+  // footprints (z / f)^2 add up to at least min_size_m^2, whatever the resolution.
+  const double inv_f2 = 1.0 / (tolerance.focal_px * tolerance.focal_px);
+  const double min_area = params_.min_size_m * params_.min_size_m;
   std::size_t kept = 0;
   for (auto& cluster : clusters_) {
     std::size_t core = 0;
-    for (int i : cluster) core += mask_[i] == 1;
-    if (2 * core < cluster.size()) continue;
+    double area = 0.0;
+    for (int i : cluster) {
+      core += mask_[i] == 1;
+      area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
+    }
+    if (2 * core < cluster.size() || area < min_area) continue;
     if (objects.size() <= kept) objects.emplace_back();
     ObjectSegment& object = objects[kept++];
     object.id = int(kept);

@@ -20,7 +20,8 @@ struct ObjectParams {
   double cluster_tolerance_per_m2 = 0.003;  // ...this times depth squared, plus...
   double cluster_tolerance_per_px = 1.5;    // ...this many pixel footprints per pixel apart, are one object
   int cluster_window_px = 1;           // image neighbours up to this far are compared (a border pass reaches further)
-  int min_points = 12;                 // smaller clusters are noise
+  int min_points = 8;                  // smaller clusters are noise...
+  double min_size_m = 0.015;           // ...and so are those covering less visible surface than this squared
 
   void visit(ParamVisitor& v);
   void validate() const;

@@ -235,7 +235,8 @@ class Generator {
     const double depth = uniform(0.35, 0.45), width = uniform(0.8, 1.0);
     place_camera(camera_height, pitch_for(camera_height - height));
     const double pitch = std::asin(-scene_.camera.T_base_camera->linear()(2, 2));
-    const double near_edge = std::max(0.3, (camera_height - height) / std::tan(pitch) - depth * uniform(0.4, 0.6));
+    // Far enough back for the whole board, corners included, to be in view (the objects stand there).
+    const double near_edge = std::max(0.75, (camera_height - height) / std::tan(pitch) - depth * uniform(0.4, 0.6));
     const Vec2d centre = Eigen::Rotation2Dd(camera_yaw_) * Vec2d(near_edge + depth / 2, uniform(-0.1, 0.1));
     table_.T_base_surface = planar_pose(centre.x(), centre.y(), height, camera_yaw_);
     table_.depth_m = depth;
