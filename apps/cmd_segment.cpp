@@ -62,7 +62,7 @@ void print_summary(const SegmentationResult& r) {
     std::cout << "  " << o.id << ": " << o.pixels.size() << " points at [" << o.centroid.x() << ", " << o.centroid.y()
               << ", " << o.centroid.z() << "] m, " << o.extent_m.x() << " x " << o.extent_m.y() << " x "
               << o.extent_m.z() << " m\n";
-  std::cout << "time: " << std::setprecision(2) << r.timing.total_ms << " ms (cloud " << r.timing.cloud_ms
+  std::cout << "time (one cold frame; see tablegrasp bench): " << std::setprecision(2) << r.timing.total_ms << " ms (cloud " << r.timing.cloud_ms
             << ", normals " << r.timing.normals_ms << ", plane " << r.timing.plane_ms << ", objects "
             << r.timing.objects_ms << ")\n";
 }

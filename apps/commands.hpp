@@ -9,5 +9,6 @@ std::function<int()> add_synth_command(CLI::App& app);
 std::function<int()> add_info_command(CLI::App& app);
 std::function<int()> add_segment_command(CLI::App& app);
 std::function<int()> add_bench_command(CLI::App& app);
+std::function<int()> add_params_command(CLI::App& app);
 
 }  // namespace tablegrasp::app

@@ -165,6 +165,7 @@ struct PclStages {
     prism.setInputCloud(cloud);
     prism.setInputPlanarHull(hull);
     prism.setHeightLimits(0.006, 0.6);
+    prism.setViewPoint(cloud->sensor_origin_.x(), cloud->sensor_origin_.y(), cloud->sensor_origin_.z());  // "above" faces the camera
     pcl::PointIndices::Ptr objects(new pcl::PointIndices);
     prism.segment(*objects);
     return objects;
@@ -202,7 +203,8 @@ void BM_PclOrganized(benchmark::State& state) {
     labels->resize(pcl_stages.cloud->size());
     for (auto& l : *labels) l.label = 1;
     for (int i : objects->indices) (*labels)[i].label = 0;
-    auto exclude = std::make_shared<std::set<std::uint32_t>>(std::set<std::uint32_t>{1});
+    // PCL 1.13's comparator joins only points whose labels ARE in its "exclude" set.
+    auto exclude = std::make_shared<std::set<std::uint32_t>>(std::set<std::uint32_t>{0});
     auto comparator = std::make_shared<pcl::EuclideanClusterComparator<pcl::PointXYZ, pcl::Label>>();
     comparator->setInputCloud(pcl_stages.cloud);
     comparator->setLabels(labels);

@@ -98,7 +98,7 @@ class JsonWriter final : public ParamVisitor {
 };
 
 constexpr std::pair<const char*, const char*> kUnitSuffixes[] = {
-    {"_per_m", "1/m"}, {"_m", "m"}, {"_deg", "deg"}, {"_px", "px"}, {"_s", "s"}, {"_fraction", "0..1"}};
+    {"_per_m2", "1/m"}, {"_per_px", "per px"}, {"_per_m", "1/m"}, {"_m", "m"}, {"_deg", "deg"}, {"_px", "px"}, {"_s", "s"}, {"_fraction", "0..1"}};
 
 std::string unit_of(std::string_view name) {
   for (const auto& [suffix, unit] : kUnitSuffixes) {

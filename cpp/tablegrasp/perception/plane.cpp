@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 
 namespace tablegrasp::perception {
 
@@ -36,6 +37,26 @@ std::vector<Vec2d> convex_hull(std::vector<Vec2d> points) {
   }
   hull.resize(k - 1);
   return hull;
+}
+
+std::vector<Vec2d> simplify_convex_polygon(std::vector<Vec2d> polygon, double tolerance) {
+  bool changed = true;
+  while (changed && polygon.size() > 3) {
+    changed = false;
+    for (std::size_t i = 0; i < polygon.size() && polygon.size() > 3; ++i) {
+      const Vec2d& a = polygon[(i + polygon.size() - 1) % polygon.size()];
+      const Vec2d& b = polygon[(i + 1) % polygon.size()];
+      const Vec2d ab = b - a;
+      const double length = ab.norm();
+      if (length < 1e-12) continue;
+      const Vec2d ap = polygon[i] - a;
+      if (std::abs(ab.x() * ap.y() - ab.y() * ap.x()) / length < tolerance) {
+        polygon.erase(polygon.begin() + std::ptrdiff_t(i));
+        changed = true;
+      }
+    }
+  }
+  return polygon;
 }
 
 ConvexRegion::ConvexRegion(const std::vector<Vec2d>& hull, double margin) {

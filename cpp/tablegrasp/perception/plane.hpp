@@ -54,6 +54,10 @@ class PlaneAccumulator {
 // Convex hull of 2D points (Andrew's monotone chain), counter-clockwise, without collinear points.
 std::vector<Vec2d> convex_hull(std::vector<Vec2d> points);
 
+// Drops the vertices of a convex polygon that lie within `tolerance` of the line through their
+// neighbours (the polygon shrinks by less than that), so that inside tests have fewer edges.
+std::vector<Vec2d> simplify_convex_polygon(std::vector<Vec2d> polygon, double tolerance);
+
 // A convex polygon shrunk by `margin` (> 0 inwards) for inside tests.
 class ConvexRegion {
  public:

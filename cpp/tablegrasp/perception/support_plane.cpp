@@ -6,6 +6,11 @@
 
 namespace tablegrasp::perception {
 
+namespace {
+constexpr int kCell = 4;                  // pixels per side of the cells of the hull's region search
+constexpr double kHullTolerance_m = 0.004;  // hull vertices this close to their neighbours' line go
+}  // namespace
+
 void SupportPlaneParams::visit(ParamVisitor& v) {
   v.field("max_tilt_deg", max_tilt_deg, "horizontal points: normal within this angle of +z; also bounds the plane's tilt");
   v.field("max_height_m", max_height_m, "search space: ignore points higher than this");
@@ -118,17 +123,26 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   // Height of every point; inliers among all valid points of the search space (non-horizontal
   // normals included).
   const float threshold = float(params_.inlier_distance_m);
+  // The same pass counts the inliers of each 4 x 4 cell for the hull's region search.
   height.resize(cloud.size());
   const PlaneF plane_f(plane);
-  for (int i = 0; i < cloud.size(); ++i) {
-    const Vec3f& p = cloud.points[i];
-    const float h = height[i] = plane_f.signed_distance(p);  // NaN for invalid points
-    if (!(std::abs(h) <= threshold)) continue;
-    if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
-    // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near the
-    // plane but not horizontal, and would stretch it.
-    inlier_mask[i] = horizontal[i] ? 2 : 1;
-    ++out.num_inliers;
+  const int W = cloud.width, H = cloud.height;
+  const int cw = (W + kCell - 1) / kCell, ch = (H + kCell - 1) / kCell;
+  cell_count_.assign(std::size_t(cw) * ch, 0);
+  for (int v = 0; v < H; ++v) {
+    int* counts = cell_count_.data() + std::size_t(v / kCell) * cw;
+    for (int u = 0; u < W; ++u) {
+      const int i = v * W + u;
+      const Vec3f& p = cloud.points[i];
+      const float h = height[i] = plane_f.signed_distance(p);  // NaN for invalid points
+      if (!(std::abs(h) <= threshold)) continue;
+      if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
+      // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near the
+      // plane but not horizontal, and would stretch it.
+      inlier_mask[i] = horizontal[i] ? 2 : 1;
+      ++out.num_inliers;
+      ++counts[u / kCell];
+    }
   }
   hull_of_largest_region(cloud, inlier_mask, out);
   if (out.hull.size() < 3) {
@@ -148,16 +162,9 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   // Connected inlier regions on a coarse grid of cells (4 x 4 pixels), so that a far surface at the
   // same height (another table, a chair) does not stretch the hull. Within the largest region only
   // the horizontal inliers (mask 2) give hull points.
-  constexpr int kCell = 4;
   const int W = cloud.width, H = cloud.height;
   const int cw = (W + kCell - 1) / kCell, ch = (H + kCell - 1) / kCell;
-  cell_parent_.assign(std::size_t(cw) * ch, -1);  // -1: no inlier in the cell
-  cell_count_.assign(std::size_t(cw) * ch, 0);     // inlier pixels per cell
-  for (int v = 0; v < H; ++v) {
-    const std::uint8_t* row = mask.data() + std::size_t(v) * W;
-    int* counts = cell_count_.data() + std::size_t(v / kCell) * cw;
-    for (int u = 0; u < W; ++u) counts[u / kCell] += row[u] != 0;
-  }
+  cell_parent_.assign(std::size_t(cw) * ch, -1);  // -1: no inlier in the cell (counted in find)
   for (std::size_t c = 0; c < cell_count_.size(); ++c)
     if (cell_count_[c]) cell_parent_[c] = int(c);
   const auto root = [this](int c) {
@@ -206,7 +213,7 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
       hull_points_.push_back(on_plane.head<2>());
     }
   }
-  out.hull = convex_hull(hull_points_);
+  out.hull = simplify_convex_polygon(convex_hull(hull_points_), kHullTolerance_m);
 }
 
 bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up,
