@@ -21,7 +21,7 @@ struct SupportPlaneParams {
   double inlier_distance_m = 0.012;  // a point within this of the plane is on it
   int max_iterations = 50;           // RANSAC hypotheses
   int score_sample_points = 1500;    // hypotheses are scored on this many horizontal points
-  int min_inliers = 150;             // fewer horizontal inliers: no plane
+  int min_inliers = 60;              // fewer horizontal inliers: no plane
   std::uint64_t seed = 0;            // RANSAC random seed
 
   void visit(ParamVisitor& v);
