@@ -33,6 +33,7 @@ target_compile_options(tablegrasp_warnings INTERFACE -Wall -Wextra -Wpedantic -W
 
 add_subdirectory(cpp/tablegrasp)
 add_subdirectory(apps)
+add_subdirectory(examples)
 
 if(TABLEGRASP_BUILD_TESTS)
   enable_testing()

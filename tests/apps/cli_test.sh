@@ -73,5 +73,26 @@ echo '{"width": 640, "height": 480, "fx": 525, "fy": 525, "cx": 319.5}' > "$tmp/
 expect 2 'missing "cy"' -- "$bin" info --depth "${sample}_depth.png" --camera "$tmp/nocy.json"
 expect 2 "PCD header line .hello." -- "$bin" info --pcd "$tmp/text.png"
 
+# segment: outputs, scoring, pose estimation, bad input.
+expect 0 "objects: [1-9]" -- "$bin" segment --depth "${sample}_depth.png" --camera "${sample}_camera.json" \
+  --json "$tmp/r.json" --labels "$tmp/l.png" --picture "$tmp/p.png"
+for key in '"plane"' '"found": true' '"objects"' '"extent_m"' '"timing_ms"' '"hull"'; do
+  if grep -q -- "$key" "$tmp/r.json"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $key not in JSON"; fi
+done
+expect 0 "valid pixels: +[0-9]+ of 307200" -- "$bin" info --depth "$tmp/l.png" --camera "${sample}_camera.json"
+[[ -s "$tmp/p.png" ]] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: no segment picture"; }
+printf '{"width":640,"height":480,"fx":525,"fy":525,"cx":319.5,"cy":239.5,"depth_scale_m":0.001}' > "$tmp/nopose.json"
+expect 0 "camera pose: estimated" -- "$bin" segment --depth "${sample}_depth.png" --camera "$tmp/nopose.json"
+printf '{"width":640,"height":480,"fx":525,"fy":525,"cx":319.5,"cy":239.5,"depth_scale_m":1.0}' > "$tmp/metres.json"
+expect 2 "implausible.*depth_scale_m" -- "$bin" segment --depth "${sample}_depth.png" --camera "$tmp/metres.json"
+expect 2 "support_plane.inlier_distance_m = -0.01 must be > 0" -- "$bin" segment --depth "${sample}_depth.png" \
+  --camera "${sample}_camera.json" --set support_plane.inlier_distance_m=-0.01
+expect 0 "all +2 +recall" -- "$bin" segment --dir "$tmp/a"
+expect 2 "not a directory" -- "$bin" segment --dir "$tmp/nothing"
+expect 0 "^total_ms_median [0-9.]+$" -- "$bin" bench --depth "${sample}_depth.png" --camera "${sample}_camera.json" --repeat 3
+expect 0 "stage_ms_median normals" -- "$bin" bench --depth "${sample}_depth.png" --camera "${sample}_camera.json" --repeat 3
+expect 2 "--repeat" -- "$bin" bench --depth "${sample}_depth.png" --camera "${sample}_camera.json" --repeat 0
+expect 0 "support_plane.max_tilt_deg. \| deg \| 20" -- "$bin" params
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

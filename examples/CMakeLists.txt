@@ -1,0 +1,2 @@
+add_executable(segment_frame segment_frame.cpp)
+target_link_libraries(segment_frame PRIVATE tablegrasp_pipeline tablegrasp_io)
