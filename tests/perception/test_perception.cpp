@@ -222,8 +222,9 @@ TEST(Clustering, DoesNotSplitWhatKdTreeEuclideanClusteringKeepsWhole) {
     }
     for (int i = 0; i < cloud.size(); ++i)
       if (reference[i] >= 0) ++reference_size[reference[i]];
-    for (const auto& [ref, size] : reference_size)
+    for (const auto& [ref, size] : reference_size) {
       if (size >= 20) EXPECT_EQ(organized_of_reference[ref].size(), 1u) << "seed " << seed << " split a cluster of " << size;
+    }
   }
 }
 
