@@ -3,20 +3,24 @@
 // library's own structs, nested by section. Nothing here repeats a default.
 #include "tablegrasp/core/params.hpp"
 #include "tablegrasp/pipeline/pipeline.hpp"
-#include "tablegrasp/sim/generator.hpp"
+#include "tablegrasp/sim/sequence.hpp"
+#include "tablegrasp/tracking/tracker.hpp"
 
 namespace tablegrasp::app {
 
 struct AppParams {
   PipelineParams pipeline;  // its sections sit at the top level of the file
+  tracking::TrackerParams tracker;
   sim::SynthParams synth;
 
   void visit(ParamVisitor& v) {
     pipeline.visit(v);
+    v.section("tracker", "multi-object tracker (tablegrasp track)", [this](ParamVisitor& s) { tracker.visit(s); });
     v.section("synth", "synthetic scenes (tablegrasp synth)", [this](ParamVisitor& s) { synth.visit(s); });
   }
   void validate() const {
     pipeline.validate();
+    tracker.validate();
     synth.validate();
   }
 };

@@ -11,6 +11,8 @@
 #include "tablegrasp/io/png.hpp"
 #include "tablegrasp/io/truth_file.hpp"
 #include "tablegrasp/sim/generator.hpp"
+#include "tablegrasp/sim/sequence.hpp"
+#include "tablegrasp/io/json_file.hpp"
 #include "tablegrasp/sim/render.hpp"
 #include "tablegrasp/viz/picture.hpp"
 
@@ -27,7 +29,51 @@ struct SynthOptions {
   std::string size;
   bool noise_free = false;
   bool pictures = false;
+  bool sequence = false;
 };
+
+// Depth, labels, camera, truth (and a picture) of one rendered scene, as BASE_*.
+void write_scene(const std::string& base, const sim::Scene& scene, const sim::Rendering& rendering, bool picture) {
+  io::write_depth_png(base + "_depth.png", rendering.depth);
+  Image16 labels(scene.camera.intrinsics.width, scene.camera.intrinsics.height, 1);
+  labels.data = rendering.labels;
+  io::write_png(base + "_label.png", labels);
+  io::write_camera_json(base + "_camera.json", scene.camera);
+  io::write_truth_json(base + "_truth.json", scene);
+  if (picture) {
+    Image8 image = viz::depth_picture(rendering.depth);
+    viz::overlay_labels(image, rendering.labels);
+    io::write_png(base + "_truth.png", image);
+  }
+}
+
+// A tracking sequence: frame_NNN_* files and sequence.json listing them with their odometry.
+void write_sequence(const SynthOptions& options, const AppParams& params, const std::filesystem::path& dir) {
+  std::vector<sim::SequenceFrame> frames = sim::generate_sequence(options.seed, params.synth.scene, params.synth.sequence);
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    sim::SequenceFrame& f = frames[k];
+    sim::Rendering rendering = sim::render(f.scene, params.synth.sensor, options.seed * 7919 + k);
+    if (f.blank) {
+      rendering.depth = DepthImage::from_uint16(rendering.depth.width(), rendering.depth.height(),
+                                                std::vector<std::uint16_t>(rendering.depth.size(), 0), rendering.depth.depth_scale_m());
+      for (auto& o : f.scene.objects) o.num_valid_pixels = 0;
+    }
+    std::ostringstream name;
+    name << "frame_" << std::setw(3) << std::setfill('0') << k;
+    write_scene((dir / name.str()).string(), f.scene, rendering, options.pictures);
+    nlohmann::json entry = {{"depth", name.str() + "_depth.png"},
+                            {"camera", name.str() + "_camera.json"},
+                            {"truth", name.str() + "_truth.json"},
+                            {"time_s", f.time_s},
+                            {"odometry", io::pose_to_json(f.odometry_T_prev_curr)},
+                            {"true_T_world_base", io::pose_to_json(f.T_world_base)}};
+    if (f.moved_label >= 0) entry["moved_label"] = f.moved_label;
+    list.push_back(entry);
+  }
+  io::write_json_file((dir / "sequence.json").string(), {{"frames", list}});
+  std::cout << dir.string() << ": " << frames.size() << " frames, " << frames[0].scene.objects.size() << " objects\n";
+}
 
 void run_synth(const SynthOptions& options) {
   AppParams params;
@@ -49,24 +95,26 @@ void run_synth(const SynthOptions& options) {
   std::filesystem::create_directories(options.out_dir, ec);
   if (ec) throw IoError(options.out_dir + ": cannot create directory (" + ec.message() + ")");
 
+  if (options.sequence) {
+    for (int k = 0; k < options.count; ++k) {
+      std::ostringstream name;
+      name << "sequence_" << std::setw(3) << std::setfill('0') << options.first + k;
+      const std::filesystem::path dir = std::filesystem::path(options.out_dir) / name.str();
+      std::filesystem::create_directories(dir, ec);
+      if (ec) throw IoError(dir.string() + ": cannot create directory (" + ec.message() + ")");
+      SynthOptions one = options;
+      one.seed = options.seed * 1000003 + std::uint64_t(options.first + k);
+      write_sequence(one, params, dir);
+    }
+    return;
+  }
   for (int k = 0; k < options.count; ++k) {
     const int index = options.first + k;
     sim::Scene scene = sim::generate_scene(family, options.seed, index, params.synth.scene);
     const sim::Rendering rendering = sim::render(scene, params.synth.sensor, options.seed * 7919 + std::uint64_t(index));
     std::ostringstream name;
     name << options.family << "_" << std::setw(4) << std::setfill('0') << index;
-    const std::string base = (std::filesystem::path(options.out_dir) / name.str()).string();
-    io::write_depth_png(base + "_depth.png", rendering.depth);
-    Image16 labels(scene.camera.intrinsics.width, scene.camera.intrinsics.height, 1);
-    labels.data = rendering.labels;
-    io::write_png(base + "_label.png", labels);
-    io::write_camera_json(base + "_camera.json", scene.camera);
-    io::write_truth_json(base + "_truth.json", scene);
-    if (options.pictures) {
-      Image8 picture = viz::depth_picture(rendering.depth);
-      viz::overlay_labels(picture, rendering.labels);
-      io::write_png(base + "_truth.png", picture);
-    }
+    write_scene((std::filesystem::path(options.out_dir) / name.str()).string(), scene, rendering, options.pictures);
     std::cout << name.str() << ": " << scene.objects.size() << " objects";
     for (const auto& o : scene.objects) std::cout << " " << o.type << "(" << o.num_valid_pixels << "px)";
     std::cout << "\n";
@@ -88,6 +136,8 @@ std::function<int()> add_synth_command(CLI::App& app) {
   command->add_option("--size", options->size, "image size in pixels, WIDTHxHEIGHT (default from the parameters: 640x480)");
   command->add_flag("--noise-free", options->noise_free, "exact depth: no sensor noise, quantization, dropouts or shadows");
   command->add_flag("--pictures", options->pictures, "also write NAME_truth.png: depth in false colour with the true labels");
+  command->add_flag("--sequence", options->sequence,
+                    "write --count tracking sequences (folders sequence_NNN with sequence.json; see the sequence parameters)");
   add_param_options(*command, options->params);
   return [command, options] {
     if (!command->parsed()) return -1;

@@ -10,5 +10,6 @@ std::function<int()> add_info_command(CLI::App& app);
 std::function<int()> add_segment_command(CLI::App& app);
 std::function<int()> add_bench_command(CLI::App& app);
 std::function<int()> add_params_command(CLI::App& app);
+std::function<int()> add_track_command(CLI::App& app);
 
 }  // namespace tablegrasp::app

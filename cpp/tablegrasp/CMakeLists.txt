@@ -12,12 +12,12 @@ tablegrasp_module(core
   PUBLIC Eigen3::Eigen)
 
 tablegrasp_module(io
-  SOURCES io/png.cpp io/pcd.cpp io/camera_file.cpp io/params_file.cpp io/json_util.cpp
-  PUBLIC tablegrasp_core
-  PRIVATE PNG::PNG nlohmann_json::nlohmann_json yaml-cpp)
+  SOURCES io/png.cpp io/pcd.cpp io/camera_file.cpp io/params_file.cpp io/json_util.cpp io/json_file.cpp
+  PUBLIC tablegrasp_core nlohmann_json::nlohmann_json  # json_file.hpp hands JSON documents to the tools
+  PRIVATE PNG::PNG yaml-cpp)
 
 tablegrasp_module(sim
-  SOURCES sim/shapes.cpp sim/render.cpp sim/generator.cpp
+  SOURCES sim/shapes.cpp sim/render.cpp sim/generator.cpp sim/sequence.cpp
   PUBLIC tablegrasp_core)
 
 # Ground-truth files: io for the sim module's types.
@@ -40,4 +40,10 @@ tablegrasp_module(pipeline
   PUBLIC tablegrasp_perception)
 
 tablegrasp_module(eval
-  SOURCES eval/segmentation_score.cpp)
+  SOURCES eval/segmentation_score.cpp eval/mot_score.cpp
+  PUBLIC tablegrasp_core
+  PRIVATE tablegrasp_tracking)
+
+tablegrasp_module(tracking
+  SOURCES tracking/hungarian.cpp tracking/tracker.cpp
+  PUBLIC tablegrasp_core)

@@ -10,7 +10,7 @@
 #include "tablegrasp/io/params_file.hpp"
 #include "tablegrasp/io/pcd.hpp"
 #include "tablegrasp/io/png.hpp"
-#include "tablegrasp/sim/generator.hpp"
+#include "tablegrasp/sim/sequence.hpp"
 
 namespace tablegrasp::io {
 namespace {

@@ -42,16 +42,6 @@ void SceneParams::validate() const {
   check::in_range("scene.clutter_max_gap_m", clutter_max_gap_m, clutter_min_gap_m, 1.0);
 }
 
-void SynthParams::visit(ParamVisitor& v) {
-  v.section("scene", "synthetic scene layout", [this](ParamVisitor& s) { scene.visit(s); });
-  v.section("sensor", "simulated depth sensor", [this](ParamVisitor& s) { sensor.visit(s); });
-}
-
-void SynthParams::validate() const {
-  scene.validate();
-  sensor.validate();
-}
-
 // ---------------------------------------------------------------------------------------------
 // Names
 

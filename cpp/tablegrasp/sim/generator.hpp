@@ -46,13 +46,6 @@ struct SceneParams {
   void validate() const;
 };
 
-struct SynthParams {
-  SceneParams scene;
-  SensorParams sensor;
-  void visit(ParamVisitor& v);
-  void validate() const;
-};
-
 Scene generate_scene(Family family, std::uint64_t seed, int index, const SceneParams& params);
 
 }  // namespace tablegrasp::sim

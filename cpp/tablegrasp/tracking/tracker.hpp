@@ -1,0 +1,85 @@
+#pragma once
+// Multi-object tracker (article section 4.3): one hypothesis per object with a constant-velocity
+// Kalman filter over 3D position and velocity in the base frame. Prediction moves every
+// hypothesis by the robot's own motion (odometry); each frame's detections are associated one to
+// one with the hypotheses by the Hungarian method on a gated Mahalanobis + extent cost.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "tablegrasp/core/camera.hpp"
+#include "tablegrasp/core/params.hpp"
+#include "tablegrasp/core/types.hpp"
+
+namespace tablegrasp::tracking {
+
+struct TrackerParams {
+  double acceleration_noise_m_per_s2 = 0.2;  // white-noise acceleration of objects (they are pushed, moved by hand)
+  double measurement_noise_m = 0.01;         // position noise of a detection...
+  double measurement_noise_per_extent = 0.1; // ...plus this times its largest extent (the visible part shifts)
+  double initial_speed_sigma_m_per_s = 0.1;  // velocity uncertainty of a new track
+  double odometry_translation_noise_m = 0.005;  // per frame, added to every track's position
+  double odometry_rotation_noise_deg = 0.3;     // per frame, times the track's distance from the robot
+  double gate_chi2 = 16.0;                   // squared Mahalanobis distance beyond which a pair is never made
+  double max_association_distance_m = 0.25;  // ...nor beyond this distance
+  double extent_weight = 1.0;                // cost per 5 cm of extent difference (summed over the axes)
+  double extent_smoothing = 0.3;             // weight of a new extent in the smoothed one
+  double coasting_velocity_decay = 0.5;      // a coasting track's velocity shrinks by this factor per frame
+  int confirm_hits = 3;                      // a tentative track is confirmed after this many hits
+  int max_tentative_misses = 0;              // a tentative track is dropped after more misses than this
+  int max_misses = 10;                       // a confirmed track coasts up to this many missed frames in view
+  int max_unseen_frames = 600;               // ...and up to this many out of the camera's view
+  double frame_period_s = 0.1;               // time step when the frames carry no time
+
+  void visit(ParamVisitor& v);
+  void validate() const;
+};
+
+enum class TrackStatus : std::uint8_t { kTentative, kConfirmed, kCoasting };
+const char* track_status_name(TrackStatus status);
+
+struct Detection {
+  Vec3d position = Vec3d::Zero();  // base frame, metres (an object's box centre)
+  Vec3d extent_m = Vec3d::Zero();  // box size
+};
+
+struct Track {
+  int id = 0;                      // stable, 1, 2, ... in order of creation
+  TrackStatus status = TrackStatus::kTentative;
+  Vec3d position = Vec3d::Zero();  // current base frame
+  Vec3d velocity = Vec3d::Zero();  // m/s, in the current base frame's axes
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+  Vec3d extent_m = Vec3d::Zero();  // smoothed
+  int age = 0;                     // frames since creation
+  int hits = 0, misses = 0;        // detections associated; consecutive frames in view without
+  int unseen = 0;                  // consecutive frames out of the camera's view
+  int detection = -1;              // index of this frame's detection that updated it, or -1
+};
+
+class Tracker {
+ public:
+  explicit Tracker(const TrackerParams& params = {});
+
+  // One frame. `T_prev_curr`: the base's motion since the previous frame as odometry measured it
+  // (nothing: no motion). `dt_s`: time since the previous frame (>= 0; NaN: frame_period_s).
+  // `view`: the camera that saw the frame (with T_base_camera); a track outside its image cannot
+  // have been seen, so it coasts without counting misses. Throws InvalidArgument for a non-rigid
+  // or non-finite odometry, a negative dt (time going backwards) or a non-finite detection. Zero
+  // detections are fine: the tracks coast.
+  const std::vector<Track>& update(const std::vector<Detection>& detections, const std::optional<Pose>& T_prev_curr,
+                                   double dt_s, const Camera* view = nullptr);
+
+  const std::vector<Track>& tracks() const { return tracks_; }
+  void reset();
+
+ private:
+  void predict(const std::optional<Pose>& T_prev_curr, double dt);
+
+  TrackerParams params_;
+  std::vector<Track> tracks_;
+  int next_id_ = 1;
+  std::vector<double> cost_;  // reused per frame
+  std::vector<char> detection_used_;
+};
+
+}  // namespace tablegrasp::tracking

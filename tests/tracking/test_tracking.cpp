@@ -1,0 +1,199 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <functional>
+#include <random>
+
+#include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/eval/mot_score.hpp"
+#include "tablegrasp/tracking/hungarian.hpp"
+#include "tablegrasp/tracking/tracker.hpp"
+
+namespace tablegrasp::tracking {
+namespace {
+
+Pose planar(double x, double y, double yaw) {
+  Pose T = Pose::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
+  T.translation() = Vec3d(x, y, 0);
+  return T;
+}
+
+double brute_force_best(const std::vector<double>& cost, int rows, int cols, double forbidden) {
+  // Every injective map of rows to columns or "none"; the best total of allowed pairs, with each
+  // unassigned row paying a penalty larger than any pair so that more pairs always win.
+  double best = 1e300;
+  std::vector<int> pick(rows, -1);
+  const double penalty = 1e6;
+  std::function<void(int, double, std::vector<char>&)> go = [&](int r, double total, std::vector<char>& used) {
+    if (r == rows) {
+      best = std::min(best, total);
+      return;
+    }
+    go(r + 1, total + penalty, used);
+    for (int c = 0; c < cols; ++c) {
+      const double v = cost[r * cols + c];
+      if (used[c] || v >= forbidden) continue;
+      used[c] = 1;
+      go(r + 1, total + v, used);
+      used[c] = 0;
+    }
+  };
+  std::vector<char> used(cols, 0);
+  go(0, 0.0, used);
+  return best;
+}
+
+TEST(Hungarian, MatchesBruteForceOnSmallProblems) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> value(0.0, 10.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int rows = 1 + int(rng() % 5), cols = 1 + int(rng() % 5);
+    const double forbidden = 1e9;
+    std::vector<double> cost(rows * cols);
+    for (double& c : cost) c = (rng() % 5 == 0) ? forbidden : value(rng);
+    const std::vector<int> a = solve_assignment(cost, rows, cols, forbidden);
+    double total = 0;
+    std::vector<char> used(cols, 0);
+    for (int r = 0; r < rows; ++r) {
+      if (a[r] < 0) {
+        total += 1e6;
+        continue;
+      }
+      ASSERT_FALSE(used[a[r]]) << "a column used twice";
+      used[a[r]] = 1;
+      ASSERT_LT(cost[r * cols + a[r]], forbidden);
+      total += cost[r * cols + a[r]];
+    }
+    EXPECT_NEAR(total, brute_force_best(cost, rows, cols, forbidden), 1e-6) << "trial " << trial;
+  }
+  EXPECT_TRUE(solve_assignment({}, 0, 3, 1).empty());
+  EXPECT_THROW(solve_assignment({1, 2}, 2, 2, 10), InvalidArgument);
+}
+
+TEST(Tracker, StaticObjectSeenFromAMovingRobotStaysPutInTheWorld) {
+  Tracker tracker;
+  const Vec3d world_object(1.2, 0.1, 0.8);
+  Pose T_world_base = Pose::Identity();
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.004);
+  int id = -1;
+  for (int k = 0; k < 60; ++k) {
+    const Pose step = planar(0.01, 0.005, 0.01);
+    if (k > 0) T_world_base = T_world_base * step;
+    const Vec3d seen = T_world_base.inverse() * world_object + Vec3d(noise(rng), noise(rng), noise(rng));
+    const auto& tracks = tracker.update({{seen, Vec3d(0.08, 0.08, 0.1)}}, k > 0 ? std::optional<Pose>(step) : std::nullopt, 0.1);
+    ASSERT_EQ(tracks.size(), 1u);
+    if (k >= 2) {
+      EXPECT_EQ(tracks[0].status, TrackStatus::kConfirmed);
+      if (id < 0) id = tracks[0].id;
+      EXPECT_EQ(tracks[0].id, id);
+      EXPECT_LT((T_world_base * tracks[0].position - world_object).norm(), 0.012) << k;
+    }
+  }
+}
+
+TEST(Tracker, PureOdometryTurnKeepsTracksWhereTheyShouldBe) {
+  Tracker tracker;
+  const Vec3d object(1.0, 0.0, 0.7);
+  for (int k = 0; k < 3; ++k) tracker.update({{object, Vec3d(0.1, 0.1, 0.1)}}, std::nullopt, 0.1);
+  Pose total = Pose::Identity();
+  for (int k = 0; k < 8; ++k) {  // turn left 8 x 5 degrees, nothing detected
+    const Pose step = planar(0, 0, 5 * M_PI / 180);
+    total = total * step;
+    tracker.update({}, step, 0.1);
+  }
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_EQ(t.status, TrackStatus::kCoasting);
+  EXPECT_LT((t.position - total.inverse() * object).norm(), 0.01);
+}
+
+TEST(Tracker, GatingRejectsAFarDetection) {
+  Tracker tracker;
+  for (int k = 0; k < 4; ++k) tracker.update({{Vec3d(1, 0, 0.7), Vec3d(0.1, 0.1, 0.1)}}, std::nullopt, 0.1);
+  const int id = tracker.tracks()[0].id;
+  const auto& tracks = tracker.update({{Vec3d(1.5, 0.3, 0.7), Vec3d(0.1, 0.1, 0.1)}}, std::nullopt, 0.1);
+  ASSERT_EQ(tracks.size(), 2u);
+  EXPECT_EQ(tracks[0].id, id);
+  EXPECT_EQ(tracks[0].detection, -1);
+  EXPECT_EQ(tracks[0].status, TrackStatus::kCoasting);
+  EXPECT_EQ(tracks[1].status, TrackStatus::kTentative);
+  EXPECT_NE(tracks[1].id, id);
+}
+
+TEST(Tracker, LifecycleConfirmCoastDrop) {
+  TrackerParams p;
+  p.confirm_hits = 3;
+  p.max_misses = 2;
+  Tracker tracker(p);
+  const Detection d{Vec3d(1, 0, 0.7), Vec3d(0.1, 0.1, 0.1)};
+  EXPECT_EQ(tracker.update({d}, std::nullopt, 0.1)[0].status, TrackStatus::kTentative);
+  EXPECT_EQ(tracker.update({d}, std::nullopt, 0.1)[0].status, TrackStatus::kTentative);
+  EXPECT_EQ(tracker.update({d}, std::nullopt, 0.1)[0].status, TrackStatus::kConfirmed);
+  EXPECT_EQ(tracker.update({}, std::nullopt, 0.1)[0].status, TrackStatus::kCoasting);
+  EXPECT_EQ(tracker.update({d}, std::nullopt, 0.1)[0].status, TrackStatus::kConfirmed);
+  tracker.update({}, std::nullopt, 0.1);
+  tracker.update({}, std::nullopt, 0.1);
+  EXPECT_EQ(tracker.update({}, std::nullopt, 0.1).size(), 0u);  // third miss: dropped
+  // A tentative track that is missed once is dropped.
+  tracker.update({d}, std::nullopt, 0.1);
+  EXPECT_EQ(tracker.update({}, std::nullopt, 0.1).size(), 0u);
+}
+
+TEST(Tracker, OutOfViewTracksCoastWithoutMisses) {
+  TrackerParams p;
+  p.max_misses = 1;
+  Tracker tracker(p);
+  Camera camera;
+  camera.intrinsics = {640, 480, 525, 525, 319.5, 239.5};
+  Pose T = Pose::Identity();
+  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // looking along +x
+  T.translation() = Vec3d(0, 0, 1.0);
+  camera.T_base_camera = T;
+  const Detection d{Vec3d(1.5, 0, 0.8), Vec3d(0.1, 0.1, 0.1)};
+  for (int k = 0; k < 3; ++k) tracker.update({d}, std::nullopt, 0.1, &camera);
+  const Pose turn = planar(0, 0, M_PI / 2);  // the object is now to the right, out of view
+  tracker.update({}, turn, 0.1, &camera);
+  for (int k = 0; k < 5; ++k) tracker.update({}, std::nullopt, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_EQ(tracker.tracks()[0].misses, 0);
+}
+
+TEST(Tracker, BadInput) {
+  Tracker tracker;
+  EXPECT_THROW(tracker.update({{Vec3d(NAN, 0, 0), Vec3d::Zero()}}, std::nullopt, 0.1), InvalidArgument);
+  EXPECT_THROW(tracker.update({}, std::nullopt, -0.1), InvalidArgument);
+  EXPECT_THROW(tracker.update({}, std::nullopt, INFINITY), InvalidArgument);
+  Pose scaled = Pose::Identity();
+  scaled.linear() *= 2;
+  EXPECT_THROW(tracker.update({}, scaled, 0.1), InvalidArgument);
+  EXPECT_NO_THROW(tracker.update({}, std::nullopt, NAN));  // no time: the default period
+  TrackerParams p;
+  p.confirm_hits = 0;
+  EXPECT_THROW(Tracker{p}, InvalidArgument);
+  p = TrackerParams();
+  p.measurement_noise_m = -1;
+  EXPECT_THROW(Tracker{p}, InvalidArgument);
+}
+
+TEST(MotScore, CountsMissesFalsePositivesAndSwitches) {
+  eval::MotAccumulator mot(0.1);
+  mot.add_frame({{1, Vec3d(0, 0, 0)}, {2, Vec3d(1, 0, 0)}}, {{10, Vec3d(0.01, 0, 0)}, {11, Vec3d(1, 0.02, 0)}});
+  mot.add_frame({{1, Vec3d(0, 0, 0)}, {2, Vec3d(1, 0, 0)}}, {{10, Vec3d(0.0, 0, 0)}, {12, Vec3d(1, 0, 0)}});  // 2: switch
+  mot.add_frame({{1, Vec3d(0, 0, 0)}}, {{10, Vec3d(0.5, 0, 0)}});  // miss + false positive
+  const auto& s = mot.score();
+  EXPECT_EQ(s.truth_count, 5);
+  EXPECT_EQ(s.matches, 4);
+  EXPECT_EQ(s.misses, 1);
+  EXPECT_EQ(s.false_positives, 1);
+  EXPECT_EQ(s.id_switches, 1);
+  EXPECT_EQ(mot.id_switches_of(2), 1);
+  EXPECT_NEAR(s.mota(), 1.0 - 3.0 / 5.0, 1e-12);
+  EXPECT_NEAR(s.motp_m(), (0.01 + 0.02) / 4, 1e-12);
+}
+
+}  // namespace
+}  // namespace tablegrasp::tracking
