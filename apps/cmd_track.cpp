@@ -146,7 +146,7 @@ void run_track(const TrackOptions& options) {
             << "\ndetection_error_m " << (detection_matches ? detection_error_sum / detection_matches : NAN)
             << "\nid_switches " << s.id_switches << "\nid_switches_static " << static_switches << "\nfragmentations "
             << s.fragmentations << "\nmisses " << s.misses << "\nfalse_positives " << s.false_positives
-            << "\ntruth_objects " << s.truth_count << "\n";
+            << "\nmatches " << s.matches << "\ntruth_objects " << s.truth_count << "\n";
 }
 
 }  // namespace

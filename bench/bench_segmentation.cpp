@@ -226,4 +226,4 @@ BENCHMARK(BM_PclOrganized)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
 }  // namespace
 }  // namespace tablegrasp
 
-BENCHMARK_MAIN();
+BENCHMARK_MAIN();  // one main for all the bench_*.cpp of this binary

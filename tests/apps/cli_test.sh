@@ -94,5 +94,23 @@ expect 0 "stage_ms_median normals" -- "$bin" bench --depth "${sample}_depth.png"
 expect 2 "--repeat" -- "$bin" bench --depth "${sample}_depth.png" --camera "${sample}_camera.json" --repeat 0
 expect 0 "support_plane.max_tilt_deg. \| deg \| 20" -- "$bin" params
 
+# synth --sequence and track: layout, per-frame JSON, CLEAR-MOT, bad input.
+expect 0 "sequence_000: 12 frames" -- "$bin" synth --sequence --count 1 --out "$tmp/seq" --size 160x120 \
+  --set synth.sequence.frames=12
+expect 0 "MOTA [0-9.]+" -- "$bin" track --dir "$tmp/seq/sequence_000" --out "$tmp/tracks"
+for key in '"frame": 11' '"tracks"' '"status": "confirmed"' '"velocity"' '"object"'; do
+  if grep -q -- "$key" "$tmp/tracks/frame_011.json"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $key not in track JSON"; fi
+done
+mkdir -p "$tmp/tum"
+cp "$tmp/seq/sequence_000/frame_000_depth.png" "$tmp/seq/sequence_000/frame_001_depth.png" "$tmp/tum/"
+cp "$tmp/seq/sequence_000/frame_000_camera.json" "$tmp/tum/camera.json"
+printf '# depth maps\n1.0 frame_000_depth.png\n1.1 frame_001_depth.png\n' > "$tmp/tum/depth.txt"
+expect 0 "2 frames" -- "$bin" track --dir "$tmp/tum"
+printf '1.1 frame_000_depth.png\n1.0 frame_001_depth.png\n' > "$tmp/tum/depth.txt"
+expect 2 "time went backwards" -- "$bin" track --dir "$tmp/tum"
+expect 2 "no sequence.json and no depth.txt" -- "$bin" track --dir "$tmp/d"
+echo '{"frames": [{"depth": "x.png"}]}' > "$tmp/tum/sequence.json"
+expect 2 "needs \"depth\" and \"camera\"" -- "$bin" track --dir "$tmp/tum"
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -97,10 +97,14 @@ std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const ScenePara
     }
     previous_true = f.T_world_base;
     if (k == move_at) {
-      // Moved by hand, a step sideways on the table; it stays there.
+      // Moved by hand towards the middle of the table (so it stays on it), and left there.
+      Vec2d centre = Vec2d::Zero();
+      for (const Vec2d& p : world.support.outline) centre += p / double(world.support.outline.size());
       for (ObjectTruth& o : world.objects)
         if (o.label == moved_label) {
-          const Pose shift = planar(0.0, params.moved_object_shift_m, 0.0);
+          const Vec2d towards = centre - o.pose.translation().head<2>();
+          const Vec2d step = towards.norm() > 1e-6 ? Vec2d(towards.normalized() * params.moved_object_shift_m) : Vec2d(0, 0);
+          const Pose shift = planar(step.x(), step.y(), 0.0);
           o.pose = shift * o.pose;
           move_shapes(shift, o.parts);
         }
