@@ -19,12 +19,7 @@
 namespace tablegrasp::tracking {
 namespace {
 
-Pose planar(double x, double y, double yaw) {
-  Pose T = Pose::Identity();
-  T.linear() = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
-  T.translation() = Vec3d(x, y, 0);
-  return T;
-}
+Pose planar(double x, double y, double yaw) { return planar_pose(x, y, 0.0, yaw); }
 
 double brute_force_best(const std::vector<double>& cost, int rows, int cols, double forbidden) {
   // Every injective map of rows to columns or "none"; the best total of allowed pairs, with each

@@ -33,4 +33,11 @@ Pose make_pose(const Vec3d& position, const Eigen::Vector4d& orientation_wxyz, c
   return T;
 }
 
+Pose planar_pose(double x, double y, double z, double yaw_rad) {
+  Pose T = Pose::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw_rad, Vec3d::UnitZ()).toRotationMatrix();
+  T.translation() = Vec3d(x, y, z);
+  return T;
+}
+
 }  // namespace tablegrasp

@@ -21,4 +21,7 @@ void check_rigid(const Pose& T, const char* what);
 // norm within 1e-3 (it is then normalized exactly); otherwise InvalidArgument naming `what`.
 Pose make_pose(const Vec3d& position, const Eigen::Vector4d& orientation_wxyz, const char* what);
 
+// A pose in the horizontal plane: translation (x, y, z) and a rotation by `yaw_rad` about z.
+Pose planar_pose(double x, double y, double z, double yaw_rad);
+
 }  // namespace tablegrasp

@@ -11,7 +11,8 @@ void ObjectParams::visit(ParamVisitor& v) {
   v.field("max_height_m", max_height_m, "most height above the plane of an object point");
   v.field("hull_margin_m", hull_margin_m, "shrink the plane's convex hull by this before the inside test (shelf walls)");
   v.field("hull_extension_m", hull_extension_m,
-          "points this far beyond the shrunk hull join objects that are mostly inside it (occluded table corners)");
+          "points this far beyond the shrunk hull join objects that are partly inside it (occluded table corners)");
+  v.field("min_inside_fraction", min_inside_fraction, "an object has at least this share of its points inside the shrunk hull");
   v.field("cluster_tolerance_m", cluster_tolerance_m, "points closer than this (plus the depth term) are one object");
   v.field("cluster_tolerance_per_m2", cluster_tolerance_per_m2, "depth term of the tolerance: this times depth squared");
   v.field("cluster_tolerance_per_px", cluster_tolerance_per_px,
@@ -26,6 +27,7 @@ void ObjectParams::validate() const {
   check::less("objects.min_height_m", min_height_m, "objects.max_height_m", max_height_m);
   check::non_negative("objects.hull_margin_m", hull_margin_m);
   check::non_negative("objects.hull_extension_m", hull_extension_m);
+  check::in_range("objects.min_inside_fraction", min_inside_fraction, 0.0, 1.0);
   check::positive("objects.cluster_tolerance_m", cluster_tolerance_m);
   check::non_negative("objects.cluster_tolerance_per_m2", cluster_tolerance_per_m2);
   check::non_negative("objects.cluster_tolerance_per_px", cluster_tolerance_per_px);
@@ -54,7 +56,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   // disparity steps after smoothing, while the raw height keeps the table pixels beside tall
   // objects out. Only the few pixels passing the raw test pay for the mean.
   // Inside the shrunk hull a point is "core"; in a band beyond it, "fringe". A cluster stays when
-  // most of it is core, and keeps its fringe: an object in front of the table's corner hides that
+  // enough of it is core, and keeps its fringe: an object in front of the table's corner hides that
   // corner, cutting the visible table's hull through the object's foot.
   const ConvexRegion core_region(support.hull, params_.hull_margin_m);
   const ConvexRegion outer_region(support.hull, -params_.hull_extension_m);
@@ -88,7 +90,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
                                                  params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
   clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
-  // A cluster stays when most of it is core and it covers enough visible surface: the pixel
+  // A cluster stays when enough of it is core and it covers enough visible surface: the pixel
   // footprints (z / f)^2 add up to at least min_size_m^2, whatever the resolution.
   const double inv_f2 = 1.0 / (tolerance.focal_px * tolerance.focal_px);
   const double min_area = params_.min_size_m * params_.min_size_m;
@@ -100,7 +102,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       core += mask_[i] == 1;
       area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
     }
-    if (2 * core < cluster.size() || area < min_area) continue;
+    if (double(core) < params_.min_inside_fraction * double(cluster.size()) || area < min_area) continue;
     if (objects.size() <= kept) objects.emplace_back();
     ObjectSegment& object = objects[kept++];
     object.id = int(kept);

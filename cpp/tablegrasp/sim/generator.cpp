@@ -84,12 +84,6 @@ Pose translation(double x, double y, double z) {
   return T;
 }
 
-Pose planar_pose(double x, double y, double z, double yaw) {
-  Pose T = translation(x, y, z);
-  T.linear() = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
-  return T;
-}
-
 // An axis-aligned (in its own yaw frame) horizontal rectangle: a table top or a shelf board.
 struct Surface {
   Pose T_base_surface = Pose::Identity();  // centre of the top face, z up

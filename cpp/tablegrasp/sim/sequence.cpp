@@ -47,12 +47,7 @@ void SynthParams::validate() const {
 
 namespace {
 
-Pose planar(double x, double y, double yaw) {
-  Pose T = Pose::Identity();
-  T.linear() = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
-  T.translation() = Vec3d(x, y, 0);
-  return T;
-}
+Pose planar(double x, double y, double yaw) { return planar_pose(x, y, 0.0, yaw); }
 
 void move_shapes(const Pose& T, std::vector<Shape>& shapes) {
   for (Shape& s : shapes) s.T_world_shape = T * s.T_world_shape;

@@ -20,6 +20,7 @@ void TrackerParams::visit(ParamVisitor& v) {
   v.field("gate_chi2", gate_chi2, "squared Mahalanobis distance beyond which a detection never joins a track");
   v.field("max_association_distance_m", max_association_distance_m, "distance beyond which a detection never joins a track");
   v.field("extent_weight", extent_weight, "association cost per 5 cm of extent difference");
+  v.field("lost_frame_cost", lost_frame_cost, "association cost per frame (up to 10) a track went without a detection");
   v.field("extent_smoothing", extent_smoothing, "weight of a new extent in the track's smoothed extent");
   v.field("coasting_velocity_decay", coasting_velocity_decay, "a coasting track's velocity shrinks by this factor per frame (objects on tables stop)");
   v.field("confirm_hits", confirm_hits, "hits that confirm a tentative track");
@@ -39,6 +40,7 @@ void TrackerParams::validate() const {
   check::positive("tracker.gate_chi2", gate_chi2);
   check::positive("tracker.max_association_distance_m", max_association_distance_m);
   check::non_negative("tracker.extent_weight", extent_weight);
+  check::non_negative("tracker.lost_frame_cost", lost_frame_cost);
   check::in_range("tracker.extent_smoothing", extent_smoothing, 0.0, 1.0);
   check::in_range("tracker.coasting_velocity_decay", coasting_velocity_decay, 0.0, 1.0);
   if (confirm_hits < 1) check::fail("tracker.confirm_hits", confirm_hits, "must be >= 1");
@@ -144,7 +146,8 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
       const Mat3d S = t.covariance.block<3, 3>(0, 0) + Mat3d::Identity() * sigma * sigma;
       const double d2 = y.dot(S.ldlt().solve(y));
       if (!(d2 <= params_.gate_chi2)) continue;
-      cost_[std::size_t(a) * m + b] = d2 + params_.extent_weight * (d.extent_m - t.extent_m).cwiseAbs().sum() / 0.05;
+      cost_[std::size_t(a) * m + b] = d2 + params_.extent_weight * (d.extent_m - t.extent_m).cwiseAbs().sum() / 0.05 +
+                                      params_.lost_frame_cost * std::min(10, t.misses + t.unseen);
     }
   }
   const std::vector<int> match = solve_assignment(cost_, n, m, kForbidden);

@@ -21,11 +21,12 @@ struct TrackerParams {
   double odometry_translation_noise_m = 0.005;  // per frame, added to every track's position
   double odometry_rotation_noise_deg = 0.3;     // per frame, times the track's distance from the robot
   double gate_chi2 = 16.0;                   // squared Mahalanobis distance beyond which a pair is never made
-  double max_association_distance_m = 0.25;  // ...nor beyond this distance
-  double extent_weight = 1.0;                // cost per 5 cm of extent difference (summed over the axes)
+  double max_association_distance_m = 0.15;  // ...nor beyond this distance
+  double extent_weight = 0.3;                // cost per 5 cm of extent difference (summed over the axes)
+  double lost_frame_cost = 1.0;              // cost per frame a track went unseen (up to 10): seen tracks come first
   double extent_smoothing = 0.3;             // weight of a new extent in the smoothed one
   double coasting_velocity_decay = 0.5;      // a coasting track's velocity shrinks by this factor per frame
-  int confirm_hits = 3;                      // a tentative track is confirmed after this many hits
+  int confirm_hits = 2;                      // a tentative track is confirmed after this many hits
   int max_tentative_misses = 0;              // a tentative track is dropped after more misses than this
   int max_misses = 10;                       // a confirmed track coasts up to this many missed frames in view
   int max_unseen_frames = 600;               // ...and up to this many out of the camera's view
