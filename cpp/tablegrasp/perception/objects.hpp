@@ -14,7 +14,7 @@ namespace tablegrasp::perception {
 struct ObjectParams {
   double min_height_m = 0.006;         // least height above the plane (after 3 x 3 smoothing) of an object point
   double max_height_m = 0.6;           // most height above the plane of an object point
-  double hull_margin_m = 0.0;          // shrink the plane's hull by this (shelves: more clearance from side walls)
+  double hull_margin_m = 0.01;         // shrink the plane's hull by this (clears shelf walls)
   double hull_extension_m = 0.06;      // beyond the shrunk hull, points may still join objects...
   double min_inside_fraction = 0.25;   // ...that have at least this share of their points inside it
   double cluster_tolerance_m = 0.006;       // points closer than this, plus...
