@@ -6,10 +6,17 @@
 namespace tablegrasp::viz {
 namespace {
 
-// A perceptual rainbow (close to "turbo") from a few control points, t in [0, 1].
+// Control points of a perceptual rainbow (close to "turbo").
+constexpr double kStops[][3] = {{48, 18, 59},   {70, 107, 227}, {40, 188, 235}, {50, 241, 151},
+                                {164, 252, 60}, {237, 208, 58}, {251, 128, 34}, {122, 4, 3}};
+
+constexpr Rgb kPalette[] = {{230, 25, 75},  {60, 180, 75},   {255, 225, 25}, {0, 130, 200},
+                            {245, 130, 48}, {145, 30, 180},  {70, 240, 240}, {240, 50, 230},
+                            {210, 245, 60}, {250, 190, 212}, {0, 128, 128},  {220, 190, 255},
+                            {170, 110, 40}, {255, 250, 200}, {128, 0, 0},    {170, 255, 195}};
+
+// The rainbow at t in [0, 1].
 Rgb false_colour(double t) {
-  static constexpr double kStops[][3] = {{48, 18, 59},   {70, 107, 227}, {40, 188, 235}, {50, 241, 151},
-                                         {164, 252, 60}, {237, 208, 58}, {251, 128, 34}, {122, 4, 3}};
   constexpr int n = 8;
   t = std::clamp(t, 0.0, 1.0) * (n - 1);
   const int i = std::min(int(t), n - 2);
@@ -78,10 +85,6 @@ Image8 depth_picture(const DepthImage& depth) {
 
 Rgb label_colour(int label) {
   if (label == 1) return {170, 190, 215};
-  static constexpr Rgb kPalette[] = {{230, 25, 75},  {60, 180, 75},   {255, 225, 25}, {0, 130, 200},
-                                     {245, 130, 48}, {145, 30, 180},  {70, 240, 240}, {240, 50, 230},
-                                     {210, 245, 60}, {250, 190, 212}, {0, 128, 128},  {220, 190, 255},
-                                     {170, 110, 40}, {255, 250, 200}, {128, 0, 0},    {170, 255, 195}};
   return kPalette[(label - 2 + 16 * 1000) % 16];
 }
 
