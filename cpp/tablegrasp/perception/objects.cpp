@@ -20,6 +20,8 @@ void ObjectParams::visit(ParamVisitor& v) {
   v.field("cluster_window_px", cluster_window_px, "image neighbours up to this many pixels away are compared");
   v.field("min_points", min_points, "clusters with fewer points are dropped as noise");
   v.field("min_size_m", min_size_m, "clusters covering less visible surface than a square of this side are dropped");
+  v.field("fragment_merge_factor", fragment_merge_factor,
+          "a cluster 4x smaller than a neighbour within this times the tolerance joins it (0: never)");
 }
 
 void ObjectParams::validate() const {
@@ -35,6 +37,7 @@ void ObjectParams::validate() const {
     check::fail("objects.cluster_window_px", cluster_window_px, "must be in [1, 10]");
   if (min_points < 1) check::fail("objects.min_points", min_points, "must be >= 1");
   check::non_negative("objects.min_size_m", min_size_m);
+  check::in_range("objects.fragment_merge_factor", fragment_merge_factor, 0.0, 10.0);
 }
 
 ObjectExtractor::ObjectExtractor(const ObjectParams& params) : params_(params) { params_.validate(); }
@@ -90,6 +93,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
                                                  params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
   clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
+  merge_fragments(cloud, tolerance);
   // A cluster stays when enough of it is core and it covers enough visible surface: the pixel
   // footprints (z / f)^2 add up to at least min_size_m^2, whatever the resolution.
   const double inv_f2 = 1.0 / (tolerance.focal_px * tolerance.focal_px);
@@ -111,6 +115,46 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
     describe(cloud, plane, object);
   }
   objects.resize(kept);
+}
+
+// A small cluster right beside a much larger one (a cup's handle, the top disc of a folded cloth)
+// is part of it: merged when some pair of their points, at most 3 pixels apart, is within
+// fragment_merge_factor times the cluster tolerance.
+void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance) {
+  if (params_.fragment_merge_factor <= 0.0 || clusters_.size() < 2) return;
+  const int W = cloud.width, H = cloud.height;
+  cluster_of_.assign(std::size_t(W) * H, -1);
+  for (std::size_t c = 0; c < clusters_.size(); ++c)
+    for (int i : clusters_[c]) cluster_of_[i] = int(c);
+  constexpr int kReach = 3;
+  constexpr std::size_t kSizeRatio = 4;  // the larger one has at least this many times the points
+  for (std::size_t c = 0; c < clusters_.size(); ++c) {
+    std::vector<int>& small = clusters_[c];
+    int target = -1;
+    for (int i : small) {
+      const int v = i / W, u = i - v * W;
+      const float z = cloud.depth_m[i];
+      const float limit = float(params_.fragment_merge_factor *
+                                (tolerance.base_m + tolerance.per_m2 * z * z + tolerance.per_pixel * z / tolerance.focal_px));
+      for (int dv = std::max(-kReach, -v); dv <= kReach && v + dv < H && target < 0; ++dv)
+        for (int du = std::max(-kReach, -u); du <= kReach && u + du < W; ++du) {
+          const int j = i + dv * W + du, other = cluster_of_[j];
+          if (other < 0 || other == int(c) || clusters_[other].size() < kSizeRatio * small.size()) continue;
+          if ((cloud.points[j] - cloud.points[i]).squaredNorm() <= limit * limit) {
+            target = other;
+            break;
+          }
+        }
+      if (target >= 0) break;
+    }
+    if (target < 0) continue;
+    std::vector<int>& large = clusters_[target];
+    for (int i : small) cluster_of_[i] = target;
+    large.insert(large.end(), small.begin(), small.end());
+    std::sort(large.begin(), large.end());
+    small.clear();
+  }
+  std::erase_if(clusters_, [](const std::vector<int>& cluster) { return cluster.empty(); });
 }
 
 void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object) {

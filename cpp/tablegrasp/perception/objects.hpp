@@ -23,6 +23,7 @@ struct ObjectParams {
   int cluster_window_px = 1;           // image neighbours up to this far are compared (a border pass reaches further)
   int min_points = 8;                  // smaller clusters are noise...
   double min_size_m = 0.015;           // ...and so are those covering less visible surface than this squared
+  double fragment_merge_factor = 2.0;  // a much smaller cluster this close (in tolerances) to a larger one joins it
 
   void visit(ParamVisitor& v);
   void validate() const;
@@ -52,12 +53,14 @@ class ObjectExtractor {
                std::vector<std::uint16_t>& labels, int& num_candidates);
 
  private:
+  void merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance);
   void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
 
   ObjectParams params_;
   OrganizedClustering clustering_;
   std::vector<std::uint8_t> mask_;
   std::vector<std::vector<int>> clusters_;
+  std::vector<int> cluster_of_;  // cluster index per pixel, for merging fragments
   std::vector<float> scratch_;
 };
 
