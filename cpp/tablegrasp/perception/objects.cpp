@@ -128,11 +128,18 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
     for (int i : clusters_[c]) cluster_of_[i] = int(c);
   constexpr int kReach = 3;
   constexpr std::size_t kSizeRatio = 4;  // the larger one has at least this many times the points
+  std::size_t largest = 0;
+  for (const auto& cluster : clusters_) largest = std::max(largest, cluster.size());
   for (std::size_t c = 0; c < clusters_.size(); ++c) {
     std::vector<int>& small = clusters_[c];
+    if (kSizeRatio * small.size() > largest) continue;  // nothing is large enough to take it
     int target = -1;
     for (int i : small) {
       const int v = i / W, u = i - v * W;
+      // Only its border pixels can be next to another cluster.
+      if (u > 0 && v > 0 && u + 1 < W && v + 1 < H && cluster_of_[i - 1] == int(c) && cluster_of_[i + 1] == int(c) &&
+          cluster_of_[i - W] == int(c) && cluster_of_[i + W] == int(c))
+        continue;
       const float z = cloud.depth_m[i];
       const float limit = float(params_.fragment_merge_factor *
                                 (tolerance.base_m + tolerance.per_m2 * z * z + tolerance.per_pixel * z / tolerance.focal_px));
