@@ -87,7 +87,7 @@ TEST(Tracker, StaticObjectSeenFromAMovingRobotStaysPutInTheWorld) {
     const auto& tracks = tracker.update({{seen, Vec3d(0.08, 0.08, 0.1)}}, k > 0 ? std::optional<Pose>(step) : std::nullopt, 0.1);
     ASSERT_EQ(tracks.size(), 1u);
     if (k >= 2) {
-      EXPECT_EQ(tracks[0].status, TrackStatus::kConfirmed);
+      EXPECT_EQ(tracks[0].status, TrackStatus::kConfirmed);  // confirmed from the first hit by default
       if (id < 0) id = tracks[0].id;
       EXPECT_EQ(tracks[0].id, id);
       EXPECT_LT((T_world_base * tracks[0].position - world_object).norm(), 0.012) << k;
@@ -112,7 +112,9 @@ TEST(Tracker, PureOdometryTurnKeepsTracksWhereTheyShouldBe) {
 }
 
 TEST(Tracker, GatingRejectsAFarDetection) {
-  Tracker tracker;
+  TrackerParams p;
+  p.confirm_hits = 2;
+  Tracker tracker(p);
   for (int k = 0; k < 4; ++k) tracker.update({{Vec3d(1, 0, 0.7), Vec3d(0.1, 0.1, 0.1)}}, std::nullopt, 0.1);
   const int id = tracker.tracks()[0].id;
   const auto& tracks = tracker.update({{Vec3d(1.5, 0.3, 0.7), Vec3d(0.1, 0.1, 0.1)}}, std::nullopt, 0.1);

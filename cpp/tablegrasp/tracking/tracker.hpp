@@ -26,7 +26,7 @@ struct TrackerParams {
   double lost_frame_cost = 1.0;              // cost per frame a track went unseen (up to 10): seen tracks come first
   double extent_smoothing = 0.3;             // weight of a new extent in the smoothed one
   double coasting_velocity_decay = 0.5;      // a coasting track's velocity shrinks by this factor per frame
-  int confirm_hits = 2;                      // a tentative track is confirmed after this many hits
+  int confirm_hits = 1;                      // a new track is confirmed after this many hits (1: at once)
   int max_tentative_misses = 0;              // a tentative track is dropped after more misses than this
   int max_misses = 10;                       // a confirmed track coasts up to this many missed frames in view
   int max_unseen_frames = 600;               // ...and up to this many out of the camera's view
