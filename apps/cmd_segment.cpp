@@ -116,8 +116,7 @@ struct Tally {
   void add(const Tally& o) {
     scenes += o.scenes, planes_expected += o.planes_expected, planes_missed += o.planes_missed;
     empty_scenes += o.empty_scenes, objects_in_empty += o.objects_in_empty;
-    score.true_objects += o.score.true_objects, score.found_objects += o.score.found_objects;
-    score.predicted_objects += o.score.predicted_objects, score.iou_sum += o.score.iou_sum;
+    score += o.score;
     height_errors_mm.insert(height_errors_mm.end(), o.height_errors_mm.begin(), o.height_errors_mm.end());
     normal_errors_deg.insert(normal_errors_deg.end(), o.normal_errors_deg.begin(), o.normal_errors_deg.end());
     times_ms.insert(times_ms.end(), o.times_ms.begin(), o.times_ms.end());
@@ -172,8 +171,7 @@ void run_dir(const SegmentOptions& options, const AppParams& params) {
     std::vector<std::uint8_t> valid(depth.size());
     for (int i = 0; i < depth.size(); ++i) valid[i] = std::isfinite(depth.depth_m(i));
     const eval::SegmentationScore s = eval::score_segmentation(truth->objects, r.labels, valid);
-    tally.score.true_objects += s.true_objects, tally.score.found_objects += s.found_objects;
-    tally.score.predicted_objects += s.predicted_objects, tally.score.iou_sum += s.iou_sum;
+    tally.score += s;
     if (truth->expects_no_objects) {
       ++tally.empty_scenes;
       tally.objects_in_empty += int(r.objects.size());

@@ -297,8 +297,7 @@ TEST(Pipeline, AccuracyOnAFixedSet) {
         std::vector<std::uint8_t> valid(truth.size());
         for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = std::isfinite(f.rendering.depth.depth_m(int(i)));
         const auto s = eval::score_segmentation(truth, r.labels, valid);
-        total.true_objects += s.true_objects, total.found_objects += s.found_objects;
-        total.predicted_objects += s.predicted_objects, total.iou_sum += s.iou_sum;
+        total += s;
         if (f.scene.objects.empty()) objects_in_empty += int(r.objects.size());
       }
   ASSERT_GT(total.true_objects, 50);

@@ -232,8 +232,7 @@ TEST(Tracker, GeneratedSequencesEndToEnd) {
       mot.add_frame(truth, reported);
     }
     const auto& s = mot.score();
-    total.truth_count += s.truth_count, total.misses += s.misses, total.false_positives += s.false_positives;
-    total.id_switches += s.id_switches, total.matches += s.matches, total.distance_sum_m += s.distance_sum_m;
+    total += s;
     for (int label = 0; label < 40; ++label)
       if (!moved.count(label)) static_switches += mot.id_switches_of(label);
   }

@@ -14,6 +14,11 @@ struct MotScore {
   double distance_sum_m = 0.0;
   double mota() const { return truth_count ? 1.0 - double(misses + false_positives + id_switches) / truth_count : 1.0; }
   double motp_m() const { return matches ? distance_sum_m / matches : 0.0; }
+  MotScore& operator+=(const MotScore& o) {
+    truth_count += o.truth_count, matches += o.matches, misses += o.misses, false_positives += o.false_positives;
+    id_switches += o.id_switches, fragmentations += o.fragmentations, distance_sum_m += o.distance_sum_m;
+    return *this;
+  }
 };
 
 class MotAccumulator {

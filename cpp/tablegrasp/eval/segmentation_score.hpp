@@ -12,6 +12,11 @@ struct SegmentationScore {
   int predicted_objects = 0;  // predicted segments, less those on ignored (too small) true objects
   double iou_sum = 0.0;       // over matched objects
   int false_positives() const { return predicted_objects - found_objects; }
+  SegmentationScore& operator+=(const SegmentationScore& o) {
+    true_objects += o.true_objects, found_objects += o.found_objects;
+    predicted_objects += o.predicted_objects, iou_sum += o.iou_sum;
+    return *this;
+  }
 };
 
 // `truth[i]`: object id of pixel i (0 = no object); `predicted[i]`: segment id (0 = none);

@@ -36,9 +36,8 @@ double now_ms() {
 }
 
 // The depth scale is wrong when typical depths are absurd for an RGB-D camera.
-void check_plausible_depth(const OrganizedCloud& cloud) {
-  std::vector<float> sample;
-  sample.reserve(cloud.size() / 64 + 1);
+void check_plausible_depth(const OrganizedCloud& cloud, std::vector<float>& sample) {
+  sample.clear();
   for (int i = 0; i < cloud.size(); i += 61)
     if (cloud.valid(i)) sample.push_back(cloud.depth_m[i]);
   if (sample.size() < 10) return;
@@ -71,7 +70,7 @@ const SegmentationResult& Pipeline::segment(const DepthImage& depth, const Camer
   const double start = now_ms();
   camera.validate();
   back_project(depth, camera.intrinsics, camera.T_base_camera.value_or(Pose::Identity()), cloud_);
-  check_plausible_depth(cloud_);
+  check_plausible_depth(cloud_, depth_sample_);
   if (camera.T_base_camera) result_.T_base_camera = *camera.T_base_camera;
   run(camera.T_base_camera.has_value(), camera.intrinsics.fx, start, now_ms() - start);
   return result_;
@@ -86,7 +85,7 @@ const SegmentationResult& Pipeline::segment_cloud(const OrganizedCloud& cloud_in
                           std::to_string(cloud_in_camera.height) + " size");
   if (T_base_camera) check_rigid(*T_base_camera, "T_base_camera");
   cloud_ = cloud_in_camera;
-  check_plausible_depth(cloud_);
+  check_plausible_depth(cloud_, depth_sample_);
   if (T_base_camera) {
     transform_cloud(*T_base_camera, cloud_);
     result_.T_base_camera = *T_base_camera;

@@ -71,6 +71,7 @@ class Pipeline {
   std::vector<Vec3f> normals_;
   std::vector<std::uint8_t> facing_up_;  // horizontal points (or, pose unknown, those facing the image's up)
   std::vector<float> height_;            // signed distance to the support plane per pixel
+  std::vector<float> depth_sample_;      // for the depth-scale plausibility check
   SegmentationResult result_;
 };
 

@@ -115,6 +115,17 @@ bool in_view(const Camera& camera, const Vec3d& p_base) {
   return u >= margin && v >= margin && u <= k.width - margin && v <= k.height - margin;
 }
 
+// Position noise of a detection: larger for larger objects, whose visible part shifts with the view.
+double measurement_sigma(const TrackerParams& p, const Detection& d) {
+  return p.measurement_noise_m + p.measurement_noise_per_extent * d.extent_m.maxCoeff();
+}
+
+// Innovation covariance of a detection against a track.
+Mat3d innovation_covariance(const TrackerParams& p, const Track& t, const Detection& d) {
+  const double sigma = measurement_sigma(p, d);
+  return t.covariance.block<3, 3>(0, 0) + Mat3d::Identity() * sigma * sigma;
+}
+
 }  // namespace
 
 const std::vector<Track>& Tracker::update(const std::vector<Detection>& detections,
@@ -142,9 +153,7 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
       const Detection& d = detections[b];
       const Vec3d y = d.position - t.position;
       if (y.squaredNorm() > max_d2) continue;
-      const double sigma = params_.measurement_noise_m + params_.measurement_noise_per_extent * d.extent_m.maxCoeff();
-      const Mat3d S = t.covariance.block<3, 3>(0, 0) + Mat3d::Identity() * sigma * sigma;
-      const double d2 = y.dot(S.ldlt().solve(y));
+      const double d2 = y.dot(innovation_covariance(params_, t, d).ldlt().solve(y));
       if (!(d2 <= params_.gate_chi2)) continue;
       cost_[std::size_t(a) * m + b] = d2 + params_.extent_weight * (d.extent_m - t.extent_m).cwiseAbs().sum() / 0.05 +
                                       params_.lost_frame_cost * std::min(10, t.misses + t.unseen);
@@ -167,17 +176,14 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
     t.unseen = 0;
     detection_used_[b] = 1;
     const Detection& d = detections[b];
-    const double sigma = params_.measurement_noise_m + params_.measurement_noise_per_extent * d.extent_m.maxCoeff();
-    const Mat3d S = t.covariance.block<3, 3>(0, 0) + Mat3d::Identity() * sigma * sigma;
-    const Eigen::Matrix<double, 6, 3> K = t.covariance.block<6, 3>(0, 0) * S.inverse();
+    // H = [I 0]: P H^T is P's first three columns, H P its first three rows.
+    const Eigen::Matrix<double, 6, 3> K = t.covariance.block<6, 3>(0, 0) * innovation_covariance(params_, t, d).inverse();
     Eigen::Matrix<double, 6, 1> x;
     x << t.position, t.velocity;
     x += K * (d.position - t.position);
     t.position = x.head<3>();
     t.velocity = x.tail<3>();
-    Eigen::Matrix<double, 6, 3> H_T = Eigen::Matrix<double, 6, 3>::Zero();
-    H_T.block<3, 3>(0, 0).setIdentity();
-    t.covariance = (Mat6::Identity() - K * H_T.transpose()) * t.covariance;
+    t.covariance -= (K * t.covariance.block<3, 6>(0, 0)).eval();
     t.covariance = 0.5 * (t.covariance + t.covariance.transpose()).eval();
     t.extent_m = (1 - params_.extent_smoothing) * t.extent_m + params_.extent_smoothing * d.extent_m;
     t.detection = b;
@@ -197,7 +203,7 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
     t.id = next_id_++;
     t.position = detections[b].position;
     t.extent_m = detections[b].extent_m;
-    const double sigma = params_.measurement_noise_m + params_.measurement_noise_per_extent * detections[b].extent_m.maxCoeff();
+    const double sigma = measurement_sigma(params_, detections[b]);
     t.covariance.setZero();
     t.covariance.block<3, 3>(0, 0) = Mat3d::Identity() * sigma * sigma;
     t.covariance.block<3, 3>(3, 3) = Mat3d::Identity() * params_.initial_speed_sigma_m_per_s * params_.initial_speed_sigma_m_per_s;
