@@ -23,6 +23,7 @@ find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(nanoflann REQUIRED)
 
 if(TABLEGRASP_NATIVE)
   add_compile_options(-march=native)

@@ -11,5 +11,7 @@ std::function<int()> add_segment_command(CLI::App& app);
 std::function<int()> add_bench_command(CLI::App& app);
 std::function<int()> add_params_command(CLI::App& app);
 std::function<int()> add_track_command(CLI::App& app);
+std::function<int()> add_plan_command(CLI::App& app);
+std::function<int()> add_grasp_eval_command(CLI::App& app);
 
 }  // namespace tablegrasp::app

@@ -8,6 +8,11 @@ namespace {
 
 json vec(const Vec3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+json quat(const Pose& T) {
+  const Quatd q(T.linear());
+  return json::array({q.w(), q.x(), q.y(), q.z()});
+}
+
 json pose_json(const Pose& T) {
   const Quatd q(T.linear());
   return {{"position", vec(T.translation())}, {"orientation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
@@ -50,6 +55,48 @@ json segmentation_to_json(const SegmentationResult& r) {
           {"timing_ms",
            {{"cloud", t.cloud_ms}, {"normals", t.normals_ms}, {"pose", t.pose_ms}, {"plane", t.plane_ms},
             {"objects", t.objects_ms}, {"total", t.total_ms}}}};
+}
+
+void add_grasps_to_json(const grasping::GraspPlanner& planner, const std::vector<grasping::ObjectGrasps>& plans,
+                        json& result) {
+  using namespace grasping;
+  json grasps = json::array(), planning = json::array();
+  for (const ObjectGrasps& plan : plans) {
+    for (int rank = 0; rank < int(plan.ranked.size()); ++rank) {
+      const GraspCandidate& c = plan.candidates[plan.ranked[rank]];
+      json waypoints = json::array();
+      for (const Waypoint& w : planner.waypoints(c))
+        waypoints.push_back({{"name", w.name}, {"position", vec(w.pose.translation())}, {"orientation", quat(w.pose)},
+                             {"opening_m", w.opening_m}});
+      grasps.push_back({{"object", plan.object_id},
+                        {"type", grasp_type_name(c.type)},
+                        {"arm", arm_name(c.arm)},
+                        {"position", vec(c.pose.translation())},
+                        {"orientation", quat(c.pose)},
+                        {"pre_grasp_position", vec(c.pre_grasp.translation())},
+                        {"pre_grasp_orientation", quat(c.pre_grasp)},
+                        {"width", c.width_m},
+                        {"score", c.score},
+                        {"rank", rank},
+                        {"chosen", rank == 0},
+                        {"yaw_clamped", c.yaw_clamped},
+                        {"waypoints", waypoints}});
+    }
+    json rejected = json::object();
+    for (int r = 1; r < kNumRejections; ++r) rejected[rejection_name(Rejection(r))] = plan.rejections[std::size_t(r)];
+    json entry = {{"object", plan.object_id},
+                  {"num_candidates", plan.candidates.size()},
+                  {"num_feasible", plan.ranked.size()},
+                  {"rejected", rejected}};
+    if (const GraspCandidate* c = plan.chosen()) entry["chosen"] = {{"type", grasp_type_name(c->type)}, {"arm", arm_name(c->arm)}};
+    else entry["chosen"] = nullptr, entry["reason"] = plan.reason;
+    planning.push_back(entry);
+  }
+  result["grasps"] = grasps;
+  result["grasp_planning"] = planning;
+  result["robot"] = planner.robot().name;
+  result["timing_ms"]["grasp_obstacles"] = planner.timings().obstacles_ms;
+  result["timing_ms"]["grasp_planning"] = planner.timings().planning_ms;
 }
 
 }  // namespace tablegrasp::app

@@ -40,10 +40,15 @@ tablegrasp_module(pipeline
   PUBLIC tablegrasp_perception)
 
 tablegrasp_module(eval
-  SOURCES eval/segmentation_score.cpp eval/mot_score.cpp
-  PUBLIC tablegrasp_core
+  SOURCES eval/segmentation_score.cpp eval/mot_score.cpp eval/grasp_check.cpp
+  PUBLIC tablegrasp_core tablegrasp_sim tablegrasp_grasping
   PRIVATE tablegrasp_tracking)
 
 tablegrasp_module(tracking
   SOURCES tracking/hungarian.cpp tracking/tracker.cpp
   PUBLIC tablegrasp_core)
+
+tablegrasp_module(grasping
+  SOURCES grasping/robot_model.cpp grasping/obstacle_map.cpp grasping/grasp_planner.cpp
+  PUBLIC tablegrasp_pipeline
+  PRIVATE nanoflann::nanoflann)

@@ -58,6 +58,8 @@ class Pipeline {
 
   const OrganizedCloud& cloud() const { return cloud_; }  // the last frame's cloud, base frame
   const std::vector<Vec3f>& normals() const { return normals_; }
+  // Every point's signed distance to the last frame's support plane (NaN without a plane).
+  const std::vector<float>& heights() const { return height_; }
   const PipelineParams& params() const { return params_; }
 
  private:

@@ -24,6 +24,7 @@ void SceneParams::visit(ParamVisitor& v) {
   v.field("min_gap_m", min_gap_m, "tabletop family: least gap between object footprints");
   v.field("clutter_min_gap_m", clutter_min_gap_m, "clutter family: least gap between neighbours");
   v.field("clutter_max_gap_m", clutter_max_gap_m, "clutter family: largest gap between neighbours");
+  v.field("robot_at_table", robot_at_table, "table families: the robot stands at the table (head 0.6-0.8 m above it), objects within arm's reach");
 }
 
 void SceneParams::validate() const {
@@ -170,6 +171,11 @@ class Generator {
     return lo <= hi ? uniform(lo, hi) : deg(params_.min_pitch_deg);
   }
 
+  // The pitch that looks at a point `drop` below the camera and `ahead` in front, within the allowed range.
+  double look_at_pitch(double drop, double ahead) const {
+    return std::clamp(std::atan2(drop, ahead), deg(params_.min_pitch_deg), deg(params_.max_pitch_deg));
+  }
+
   void add_floor() { scene_.environment.push_back(Shape::box(translation(0, 0, -0.01), Vec3d(30, 30, 0.01), 0)); }
 
   void add_wall(double distance, double yaw) {
@@ -192,13 +198,22 @@ class Generator {
 
   void build_table(double camera_height) {
     const bool far = family_ == Family::kFarTable;
+    const bool article = family_ == Family::kArticle;
     const double height = uniform(0.45, 0.9);
     const double depth = far ? uniform(0.5, 0.7) : uniform(0.6, 1.0);
     const double width = uniform(0.8, 1.6);
-    const double pitch = far ? deg(params_.min_pitch_deg) : pitch_for(camera_height - height);
+    // The robot at the table (the article's trials: the object 0.2 m in, within arm's reach). Its
+    // torso height follows the table, so the head is 0.6-0.8 m above the surface.
+    const bool at_table = !far && (article || params_.robot_at_table);
+    const double close_edge = article ? uniform(0.25, 0.35) : uniform(0.15, 0.3);
+    if (at_table) camera_height = height + uniform(0.6, 0.8);
+    const double pitch = far        ? deg(params_.min_pitch_deg)
+                         : at_table ? look_at_pitch(camera_height - height, close_edge + (article ? 0.2 : uniform(0.2, 0.3)))
+                                    : pitch_for(camera_height - height);
     place_camera(camera_height, pitch);
-    const double near_edge =
-        far ? uniform(2.3, 2.6) : std::max(0.3, (camera_height - height) / std::tan(pitch) - depth * uniform(0.3, 0.6));
+    const double near_edge = far        ? uniform(2.3, 2.6)
+                             : at_table ? close_edge
+                                        : std::max(0.3, (camera_height - height) / std::tan(pitch) - depth * uniform(0.3, 0.6));
     const double yaw = uniform(-0.17, 0.17);
     const Vec2d centre = Eigen::Rotation2Dd(camera_yaw_) * Vec2d(near_edge + depth / 2, uniform(-0.15, 0.15));
     table_.T_base_surface = planar_pose(centre.x(), centre.y(), height, camera_yaw_ + yaw);
@@ -217,11 +232,16 @@ class Generator {
   void build_shelf(double camera_height) {
     const double height = uniform(0.5, 1.0);
     const double depth = uniform(0.35, 0.45), width = uniform(0.8, 1.0);
-    place_camera(camera_height, pitch_for(camera_height - height));
-    const double pitch = std::asin(-scene_.camera.T_base_camera->linear()(2, 2));
-    // Far enough back for the whole board, corners included, to be in view (the objects stand there).
-    const double near_edge = std::max(0.75, (camera_height - height) / std::tan(pitch) - depth * uniform(0.4, 0.6));
-    const Vec2d centre = Eigen::Rotation2Dd(camera_yaw_) * Vec2d(near_edge + depth / 2, uniform(-0.1, 0.1));
+    // The article's protocol: object centre 0.2 m from a side wall, 0.15 m from the back wall. The
+    // robot stands at the shelf with the object in front of its right arm, as at the table.
+    const std::string type = kShelfObjects[(scene_.index / 24) % kShelfObjects.size()];
+    const int side = (scene_.index / 12) % 2 == 0 ? 1 : -1;  // +1: left corner (+y)
+    const double near_edge = uniform(0.15, 0.25);
+    camera_height = height + uniform(0.6, 0.8);  // the torso height follows the board
+    const Vec2d object_xy(near_edge + depth - 0.15, uniform(-0.15, -0.05));
+    place_camera(camera_height, look_at_pitch(camera_height - height, object_xy.x()));
+    const Vec2d centre =
+        Eigen::Rotation2Dd(camera_yaw_) * Vec2d(near_edge + depth / 2, object_xy.y() - side * (width / 2 - 0.2));
     table_.T_base_surface = planar_pose(centre.x(), centre.y(), height, camera_yaw_);
     table_.depth_m = depth;
     table_.width_m = width;
@@ -238,9 +258,6 @@ class Generator {
     scene_.environment.push_back(Shape::box(table_.T_base_surface * translation(0, 0, -(height + 0.02) / 2 - 0.02),
                                             Vec3d(depth / 2, width / 2, (height - 0.02) / 2), 0));
 
-    // The article's protocol: object centre 0.2 m from a side wall, 0.15 m from the back wall.
-    const std::string type = kShelfObjects[(scene_.index / 24) % kShelfObjects.size()];
-    const int side = (scene_.index / 12) % 2 == 0 ? 1 : -1;  // +1: left corner (+y)
     const double yaw = deg(30.0 * (scene_.index % 12));
     ObjectTruth object = make_object(type, kFirstObjectLabel, false);
     const Vec3d at = table_.T_base_surface * Vec3d(depth / 2 - 0.15, side * (width / 2 - 0.2), 0);
@@ -305,14 +322,14 @@ class Generator {
       o.parts.push_back(Shape::capsule(Vec3d(-half_length, 0, r), Vec3d(half_length, 0, r), r, label));
       o.dimensions_m = Vec3d(2 * (half_length + r), 2 * r, 2 * r);
     } else if (type == "cloth") {
-      // Folded cloth: flat discs of different sizes and heights, overlapping into an irregular blob.
+      // A folded cloth (a towel) lies as a long soft pile: flat discs of different sizes and
+      // heights overlapping along one direction, an irregular ridge.
       Eigen::AlignedBox2d footprint;
       double top = 0;
       const int discs = uniform_int(4, 6);
       for (int k = 0; k < discs; ++k) {
-        const double a = uniform(0, 2 * kPi), d = k == 0 ? 0.0 : uniform(0.02, 0.06);
-        const double r = uniform(0.04, 0.07), h = uniform(0.015, 0.035);
-        const Vec2d c(d * std::cos(a), d * std::sin(a));
+        const double r = uniform(0.03, 0.045), h = uniform(0.015, 0.035);
+        const Vec2d c = k == 0 ? Vec2d::Zero() : Vec2d(uniform(-0.06, 0.06), uniform(-0.01, 0.01));
         o.parts.push_back(Shape::cylinder(translation(c.x(), c.y(), h / 2), r, h / 2, label));
         footprint.extend(c - Vec2d(r, r));
         footprint.extend(c + Vec2d(r, r));

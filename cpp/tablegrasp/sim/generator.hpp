@@ -41,6 +41,8 @@ struct SceneParams {
   double min_gap_m = 0.05;           // tabletop family: gap between object footprints
   double clutter_min_gap_m = 0.02;
   double clutter_max_gap_m = 0.05;
+  bool robot_at_table = false;       // table families: the robot stands at the table, its head 0.6-0.8 m
+                                     // above it, the objects within arm's reach (article and shelf always)
 
   void visit(ParamVisitor& v);
   void validate() const;

@@ -1,0 +1,105 @@
+// tablegrasp plan: segmentation plus ranked, collision-free grasps for the objects of one frame.
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "grasp_report.hpp"
+#include "pictures.hpp"
+#include "result_json.hpp"
+#include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/io/png.hpp"
+
+namespace tablegrasp::app {
+namespace {
+
+struct PlanOptions {
+  ParamOptions params;
+  InputOptions input;
+  std::string robot = "cosero";
+  int object_id = 0;  // 0: all objects
+  std::string json_file, picture_file;
+};
+
+void run_plan(const PlanOptions& options) {
+  AppParams params;
+  params.robot = grasping::RobotParams::preset(options.robot);
+  if (resolve_params(options.params, params)) return;
+  const Frame frame = load_frame(options.input);
+  Pipeline pipeline(params.pipeline);
+  const SegmentationResult& seg = frame.depth ? pipeline.segment(*frame.depth, frame.camera)
+                                              : pipeline.segment_cloud(*frame.cloud, frame.camera.T_base_camera,
+                                                                       frame.camera.intrinsics.fx);
+  grasping::GraspPlanner planner(params.robot, params.grasping);
+  planner.set_frame(pipeline.cloud(), seg, pipeline.heights());
+  std::vector<grasping::ObjectGrasps> plans;
+  if (options.object_id == 0) {
+    plans = planner.plan_all();
+  } else {
+    int index = -1;
+    std::string ids;
+    for (int i = 0; i < int(seg.objects.size()); ++i) {
+      if (seg.objects[i].id == options.object_id) index = i;
+      ids += (ids.empty() ? "" : ", ") + std::to_string(seg.objects[i].id);
+    }
+    if (index < 0)
+      throw InvalidArgument("--object " + std::to_string(options.object_id) + ": no such object in this frame (objects: " +
+                            (ids.empty() ? "none" : ids) + ")");
+    plans.push_back(planner.plan(index));
+  }
+  print_grasp_summary(seg, plans, std::cout);
+  if (!options.json_file.empty()) {
+    nlohmann::json result = segmentation_to_json(seg);
+    add_grasps_to_json(planner, plans, result);
+    std::ofstream out(options.json_file);
+    out << result.dump(2) << "\n";
+    if (!out) throw IoError(options.json_file + ": cannot write");
+  }
+  if (!options.picture_file.empty())
+    io::write_png(options.picture_file, grasp_picture(pipeline.cloud(), frame.camera.intrinsics, seg, planner, plans));
+}
+
+}  // namespace
+
+void print_grasp_summary(const SegmentationResult& seg, const std::vector<grasping::ObjectGrasps>& plans, std::ostream& out) {
+  using namespace grasping;
+  out << std::fixed << std::setprecision(3);
+  if (!seg.plane.found) out << "plane: not found (" << seg.plane.reason << ")\n";
+  out << "objects: " << seg.objects.size() << "\n";
+  for (const ObjectGrasps& plan : plans) {
+    out << "  object " << plan.object_id << ": ";
+    if (const GraspCandidate* c = plan.chosen()) {
+      const Vec3d p = c->pose.translation(), x = c->pose.linear().col(0);
+      out << grasp_type_name(c->type) << " grasp, " << arm_name(c->arm) << " arm, at [" << p.x() << ", " << p.y() << ", "
+          << p.z() << "] m, yaw " << std::setprecision(0) << std::atan2(x.y(), x.x()) * 180 / M_PI << " deg, width "
+          << std::setprecision(3) << c->width_m << " m, score " << c->score << " (" << plan.ranked.size()
+          << " feasible of " << plan.candidates.size() << ")\n";
+    } else {
+      out << "no grasp: " << plan.reason << " (" << plan.candidates.size() << " candidates";
+      for (int r = 1; r < kNumRejections; ++r)
+        if (plan.rejections[std::size_t(r)]) out << ", " << rejection_name(Rejection(r)) << " " << plan.rejections[std::size_t(r)];
+      out << ")\n";
+    }
+  }
+}
+
+std::function<int()> add_plan_command(CLI::App& app) {
+  auto options = std::make_shared<PlanOptions>();
+  CLI::App* command = app.add_subcommand("plan", "segment a frame and plan grasps for its objects");
+  add_input_options(*command, options->input);
+  command->add_option("--object", options->object_id, "plan for this object id only (default: all)")->check(CLI::PositiveNumber);
+  command->add_option("--robot", options->robot, "robot preset the parameters start from: cosero or single_arm");
+  command->add_option("--json", options->json_file, "write the segmentation and the grasps as JSON (base frame)");
+  command->add_option("--picture", options->picture_file,
+                      "write a picture: candidates and the chosen grasps in the image and from above");
+  add_param_options(*command, options->params);
+  return [command, options] {
+    if (!command->parsed()) return -1;
+    return run_command("plan", [&] { run_plan(*options); });
+  };
+}
+
+}  // namespace tablegrasp::app

@@ -1,0 +1,136 @@
+#include "tablegrasp/grasping/obstacle_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "tablegrasp/core/errors.hpp"
+
+namespace tablegrasp::grasping {
+
+namespace {
+constexpr std::uint16_t kMixed = 0xFFFF;
+constexpr std::uint16_t kEmpty = 0xFFFE;
+}  // namespace
+
+void ObstacleMap::build(const OrganizedCloud& cloud, const std::vector<float>& height,
+                        const std::vector<std::uint16_t>& labels, double min_height_m, double max_height_m,
+                        const Vec2d& centre, double radius_m, double cell_m) {
+  if (int(height.size()) != cloud.size() || int(labels.size()) != cloud.size())
+    throw InvalidArgument("obstacle map: heights and labels must have one entry per cloud point");
+  if (!(cell_m > 0) || !(radius_m > 0)) throw InvalidArgument("obstacle map: cell size and radius must be > 0");
+  cell_ = cell_m;
+  cols_ = rows_ = int(std::ceil(2 * radius_m / cell_m));
+  origin_ = centre - Vec2d::Constant(radius_m);
+  const int num_cells = cols_ * rows_;
+  cell_of_.clear();
+  points_.clear();
+  std::vector<Point>& staged = points_;  // first in cloud order, then sorted by cell below
+  const float lo = float(min_height_m), hi = float(max_height_m);
+  for (int i = 0; i < cloud.size(); ++i) {
+    const float h = height[i];
+    if (!(labels[i] > 0 || (h >= lo && h <= hi))) continue;  // NaN heights fail both
+    const Vec3f& p = cloud.points[i];
+    const int cx = int(std::floor((p.x() - origin_.x()) / cell_)), cy = int(std::floor((p.y() - origin_.y()) / cell_));
+    if (cx < 0 || cy < 0 || cx >= cols_ || cy >= rows_) continue;
+    staged.push_back({p.x(), p.y(), labels[i]});
+    cell_of_.push_back(cy * cols_ + cx);
+  }
+  // Counting sort by cell.
+  cell_start_.assign(num_cells + 1, 0);
+  for (int c : cell_of_) ++cell_start_[c + 1];
+  for (int c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  std::vector<Point> sorted(staged.size());
+  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+  sole_label_.assign(num_cells, kEmpty);
+  for (std::size_t k = 0; k < staged.size(); ++k) {
+    const int c = cell_of_[k];
+    sorted[fill[c]++] = staged[k];
+    std::uint16_t& sole = sole_label_[c];
+    sole = sole == kEmpty || sole == staged[k].label ? staged[k].label : kMixed;
+  }
+  points_.swap(sorted);
+  row_prefix_.assign(std::size_t(rows_) * (cols_ + 1), 0);
+  for (int r = 0; r < rows_; ++r) {
+    int* prefix = &row_prefix_[std::size_t(r) * (cols_ + 1)];
+    for (int c = 0; c < cols_; ++c) prefix[c + 1] = prefix[c] + cell_start_[r * cols_ + c + 1] - cell_start_[r * cols_ + c];
+  }
+}
+
+template <class Inside>
+bool ObstacleMap::row_free(int row, int c0, int c1, const TargetExclusion& exclude, const Inside& inside) const {
+  c0 = std::max(c0, 0);
+  c1 = std::min(c1, cols_ - 1);
+  if (row < 0 || row >= rows_ || c0 > c1) return true;
+  const int* prefix = &row_prefix_[std::size_t(row) * (cols_ + 1)];
+  if (prefix[c1 + 1] == prefix[c0]) return true;
+  for (int c = c0; c <= c1; ++c) {
+    const int cell = row * cols_ + c;
+    const std::uint16_t sole = sole_label_[cell];
+    if (sole == kEmpty || (sole != 0 && sole != kMixed && sole == exclude.label)) continue;
+    for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+      const Point& p = points_[k];
+      if (inside(p) && !exclude.excludes(p.x, p.y, p.label)) return false;
+    }
+  }
+  return true;
+}
+
+bool ObstacleMap::circle_free(const Vec2d& centre, double radius, const TargetExclusion& exclude) const {
+  if (points_.empty() || !(radius > 0)) return true;
+  const double r2 = radius * radius;
+  const int r0 = int(std::floor((centre.y() - radius - origin_.y()) / cell_));
+  const int r1 = int(std::floor((centre.y() + radius - origin_.y()) / cell_));
+  auto inside = [&](const Point& p) {
+    const double dx = p.x - centre.x(), dy = p.y - centre.y();
+    return dx * dx + dy * dy <= r2;
+  };
+  for (int row = std::max(r0, 0); row <= std::min(r1, rows_ - 1); ++row) {
+    // The circle's widest x-span within this row's y-range.
+    const double y0 = origin_.y() + row * cell_, y1 = y0 + cell_;
+    const double dy = centre.y() < y0 ? y0 - centre.y() : (centre.y() > y1 ? centre.y() - y1 : 0.0);
+    const double half = std::sqrt(std::max(0.0, r2 - dy * dy));
+    const int c0 = int(std::floor((centre.x() - half - origin_.x()) / cell_));
+    const int c1 = int(std::floor((centre.x() + half - origin_.x()) / cell_));
+    if (!row_free(row, c0, c1, exclude, inside)) return false;
+  }
+  return true;
+}
+
+bool ObstacleMap::polygon_free(std::span<const Vec2d> polygon, const TargetExclusion& exclude) const {
+  if (points_.empty() || polygon.size() < 3) return true;
+  const std::size_t n = polygon.size();
+  double ymin = polygon[0].y(), ymax = ymin;
+  for (const Vec2d& v : polygon) ymin = std::min(ymin, v.y()), ymax = std::max(ymax, v.y());
+  auto inside = [&](const Point& p) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2d& a = polygon[i];
+      const Vec2d& b = polygon[(i + 1) % n];
+      if ((b.x() - a.x()) * (p.y - a.y()) - (b.y() - a.y()) * (p.x - a.x()) < 0) return false;
+    }
+    return true;
+  };
+  const int r0 = int(std::floor((ymin - origin_.y()) / cell_)), r1 = int(std::floor((ymax - origin_.y()) / cell_));
+  for (int row = std::max(r0, 0); row <= std::min(r1, rows_ - 1); ++row) {
+    // The polygon's x-span within the strip y0..y1: its vertices inside the strip and its edges'
+    // crossings of the strip's borders.
+    const double y0 = origin_.y() + row * cell_, y1 = y0 + cell_;
+    double xmin = HUGE_VAL, xmax = -HUGE_VAL;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2d& a = polygon[i];
+      const Vec2d& b = polygon[(i + 1) % n];
+      if (a.y() >= y0 && a.y() <= y1) xmin = std::min(xmin, a.x()), xmax = std::max(xmax, a.x());
+      for (double y : {y0, y1}) {
+        if ((a.y() - y) * (b.y() - y) < 0) {
+          const double x = a.x() + (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
+          xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+        }
+      }
+    }
+    if (xmin > xmax) continue;
+    const int c0 = int(std::floor((xmin - origin_.x()) / cell_)), c1 = int(std::floor((xmax - origin_.x()) / cell_));
+    if (!row_free(row, c0, c1, exclude, inside)) return false;
+  }
+  return true;
+}
+
+}  // namespace tablegrasp::grasping

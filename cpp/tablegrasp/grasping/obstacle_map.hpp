@@ -1,0 +1,66 @@
+#pragma once
+// Obstacle points projected once per frame into a 2D grid on the base's x-y plane (article
+// section 5.2.2), so each collision test visits only the cells under its region: rows whose span
+// holds no point are skipped through per-row prefix counts, and cells that hold only the target's
+// points are skipped whole.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "tablegrasp/core/organized_cloud.hpp"
+#include "tablegrasp/core/types.hpp"
+
+namespace tablegrasp::grasping {
+
+// Points that never count as obstacles for one query: the target's own (its label) and any
+// unlabelled point inside its footprint box grown by a margin (fringe pixels of the target).
+struct TargetExclusion {
+  std::uint16_t label = 0;       // 0: exclude no label
+  Vec2d centre = Vec2d::Zero();  // footprint box, base x-y
+  Vec2d axis = Vec2d::UnitX();   // unit major axis
+  Vec2d half_extent = Vec2d::Zero();  // along major, minor; 0: no box
+  bool excludes(float x, float y, std::uint16_t point_label) const {
+    if (label != 0 && point_label == label) return true;
+    const Vec2d d(x - centre.x(), y - centre.y());
+    return std::abs(d.dot(axis)) <= half_extent.x() && std::abs(axis.x() * d.y() - axis.y() * d.x()) <= half_extent.y();
+  }
+};
+
+class ObstacleMap {
+ public:
+  struct Point {
+    float x, y;
+    std::uint16_t label;  // object id, 0 for points that belong to no object
+  };
+
+  // Keeps every valid point that is an object (labels[i] > 0) or lies between min_height_m and
+  // max_height_m above the plane (height[i]), within `radius_m` of `centre` (the workspace).
+  void build(const OrganizedCloud& cloud, const std::vector<float>& height, const std::vector<std::uint16_t>& labels,
+             double min_height_m, double max_height_m, const Vec2d& centre, double radius_m, double cell_m);
+
+  // True when no obstacle point (other than the excluded ones) lies inside the circle.
+  bool circle_free(const Vec2d& centre, double radius, const TargetExclusion& exclude) const;
+  // True when no obstacle point lies inside the convex polygon (counter-clockwise vertices).
+  bool polygon_free(std::span<const Vec2d> polygon, const TargetExclusion& exclude) const;
+
+  int num_points() const { return int(points_.size()); }
+  std::span<const Point> points() const { return points_; }
+  double cell_m() const { return cell_; }
+
+ private:
+  // Visits the points of row `row` in columns [c0, c1]; `inside` tests one point; returns false as
+  // soon as a non-excluded point is inside.
+  template <class Inside>
+  bool row_free(int row, int c0, int c1, const TargetExclusion& exclude, const Inside& inside) const;
+
+  double cell_ = 0.01;
+  Vec2d origin_ = Vec2d::Zero();  // lower corner of cell (0, 0)
+  int cols_ = 0, rows_ = 0;
+  std::vector<int> cell_start_;          // CSR: the points of cell c are points_[cell_start_[c] .. cell_start_[c + 1])
+  std::vector<int> row_prefix_;          // per row, cols_ + 1 running counts of points
+  std::vector<std::uint16_t> sole_label_;  // the one label all of a cell's points share, or kMixed
+  std::vector<Point> points_;
+  std::vector<int> cell_of_;             // scratch while building
+};
+
+}  // namespace tablegrasp::grasping
