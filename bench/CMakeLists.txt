@@ -1,5 +1,5 @@
-add_executable(tablegrasp_bench bench_segmentation.cpp bench_tracking.cpp)
-target_link_libraries(tablegrasp_bench PRIVATE tablegrasp_pipeline tablegrasp_tracking tablegrasp_sim benchmark::benchmark)
+add_executable(tablegrasp_bench bench_segmentation.cpp bench_tracking.cpp bench_grasping.cpp)
+target_link_libraries(tablegrasp_bench PRIVATE tablegrasp_pipeline tablegrasp_grasping tablegrasp_tracking tablegrasp_sim benchmark::benchmark)
 if(TABLEGRASP_WITH_PCL)
   # PCL's CMake config drags in VTK, whose Debian config fails without MPI; the stages compared
   # need none of it, so the PCL libraries are named directly.

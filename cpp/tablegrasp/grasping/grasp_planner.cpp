@@ -58,25 +58,62 @@ struct PointAdaptor {
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointAdaptor>, PointAdaptor, 3,
                                                    std::uint32_t>;
 
-// Voxel-grid thinning: the centroid of each occupied voxel, in a deterministic order.
-void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, std::vector<std::pair<std::uint64_t, int>>& keys,
-                     std::vector<Vec3f>& out) {
-  keys.clear();
+// Voxel-grid thinning: the centroid of each occupied voxel, in grid order (deterministic). A dense
+// grid over the points' bounds, no sorting; `cells` is reused scratch.
+void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double voxel_z_m,
+                     std::vector<Eigen::Vector4f>& cells, std::vector<Vec3f>& out) {
   out.clear();
-  const float inv = float(1.0 / voxel_m);
-  for (int i = 0; i < int(points.size()); ++i) {
-    const Vec3f& p = points[i];
-    const auto q = [&](float v) { return std::uint64_t(std::int64_t(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF; };
-    keys.emplace_back((q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z()), i);
+  if (points.empty()) return;
+  Eigen::AlignedBox3f box;
+  for (const Vec3f& p : points) box.extend(p);
+  const Eigen::Array3f inv(float(1.0 / voxel_m), float(1.0 / voxel_m), float(1.0 / voxel_z_m));
+  const Eigen::Array3i dims = ((box.max() - box.min()).array() * inv).floor().cast<int>() + 1;
+  const std::size_t num_cells = std::size_t(dims.x()) * dims.y() * dims.z();
+  if (num_cells > (std::size_t(1) << 24)) {  // a huge segment: every point stands for itself
+    out = points;
+    return;
   }
-  std::sort(keys.begin(), keys.end());
-  for (std::size_t a = 0; a < keys.size();) {
-    std::size_t b = a;
-    Vec3f sum = Vec3f::Zero();
-    for (; b < keys.size() && keys[b].first == keys[a].first; ++b) sum += points[keys[b].second];
-    out.push_back(sum / float(b - a));
-    a = b;
+  cells.assign(num_cells, Eigen::Vector4f::Zero());
+  for (const Vec3f& p : points) {
+    const Eigen::Array3i c = ((p - box.min()).array() * inv).floor().cast<int>().min(dims - 1);
+    cells[(std::size_t(c.z()) * dims.y() + c.y()) * dims.x() + c.x()] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
   }
+  for (const Eigen::Vector4f& c : cells)
+    if (c.w() > 0) out.push_back(c.head<3>() / c.w());
+}
+
+// Points whose convex hull in x-y is (within `column_m`) that of all: per column of x the lowest
+// and highest y, per row of y the lowest and highest x. Cuts the hull's sort from thousands of
+// points to a few hundred.
+void hull_candidates(const std::vector<Vec2d>& points, double column_m, std::vector<Vec2d>& extremes,
+                     std::vector<Vec2d>& out) {
+  out.clear();
+  if (points.size() < 64) {
+    out = points;
+    return;
+  }
+  Eigen::AlignedBox2d box;
+  for (const Vec2d& p : points) box.extend(p);
+  const int nx = int((box.max().x() - box.min().x()) / column_m) + 1, ny = int((box.max().y() - box.min().y()) / column_m) + 1;
+  if (nx > 4096 || ny > 4096) {
+    out = points;
+    return;
+  }
+  // extremes: [column lo y, column hi y] then [row lo x, row hi x]; NaN marks an empty slot.
+  extremes.assign(std::size_t(2 * (nx + ny)), Vec2d::Constant(NAN));
+  for (const Vec2d& p : points) {
+    const int cx = int((p.x() - box.min().x()) / column_m), cy = int((p.y() - box.min().y()) / column_m);
+    Vec2d& lo_y = extremes[std::size_t(2 * cx)];
+    Vec2d& hi_y = extremes[std::size_t(2 * cx + 1)];
+    Vec2d& lo_x = extremes[std::size_t(2 * nx + 2 * cy)];
+    Vec2d& hi_x = extremes[std::size_t(2 * nx + 2 * cy + 1)];
+    if (!(p.y() >= lo_y.y())) lo_y = p;
+    if (!(p.y() <= hi_y.y())) hi_y = p;
+    if (!(p.x() >= lo_x.x())) lo_x = p;
+    if (!(p.x() <= hi_x.x())) hi_x = p;
+  }
+  for (const Vec2d& e : extremes)
+    if (e.x() == e.x()) out.push_back(e);
 }
 
 }  // namespace
@@ -159,9 +196,11 @@ struct GraspPlanner::Work {
   std::vector<Vec3f> top_samples;   // ... one per top voxel
   std::vector<Vec2d> band_xy;       // points at the side grasp's finger height (x-y)
   std::vector<Vec2d> hull_xy;       // ... their convex hull
-  std::vector<std::pair<std::uint64_t, int>> keys;
+  std::vector<Vec3f> upper;         // ... those high enough to be between top-grasp fingers
+  std::vector<Vec3f> coarse;        // the target's points on the top voxel grid (kd-tree for the ridge)
+  std::vector<Eigen::Vector4f> cells;
+  std::vector<Vec2d> extremes;
   std::vector<std::pair<std::uint32_t, float>> found;
-  std::vector<Vec2d> slab;
 };
 
 GraspPlanner::GraspPlanner(const RobotParams& robot, const GraspParams& params)
@@ -308,7 +347,8 @@ ObjectGrasps GraspPlanner::plan(int index) {
       for (const Vec3f& p : w.points) w.band_xy.emplace_back(p.x(), p.y());
     // The far side the camera does not see: the hull mirrored through the centre joins it (the
     // article's objects are symmetric about their vertical axis; for others this errs wide).
-    w.hull_xy = perception::convex_hull(w.band_xy);
+    hull_candidates(w.band_xy, 0.002, w.extremes, w.hull_xy);
+    w.hull_xy = perception::convex_hull(std::move(w.hull_xy));
     const std::size_t visible = w.hull_xy.size();
     for (std::size_t i = 0; i < visible; ++i) w.hull_xy.push_back(2 * centre_xy - w.hull_xy[i]);
     w.hull_xy = perception::convex_hull(std::move(w.hull_xy));  // widths along any direction come from its vertices
@@ -344,12 +384,20 @@ ObjectGrasps GraspPlanner::plan(int index) {
     w.top_band.clear();
     for (const Vec3f& p : w.points)
       if (p.z() >= top_z - params_.top_band_m) w.top_band.push_back(p);
-    voxel_centroids(w.top_band, params_.top_voxel_m, w.keys, w.top_samples);
-    voxel_centroids(w.points, params_.object_voxel_m, w.keys, w.thinned);
-    PointAdaptor adaptor{w.thinned};
+    // One sample per top voxel; the band is one voxel high, so grasps stacked in z merge.
+    voxel_centroids(w.top_band, params_.top_voxel_m, params_.top_band_m + 1e-6, w.cells, w.top_samples);
+    // The ridge direction comes from the neighbourhood on the (coarse) top voxel grid; the width
+    // between the fingers from the finer grid, of the points high enough to be between them.
+    voxel_centroids(w.points, params_.top_voxel_m, params_.top_voxel_m, w.cells, w.coarse);
+    voxel_centroids(w.points, params_.object_voxel_m, params_.object_voxel_m, w.cells, w.thinned);
+    PointAdaptor adaptor{w.coarse};
     KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     const float radius = float(gripper.max_opening_m);
     const double pitch = params_.top_pitch_deg * kDeg;
+    const double lowest_tips = top_z - params_.top_band_m - params_.top_grasp_depth_m;
+    w.upper.clear();
+    for (const Vec3f& p : w.thinned)
+      if (p.z() >= lowest_tips - gripper.gripper_height_m) w.upper.push_back(p);
     // The pitched fingers reach this far below the tips' centre line, and cover this along the
     // approach behind and ahead of the tips.
     const double finger_drop = gripper.gripper_height_m / 2 * std::cos(pitch);
@@ -360,11 +408,11 @@ ObjectGrasps GraspPlanner::plan(int index) {
       tree.radiusSearch(sample.data(), radius * radius, w.found, nanoflann::SearchParams(32, 0, false));
       // Principal horizontal direction of the neighbourhood.
       Vec2d mean = Vec2d::Zero();
-      for (const auto& [i, d2] : w.found) mean += w.thinned[i].head<2>().cast<double>();
+      for (const auto& [i, d2] : w.found) mean += w.coarse[i].head<2>().cast<double>();
       mean /= double(std::max<std::size_t>(1, w.found.size()));
       Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
       for (const auto& [i, d2] : w.found) {
-        const Vec2d d = w.thinned[i].head<2>().cast<double>() - mean;
+        const Vec2d d = w.coarse[i].head<2>().cast<double>() - mean;
         cov += d * d.transpose();
       }
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
@@ -388,21 +436,24 @@ ObjectGrasps GraspPlanner::plan(int index) {
         c.yaw_clamped = std::abs(clamped - yaw) > 1e-9;
         const Vec2d x(std::cos(clamped), std::sin(clamped)), y = perpendicular(x);
         // Width across the closing axis of the material between the finger tips' slab, above the tips.
-        w.slab.clear();
         const Vec2d s(sample.x(), sample.y());
-        for (const auto& [i, d2] : w.found) {
-          const Vec3f& p = w.thinned[i];
+        // The tips close symmetrically about the sample, so the material must fit on both sides of
+        // it: the width to fit is twice the farther side (stop as soon as it cannot). Thinned
+        // points sit up to half a voxel in.
+        const double reach2 = double(radius) * radius, half_fit = (max_width - params_.object_voxel_m) / 2;
+        const float lowest = float(grasp_z - finger_drop);
+        double lo = 0.0, hi = 0.0;
+        for (const Vec3f& p : w.upper) {
+          if (p.z() < lowest) continue;
           const Vec2d d = p.head<2>().cast<double>() - s;
           const double along = d.dot(x);
-          if (along >= -slab_behind && along <= slab_ahead && p.z() >= grasp_z - finger_drop)
-            w.slab.push_back(p.head<2>().cast<double>());
+          if (along < -slab_behind || along > slab_ahead || d.squaredNorm() > reach2) continue;
+          const double t = d.dot(y);
+          lo = std::min(lo, t), hi = std::max(hi, t);
+          if (-lo > half_fit || hi > half_fit) break;
         }
-        w.slab.emplace_back(s);
-        // The tips close symmetrically about the sample, so the material must fit on both sides of
-        // it: the width to fit is twice the farther side. Thinned points sit up to half a voxel in.
-        const Vec2d across = projected_span(w.slab, y) - Vec2d::Constant(s.dot(y));
-        c.width_m = across.y() - across.x() + params_.object_voxel_m;
-        if (2 * std::max(-across.x(), across.y()) + params_.object_voxel_m > max_width) c.rejected = Rejection::kWidth;
+        c.width_m = hi - lo + params_.object_voxel_m;
+        if (-lo > half_fit || hi > half_fit) c.rejected = Rejection::kWidth;
         c.pose = make_gripper_pose(Vec3d(s.x(), s.y(), grasp_z), clamped, pitch);
         c.pre_grasp = make_gripper_pose(Vec3d(s.x(), s.y(), pre_z), clamped, pitch);
         finish(c);
