@@ -120,13 +120,15 @@ TEST(Normals, NoNormalAcrossDiscontinuitiesOrInvalidPixels) {
     for (int u = r; u < cloud.width - r; ++u) {
       const int i = v * cloud.width + u;
       if (!(normals[i] == normals[i])) continue;
-      // Every pixel of the window is valid, and no neighbour pair jumps by more than the factor.
-      for (int dv = -r; dv <= r; ++dv)
+      // The window's tangents [u - r, u + r) x [v - r, v + r) reach one pixel further: every
+      // pixel they touch is valid, and none jumps to its right or lower neighbour by more than the factor.
+      for (int dv = -r; dv < r; ++dv)
         for (int du = -r; du < r; ++du) {
           const int j = (v + dv) * cloud.width + u + du;
           ASSERT_TRUE(cloud.valid(j));
-          ASSERT_LE(std::abs(cloud.depth_m[j + 1] - cloud.depth_m[j]),
-                    params.max_depth_change_factor * cloud.depth_m[j] + 1e-6);
+          const double limit = params.max_depth_change_factor * cloud.depth_m[j] + 1e-6;
+          ASSERT_LE(std::abs(cloud.depth_m[j + 1] - cloud.depth_m[j]), limit);
+          ASSERT_LE(std::abs(cloud.depth_m[j + cloud.width] - cloud.depth_m[j]), limit);
         }
       ++checked;
       if (checked > 2000) return;

@@ -133,7 +133,7 @@ std::vector<GraspTrial> grasp_trials(const sim::Scene& scene, const std::vector<
     const int s = segment_of[t];
     trial.detected = s >= 0;
     if (s >= 0) {
-      const int id = segmentation.objects[s].id;
+      const int id = trial.segment_id = segmentation.objects[s].id;
       for (const auto& plan : plans) {
         if (plan.object_id != id) continue;
         if (const grasping::GraspCandidate* c = plan.chosen()) {

@@ -35,6 +35,7 @@ struct GraspTrial {
   int truth_index = -1;
   std::string object_type;
   bool detected = false;      // some segment belongs to it (the largest such is used)
+  int segment_id = 0;         // ... its id
   bool has_grasp = false;
   grasping::GraspType grasp_type = grasping::GraspType::kSide;
   grasping::Arm arm = grasping::Arm::kRight;

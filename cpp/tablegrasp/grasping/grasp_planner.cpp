@@ -177,6 +177,7 @@ const char* rejection_name(Rejection r) {
   switch (r) {
     case Rejection::kNone: return "none";
     case Rejection::kWidth: return "width";
+    case Rejection::kContact: return "contact";
     case Rejection::kHeight: return "height";
     case Rejection::kYawRange: return "yaw_range";
     case Rejection::kReach: return "reach";
@@ -403,6 +404,7 @@ ObjectGrasps GraspPlanner::plan(int index) {
     const double finger_drop = gripper.gripper_height_m / 2 * std::cos(pitch);
     const double slab_behind = gripper.finger_length_m * std::cos(pitch);
     const double slab_ahead = gripper.gripper_height_m / 2 * std::sin(pitch) + params_.object_voxel_m;
+    const double edge_behind = params_.object_voxel_m - gripper.gripper_height_m / 2 * std::sin(pitch);
     for (const Vec3f& sample : w.top_samples) {
       w.found.clear();
       tree.radiusSearch(sample.data(), radius * radius, w.found, nanoflann::SearchParams(32, 0, false));
@@ -442,7 +444,10 @@ ObjectGrasps GraspPlanner::plan(int index) {
         // points sit up to half a voxel in.
         const double reach2 = double(radius) * radius, half_fit = (max_width - params_.object_voxel_m) / 2;
         const float lowest = float(grasp_z - finger_drop);
+        // Low objects touch the pitched fingers at their lower edges, which sit behind the tips:
+        // there must be material there, or the grasp is at the object's end and closes beside it.
         double lo = 0.0, hi = 0.0;
+        bool contact = false;
         for (const Vec3f& p : w.upper) {
           if (p.z() < lowest) continue;
           const Vec2d d = p.head<2>().cast<double>() - s;
@@ -450,10 +455,12 @@ ObjectGrasps GraspPlanner::plan(int index) {
           if (along < -slab_behind || along > slab_ahead || d.squaredNorm() > reach2) continue;
           const double t = d.dot(y);
           lo = std::min(lo, t), hi = std::max(hi, t);
+          contact = contact || along <= edge_behind;
           if (-lo > half_fit || hi > half_fit) break;
         }
         c.width_m = hi - lo + params_.object_voxel_m;
         if (-lo > half_fit || hi > half_fit) c.rejected = Rejection::kWidth;
+        else if (!contact) c.rejected = Rejection::kContact;
         c.pose = make_gripper_pose(Vec3d(s.x(), s.y(), grasp_z), clamped, pitch);
         c.pre_grasp = make_gripper_pose(Vec3d(s.x(), s.y(), pre_z), clamped, pitch);
         finish(c);

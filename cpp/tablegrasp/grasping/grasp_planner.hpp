@@ -52,6 +52,7 @@ const char* grasp_type_name(GraspType type);
 enum class Rejection : std::uint8_t {
   kNone,
   kWidth,              // the object is too wide for the open gripper across the closing axis
+  kContact,            // top grasp at an end of the object: the pitched fingers' lower edges close beside it
   kHeight,             // side grasp on an object too low
   kYawRange,           // the approach yaw is outside the arm's range
   kReach,              // wrist at the grasp or pre-grasp outside the arm's reach
@@ -59,7 +60,7 @@ enum class Rejection : std::uint8_t {
   kForearmCollision,   // an obstacle inside the forearm cone or its extension to the robot
   kShoulderCollision,  // an obstacle within the upper-arm length of the shoulder
 };
-constexpr int kNumRejections = 8;
+constexpr int kNumRejections = 9;
 const char* rejection_name(Rejection r);
 
 struct GraspCandidate {
