@@ -7,7 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "grasp_report.hpp"
+#include "report.hpp"
 #include "pictures.hpp"
 #include "result_json.hpp"
 #include "tablegrasp/core/errors.hpp"
@@ -50,7 +50,11 @@ void run_plan(const PlanOptions& options) {
                             (ids.empty() ? "none" : ids) + ")");
     plans.push_back(planner.plan(index));
   }
-  print_grasp_summary(seg, plans, std::cout);
+  print_segmentation_summary(seg, std::cout);
+  print_grasp_summary(plans, std::cout);
+  std::cout << "grasp planning (one cold frame; see tablegrasp_bench): " << std::setprecision(2)
+            << planner.timings().obstacles_ms + planner.timings().planning_ms << " ms (obstacles "
+            << planner.timings().obstacles_ms << ", planning " << planner.timings().planning_ms << ")\n";
   if (!options.json_file.empty()) {
     nlohmann::json result = segmentation_to_json(seg);
     add_grasps_to_json(planner, plans, result);
@@ -63,28 +67,6 @@ void run_plan(const PlanOptions& options) {
 }
 
 }  // namespace
-
-void print_grasp_summary(const SegmentationResult& seg, const std::vector<grasping::ObjectGrasps>& plans, std::ostream& out) {
-  using namespace grasping;
-  out << std::fixed << std::setprecision(3);
-  if (!seg.plane.found) out << "plane: not found (" << seg.plane.reason << ")\n";
-  out << "objects: " << seg.objects.size() << "\n";
-  for (const ObjectGrasps& plan : plans) {
-    out << "  object " << plan.object_id << ": ";
-    if (const GraspCandidate* c = plan.chosen()) {
-      const Vec3d p = c->pose.translation(), x = c->pose.linear().col(0);
-      out << grasp_type_name(c->type) << " grasp, " << arm_name(c->arm) << " arm, at [" << p.x() << ", " << p.y() << ", "
-          << p.z() << "] m, yaw " << std::setprecision(0) << std::atan2(x.y(), x.x()) * 180 / M_PI << " deg, width "
-          << std::setprecision(3) << c->width_m << " m, score " << c->score << " (" << plan.ranked.size()
-          << " feasible of " << plan.candidates.size() << ")\n";
-    } else {
-      out << "no grasp: " << plan.reason << " (" << plan.candidates.size() << " candidates";
-      for (int r = 1; r < kNumRejections; ++r)
-        if (plan.rejections[std::size_t(r)]) out << ", " << rejection_name(Rejection(r)) << " " << plan.rejections[std::size_t(r)];
-      out << ")\n";
-    }
-  }
-}
 
 std::function<int()> add_plan_command(CLI::App& app) {
   auto options = std::make_shared<PlanOptions>();

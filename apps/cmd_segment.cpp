@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "pictures.hpp"
+#include "report.hpp"
 #include "result_json.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/eval/segmentation_score.hpp"
@@ -45,26 +46,6 @@ void write_outputs(const SegmentOptions& options, const Pipeline& pipeline, cons
   }
   if (!options.picture_file.empty())
     io::write_png(options.picture_file, segmentation_picture(pipeline.cloud(), camera.intrinsics, result));
-}
-
-void print_summary(const SegmentationResult& r) {
-  std::cout << std::fixed << std::setprecision(3);
-  if (r.pose_estimated) std::cout << "camera pose: estimated from the support plane\n";
-  if (!r.plane.found) {
-    std::cout << "plane: not found (" << r.plane.reason << ")\n";
-  } else {
-    const Vec3d& n = r.plane.plane.normal;
-    std::cout << "plane: height " << r.plane.height_m << " m, normal [" << n.x() << ", " << n.y() << ", " << n.z()
-              << "], " << r.plane.num_inliers << " inliers, hull of " << r.plane.hull.size() << " vertices\n";
-  }
-  std::cout << "objects: " << r.objects.size() << "\n";
-  for (const auto& o : r.objects)
-    std::cout << "  " << o.id << ": " << o.pixels.size() << " points at [" << o.centroid.x() << ", " << o.centroid.y()
-              << ", " << o.centroid.z() << "] m, " << o.extent_m.x() << " x " << o.extent_m.y() << " x "
-              << o.extent_m.z() << " m\n";
-  std::cout << "time (one cold frame; see tablegrasp bench): " << std::setprecision(2) << r.timing.total_ms << " ms (cloud " << r.timing.cloud_ms
-            << ", normals " << r.timing.normals_ms << ", plane " << r.timing.plane_ms << ", objects "
-            << r.timing.objects_ms << ")\n";
 }
 
 // ---- folder evaluation ------------------------------------------------------------------------
@@ -214,7 +195,7 @@ void run_segment(const SegmentOptions& options) {
   const SegmentationResult& result = frame.depth ? pipeline.segment(*frame.depth, frame.camera)
                                                  : pipeline.segment_cloud(*frame.cloud, frame.camera.T_base_camera,
                                                                           frame.camera.intrinsics.fx);
-  print_summary(result);
+  print_segmentation_summary(result, std::cout);
   write_outputs(options, pipeline, frame.camera, result);
 }
 

@@ -112,5 +112,36 @@ expect 2 "no sequence.json and no depth.txt" -- "$bin" track --dir "$tmp/d"
 echo '{"frames": [{"depth": "x.png"}]}' > "$tmp/tum/sequence.json"
 expect 2 "needs \"depth\" and \"camera\"" -- "$bin" track --dir "$tmp/tum"
 
+# plan: grasps in the result JSON, the picture, one object, presets, bad input.
+expect 0 "article_0036: 1 objects cup" -- "$bin" synth --family article --first 36 --count 1 --out "$tmp/g"
+expect 0 "object 1: (side|top) grasp, (right|left) arm, at" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \
+  --camera "$tmp/g/article_0036_camera.json" --json "$tmp/g/plan.json" --picture "$tmp/g/plan.png"
+for key in '"grasps"' '"type": "side"' '"arm": "right"' '"pre_grasp_position"' '"orientation"' '"width"' '"score"' \
+           '"waypoints"' '"name": "pre_grasp"' '"grasp_planning"' '"rejected"' '"gripper_collision"' '"plane"'; do
+  if grep -q -- "$key" "$tmp/g/plan.json"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $key not in plan JSON"; fi
+done
+[[ -s "$tmp/g/plan.png" ]] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: no plan picture"; }
+expect 0 "object 1:" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" --camera "$tmp/g/article_0036_camera.json" \
+  --object 1 --robot single_arm
+expect 2 "--object 7: no such object in this frame \(objects: 1\)" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \
+  --camera "$tmp/g/article_0036_camera.json" --object 7
+expect 2 "unknown robot preset 'pr2' \(choices: cosero, single_arm\)" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \
+  --camera "$tmp/g/article_0036_camera.json" --robot pr2
+expect 2 "robot.gripper.max_opening_m = -1 must be in" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \
+  --camera "$tmp/g/article_0036_camera.json" --set robot.gripper.max_opening_m=-1
+expect 2 "robot.arm.max_reach_m" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \
+  --camera "$tmp/g/article_0036_camera.json" --set robot.arm.max_reach_m=5
+expect 0 '"max_opening_m": 0.1,' -- "$bin" plan --robot single_arm --dump-params
+expect 0 "object 1: no grasp: no feasible grasp; most candidates failed: width" -- "$bin" plan \
+  --depth "$tmp/g/article_0036_depth.png" --camera "$tmp/g/article_0036_camera.json" --set robot.gripper.max_opening_m=0.04 \
+  --set robot.gripper.preferred_width_m=0.03
+"$bin" synth --family empty_table --count 1 --out "$tmp/e" >/dev/null
+expect 0 "objects: 0" -- "$bin" plan --depth "$tmp/e/empty_table_0000_depth.png" --camera "$tmp/e/empty_table_0000_camera.json" \
+  --json "$tmp/e/plan.json"
+grep -q '"grasps": \[\]' "$tmp/e/plan.json" && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: empty scene grasps"; }
+expect 2 "error" -- "$bin" plan --depth "$tmp/missing.png" --camera "$tmp/g/article_0036_camera.json"
+expect 0 "cup +2 +2 +2 +0 +0 +2 +1.000" -- "$bin" grasp-eval --family article --first 40 --count 2
+expect 2 "unknown scene family" -- "$bin" grasp-eval --family kitchen
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]
