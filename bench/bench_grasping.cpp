@@ -52,9 +52,13 @@ void BM_GraspPlanObject(benchmark::State& state) {
   SegmentedFrame& f = segmented(sim::Family::kArticle, int(state.range(0)) * 12 + 1, false);
   GraspPlanner planner;
   planner.set_frame(f.pipeline.cloud(), *f.result, f.pipeline.heights());
+  // The largest segment (a cup's handle may come out as a fragment of its own).
+  int largest = 0;
+  for (int i = 0; i < int(f.result->objects.size()); ++i)
+    if (f.result->objects[i].pixels.size() > f.result->objects[largest].pixels.size()) largest = i;
   std::size_t feasible = 0, candidates = 0;
   for (auto _ : state) {
-    const ObjectGrasps plan = planner.plan(0);
+    const ObjectGrasps plan = planner.plan(largest);
     feasible = plan.ranked.size(), candidates = plan.candidates.size();
   }
   state.SetLabel(sim::article_object_types()[std::size_t(state.range(0))]);

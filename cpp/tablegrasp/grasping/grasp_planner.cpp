@@ -293,6 +293,14 @@ ObjectGrasps GraspPlanner::plan(int index) {
   const std::vector<Arm> arms = robot_.arms();
   const double max_width = gripper.max_opening_m - 2 * gripper.finger_clearance_m;
 
+  // The shoulder circle is the same for every candidate of an arm: tested once per arm.
+  std::array<int, 2> shoulder_state{-1, -1};  // -1 untested, 0 blocked, 1 free
+  auto shoulder_free = [&](Arm arm, const CollisionRegions& regions) {
+    int& state = shoulder_state[arm == Arm::kRight ? 0 : 1];
+    if (state < 0) state = obstacles_.circle_free(regions.shoulder, regions.shoulder_radius, exclude);
+    return state == 1;
+  };
+
   // Filters shared by both grasp types, cheapest first; the candidate keeps the first failure.
   auto finish = [&](GraspCandidate& c) {
     if (c.rejected == Rejection::kNone && c.width_m > max_width) c.rejected = Rejection::kWidth;
@@ -311,7 +319,7 @@ ObjectGrasps GraspPlanner::plan(int index) {
         c.rejected = Rejection::kGripperCollision;
       else if (!obstacles_.polygon_free(regions.forearm, exclude))
         c.rejected = Rejection::kForearmCollision;
-      else if (!obstacles_.circle_free(regions.shoulder, regions.shoulder_radius, exclude))
+      else if (!shoulder_free(c.arm, regions))
         c.rejected = Rejection::kShoulderCollision;
     }
     if (c.rejected == Rejection::kNone) {

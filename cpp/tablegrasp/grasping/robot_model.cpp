@@ -35,7 +35,7 @@ void GripperParams::validate() const {
 
 void ArmParams::visit(ParamVisitor& v) {
   v.field("shoulder_forward_m", shoulder_forward_m, "shoulder x in the base frame");
-  v.field("shoulder_lateral_m", shoulder_lateral_m, "|shoulder y|: the right shoulder at -y, the left at +y");
+  v.field("shoulder_lateral_m", shoulder_lateral_m, "the shoulders' distance from the centre line: the right at -y, the left at +y");
   v.field("shoulder_above_surface_m", shoulder_above_surface_m, "the torso lifts the shoulders this far above the support surface...");
   v.field("min_shoulder_height_m", min_shoulder_height_m, "...within its lift range (base z)");
   v.field("max_shoulder_height_m", max_shoulder_height_m, "upper end of the lift range (base z)");
