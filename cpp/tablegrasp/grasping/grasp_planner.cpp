@@ -58,10 +58,11 @@ struct PointAdaptor {
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointAdaptor>, PointAdaptor, 3,
                                                    std::uint32_t>;
 
-// Voxel-grid thinning: the centroid of each occupied voxel, in grid order (deterministic). A dense
-// grid over the points' bounds, no sorting; `cells` is reused scratch.
+// Voxel-grid thinning: the centroid of each occupied voxel, in the order the points first reach
+// them (deterministic). A dense grid over the points' bounds that stays zeroed between calls
+// (only touched cells are visited and cleared); `cells` and `cell_of` are reused scratch.
 void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double voxel_z_m,
-                     std::vector<Eigen::Vector4f>& cells, std::vector<Vec3f>& out) {
+                     std::vector<Eigen::Vector4f>& cells, std::vector<std::uint32_t>& cell_of, std::vector<Vec3f>& out) {
   out.clear();
   if (points.empty()) return;
   Eigen::AlignedBox3f box;
@@ -73,13 +74,24 @@ void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double vo
     out = points;
     return;
   }
-  cells.assign(num_cells, Eigen::Vector4f::Zero());
-  for (const Vec3f& p : points) {
-    const Eigen::Array3i c = ((p - box.min()).array() * inv).floor().cast<int>().min(dims - 1);
-    cells[(std::size_t(c.z()) * dims.y() + c.y()) * dims.x() + c.x()] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
+  if (cells.size() < num_cells) cells.resize(num_cells, Eigen::Vector4f::Zero());
+  cell_of.resize(points.size());
+  // Offsets from the box's corner are >= 0, so truncation is the floor.
+  const float x0 = box.min().x(), y0 = box.min().y(), z0 = box.min().z(), ix = inv.x(), iz = inv.z();
+  const int nx = dims.x(), ny = dims.y(), nz = dims.z();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3f& p = points[i];
+    const int cx = std::min(int((p.x() - x0) * ix), nx - 1), cy = std::min(int((p.y() - y0) * ix), ny - 1);
+    const int cz = std::min(int((p.z() - z0) * iz), nz - 1);
+    const std::uint32_t c = std::uint32_t((cz * ny + cy) * nx + cx);
+    cell_of[i] = c;
+    cells[c] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
   }
-  for (const Eigen::Vector4f& c : cells)
-    if (c.w() > 0) out.push_back(c.head<3>() / c.w());
+  for (std::uint32_t c : cell_of) {
+    Eigen::Vector4f& cell = cells[c];
+    if (cell.w() > 0) out.push_back(cell.head<3>() / cell.w());
+    cell.setZero();
+  }
 }
 
 // Points whose convex hull in x-y is (within `column_m`) that of all: per column of x the lowest
@@ -199,7 +211,8 @@ struct GraspPlanner::Work {
   std::vector<Vec2d> hull_xy;       // ... their convex hull
   std::vector<Vec3f> upper;         // ... those high enough to be between top-grasp fingers
   std::vector<Vec3f> coarse;        // the target's points on the top voxel grid (kd-tree for the ridge)
-  std::vector<Eigen::Vector4f> cells;
+  std::vector<Eigen::Vector4f> cells;  // voxel grid scratch, all zero between uses
+  std::vector<std::uint32_t> cell_of;
   std::vector<Vec2d> extremes;
   std::vector<std::pair<std::uint32_t, float>> found;
 };
@@ -394,25 +407,27 @@ ObjectGrasps GraspPlanner::plan(int index) {
     for (const Vec3f& p : w.points)
       if (p.z() >= top_z - params_.top_band_m) w.top_band.push_back(p);
     // One sample per top voxel; the band is one voxel high, so grasps stacked in z merge.
-    voxel_centroids(w.top_band, params_.top_voxel_m, params_.top_band_m + 1e-6, w.cells, w.top_samples);
+    voxel_centroids(w.top_band, params_.top_voxel_m, params_.top_band_m + 1e-6, w.cells, w.cell_of, w.top_samples);
     // The ridge direction comes from the neighbourhood on the (coarse) top voxel grid; the width
     // between the fingers from the finer grid, of the points high enough to be between them.
-    voxel_centroids(w.points, params_.top_voxel_m, params_.top_voxel_m, w.cells, w.coarse);
-    voxel_centroids(w.points, params_.object_voxel_m, params_.object_voxel_m, w.cells, w.thinned);
+    voxel_centroids(w.points, params_.object_voxel_m, params_.object_voxel_m, w.cells, w.cell_of, w.thinned);
+    voxel_centroids(w.thinned, params_.top_voxel_m, params_.top_voxel_m, w.cells, w.cell_of, w.coarse);
     PointAdaptor adaptor{w.coarse};
     KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     const float radius = float(gripper.max_opening_m);
     const double pitch = params_.top_pitch_deg * kDeg;
     const double lowest_tips = top_z - params_.top_band_m - params_.top_grasp_depth_m;
-    w.upper.clear();
-    for (const Vec3f& p : w.thinned)
-      if (p.z() >= lowest_tips - gripper.gripper_height_m) w.upper.push_back(p);
     // The pitched fingers reach this far below the tips' centre line, and cover this along the
     // approach behind and ahead of the tips.
     const double finger_drop = gripper.gripper_height_m / 2 * std::cos(pitch);
     const double slab_behind = gripper.finger_length_m * std::cos(pitch);
     const double slab_ahead = gripper.gripper_height_m / 2 * std::sin(pitch) + params_.object_voxel_m;
     const double edge_behind = params_.object_voxel_m - gripper.gripper_height_m / 2 * std::sin(pitch);
+    // Highest first, so each sample's scan stops at its fingers' lower edge.
+    w.upper.clear();
+    for (const Vec3f& p : w.thinned)
+      if (p.z() >= lowest_tips - finger_drop) w.upper.push_back(p);
+    std::sort(w.upper.begin(), w.upper.end(), [](const Vec3f& a, const Vec3f& b) { return a.z() > b.z(); });
     for (const Vec3f& sample : w.top_samples) {
       w.found.clear();
       tree.radiusSearch(sample.data(), radius * radius, w.found, nanoflann::SearchParams(32, 0, false));
@@ -457,7 +472,7 @@ ObjectGrasps GraspPlanner::plan(int index) {
         double lo = 0.0, hi = 0.0;
         bool contact = false;
         for (const Vec3f& p : w.upper) {
-          if (p.z() < lowest) continue;
+          if (p.z() < lowest) break;
           const Vec2d d = p.head<2>().cast<double>() - s;
           const double along = d.dot(x);
           if (along < -slab_behind || along > slab_ahead || d.squaredNorm() > reach2) continue;

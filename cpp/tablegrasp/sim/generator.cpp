@@ -149,8 +149,9 @@ class Generator {
   }
 
   // Camera on the robot's head above the base origin, looking forward, pitched down.
-  void place_camera(double height, double pitch) {
-    camera_yaw_ = uniform(-0.12, 0.12);
+  // `look_yaw`: where the head turns (a pan-tilt head looking at the object), else straight ahead.
+  void place_camera(double height, double pitch, double look_yaw = 0.0) {
+    camera_yaw_ = look_yaw + uniform(-0.12, 0.12);
     const Mat3d yaw = Eigen::AngleAxisd(camera_yaw_, Vec3d::UnitZ()).toRotationMatrix();
     const Vec3d forward = yaw * Vec3d(std::cos(pitch), 0, -std::sin(pitch));  // optical z
     const Vec3d right = yaw * Vec3d(0, -1, 0);                                // optical x
@@ -233,16 +234,17 @@ class Generator {
     const double height = uniform(0.5, 1.0);
     const double depth = uniform(0.35, 0.45), width = uniform(0.8, 1.0);
     // The article's protocol: object centre 0.2 m from a side wall, 0.15 m from the back wall. The
-    // robot stands at the shelf with the object in front of its right arm, as at the table.
+    // robot stands in front of the shelf's middle, looks at the corner and reaches into it.
     const std::string type = kShelfObjects[(scene_.index / 24) % kShelfObjects.size()];
     const int side = (scene_.index / 12) % 2 == 0 ? 1 : -1;  // +1: left corner (+y)
-    const double near_edge = uniform(0.15, 0.25);
+    const double near_edge = uniform(0.15, 0.25), shelf_yaw = uniform(-0.1, 0.1);
     camera_height = height + uniform(0.6, 0.8);  // the torso height follows the board
-    const Vec2d object_xy(near_edge + depth - 0.15, uniform(-0.15, -0.05));
-    place_camera(camera_height, look_at_pitch(camera_height - height, object_xy.x()));
-    const Vec2d centre =
-        Eigen::Rotation2Dd(camera_yaw_) * Vec2d(near_edge + depth / 2, object_xy.y() - side * (width / 2 - 0.2));
-    table_.T_base_surface = planar_pose(centre.x(), centre.y(), height, camera_yaw_);
+    const Vec2d centre = Eigen::Rotation2Dd(shelf_yaw) * Vec2d(near_edge + depth / 2, uniform(-0.05, 0.05));
+    const Vec2d object_xy = centre + Eigen::Rotation2Dd(shelf_yaw) * Vec2d(depth / 2 - 0.15, side * (width / 2 - 0.2));
+    const Vec2d to_object = object_xy - Vec2d(0.05, 0.0);  // from the camera
+    place_camera(camera_height, look_at_pitch(camera_height - height, to_object.norm()),
+                 std::atan2(to_object.y(), to_object.x()));
+    table_.T_base_surface = planar_pose(centre.x(), centre.y(), height, shelf_yaw);
     table_.depth_m = depth;
     table_.width_m = width;
     add_surface(table_, 0.02);
@@ -260,8 +262,7 @@ class Generator {
 
     const double yaw = deg(30.0 * (scene_.index % 12));
     ObjectTruth object = make_object(type, kFirstObjectLabel, false);
-    const Vec3d at = table_.T_base_surface * Vec3d(depth / 2 - 0.15, side * (width / 2 - 0.2), 0);
-    place(object, at.x(), at.y(), camera_yaw_ + yaw);
+    place(object, object_xy.x(), object_xy.y(), shelf_yaw + yaw);
   }
 
   // ---- objects ----------------------------------------------------------------------------
