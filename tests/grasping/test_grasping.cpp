@@ -154,8 +154,12 @@ TEST(GraspPlanner, ArticleObjectsGetPlausibleGraspsOfTheArticlesType) {
       SCOPED_TRACE(t.object_type + " step " + std::to_string(step));
       ASSERT_TRUE(t.has_grasp) << t.no_grasp_reason;
       EXPECT_TRUE(t.check.plausible) << t.check.failure;
-      if (side.count(t.object_type)) EXPECT_EQ(t.grasp_type, GraspType::kSide);
-      if (top.count(t.object_type)) EXPECT_EQ(t.grasp_type, GraspType::kTop);
+      if (side.count(t.object_type)) {
+        EXPECT_EQ(t.grasp_type, GraspType::kSide);
+      }
+      if (top.count(t.object_type)) {
+        EXPECT_EQ(t.grasp_type, GraspType::kTop);
+      }
     }
 }
 

@@ -109,22 +109,30 @@ bool ObstacleMap::polygon_free(std::span<const Vec2d> polygon, const TargetExclu
     }
     return true;
   };
+  // Per edge: its lower and upper y and its slope dx/dy, so each strip visits only its edges.
+  struct Edge {
+    double y_lo, y_hi, x_lo, x_hi;  // its ends, lower first
+    double x_at(double y) const { return y_hi > y_lo ? x_lo + (y - y_lo) / (y_hi - y_lo) * (x_hi - x_lo) : x_lo; }
+  };
+  constexpr std::size_t kMaxVertices = 16;
+  if (n > kMaxVertices) throw InvalidArgument("obstacle map: polygons have at most 16 vertices");
+  Edge edges[kMaxVertices];
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2d& p = polygon[i];
+    const Vec2d& q = polygon[(i + 1) % n];
+    edges[i] = p.y() <= q.y() ? Edge{p.y(), q.y(), p.x(), q.x()} : Edge{q.y(), p.y(), q.x(), p.x()};
+  }
   const int r0 = int(std::floor((ymin - origin_.y()) / cell_)), r1 = int(std::floor((ymax - origin_.y()) / cell_));
   for (int row = std::max(r0, 0); row <= std::min(r1, rows_ - 1); ++row) {
-    // The polygon's x-span within the strip y0..y1: its vertices inside the strip and its edges'
-    // crossings of the strip's borders.
+    // The polygon's x-span within the strip y0..y1: each edge clipped to the strip (a convex
+    // polygon's span there is that of its edges' pieces in it).
     const double y0 = origin_.y() + row * cell_, y1 = y0 + cell_;
     double xmin = HUGE_VAL, xmax = -HUGE_VAL;
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec2d& a = polygon[i];
-      const Vec2d& b = polygon[(i + 1) % n];
-      if (a.y() >= y0 && a.y() <= y1) xmin = std::min(xmin, a.x()), xmax = std::max(xmax, a.x());
-      for (double y : {y0, y1}) {
-        if ((a.y() - y) * (b.y() - y) < 0) {
-          const double x = a.x() + (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x());
-          xmin = std::min(xmin, x), xmax = std::max(xmax, x);
-        }
-      }
+      const Edge& e = edges[i];
+      if (e.y_hi < y0 || e.y_lo > y1) continue;
+      const double xa = e.y_lo >= y0 ? e.x_lo : e.x_at(y0), xb = e.y_hi <= y1 ? e.x_hi : e.x_at(y1);
+      xmin = std::min({xmin, xa, xb}), xmax = std::max({xmax, xa, xb});
     }
     if (xmin > xmax) continue;
     const int c0 = int(std::floor((xmin - origin_.x()) / cell_)), c1 = int(std::floor((xmax - origin_.x()) / cell_));

@@ -40,7 +40,7 @@ class ObstacleMap {
 
   // True when no obstacle point (other than the excluded ones) lies inside the circle.
   bool circle_free(const Vec2d& centre, double radius, const TargetExclusion& exclude) const;
-  // True when no obstacle point lies inside the convex polygon (counter-clockwise vertices).
+  // True when no obstacle point lies inside the convex polygon (counter-clockwise, at most 16 vertices).
   bool polygon_free(std::span<const Vec2d> polygon, const TargetExclusion& exclude) const;
 
   int num_points() const { return int(points_.size()); }
