@@ -39,8 +39,10 @@ void ObstacleMap::build(const OrganizedCloud& cloud, const std::vector<float>& h
   cell_start_.assign(num_cells + 1, 0);
   for (int c : cell_of_) ++cell_start_[c + 1];
   for (int c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  std::vector<Point> sorted(staged.size());
-  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+  std::vector<Point>& sorted = sorted_;
+  sorted.resize(staged.size());
+  std::vector<int>& fill = fill_;
+  fill.assign(cell_start_.begin(), cell_start_.end() - 1);
   sole_label_.assign(num_cells, kEmpty);
   for (std::size_t k = 0; k < staged.size(); ++k) {
     const int c = cell_of_[k];

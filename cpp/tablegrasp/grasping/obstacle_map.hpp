@@ -60,7 +60,8 @@ class ObstacleMap {
   std::vector<int> row_prefix_;          // per row, cols_ + 1 running counts of points
   std::vector<std::uint16_t> sole_label_;  // the one label all of a cell's points share, or kMixed
   std::vector<Point> points_;
-  std::vector<int> cell_of_;             // scratch while building
+  std::vector<int> cell_of_, fill_;      // scratch while building (kept: no allocation per frame)
+  std::vector<Point> sorted_;
 };
 
 }  // namespace tablegrasp::grasping
