@@ -94,11 +94,7 @@ void BM_GraspCollisionTests(benchmark::State& state) {
   planner.set_frame(f.pipeline.cloud(), *f.result, f.pipeline.heights());
   const perception::ObjectSegment& object = f.result->objects[0];
   const ObjectGrasps plan = planner.plan(0);
-  TargetExclusion exclude;
-  exclude.label = std::uint16_t(object.id);
-  exclude.centre = object.box_pose.translation().head<2>();
-  exclude.axis = object.major_axis.head<2>().normalized();
-  exclude.half_extent = object.extent_m.head<2>() / 2 + Vec2d::Constant(planner.params().target_margin_m);
+  const TargetExclusion exclude = planner.target_exclusion(object);
   std::vector<GraspPlanner::CollisionRegions> regions;
   for (const GraspCandidate& c : plan.candidates) regions.push_back(planner.collision_regions(c));
   const bool grid = state.range(0) == 1;

@@ -248,6 +248,15 @@ void GraspPlanner::set_frame(const OrganizedCloud& cloud, const SegmentationResu
   timings_.obstacles_ms = now_ms() - start;
 }
 
+TargetExclusion GraspPlanner::target_exclusion(const perception::ObjectSegment& object) const {
+  TargetExclusion exclude;
+  exclude.label = std::uint16_t(object.id);
+  exclude.centre = object.box_pose.translation().head<2>();
+  exclude.axis = object.major_axis.head<2>().normalized();
+  exclude.half_extent = object.extent_m.head<2>() / 2 + Vec2d::Constant(params_.target_margin_m);
+  return exclude;
+}
+
 GraspPlanner::CollisionRegions GraspPlanner::collision_regions(const GraspCandidate& c) const {
   CollisionRegions r;
   const Vec3d shoulder = robot_.shoulder(c.arm, surface_height_);
@@ -297,11 +306,7 @@ ObjectGrasps GraspPlanner::plan(int index) {
   const double height = object.height_m;
   const double extent = std::max(object.extent_m.x(), object.extent_m.y());
 
-  TargetExclusion exclude;
-  exclude.label = std::uint16_t(object.id);
-  exclude.centre = centre_xy;
-  exclude.axis = Vec2d(object.major_axis.x(), object.major_axis.y()).normalized();
-  exclude.half_extent = object.extent_m.head<2>() / 2 + Vec2d::Constant(params_.target_margin_m);
+  const TargetExclusion exclude = target_exclusion(object);
 
   const std::vector<Arm> arms = robot_.arms();
   const double max_width = gripper.max_opening_m - 2 * gripper.finger_clearance_m;
@@ -314,9 +319,9 @@ ObjectGrasps GraspPlanner::plan(int index) {
     return state == 1;
   };
 
-  // Filters shared by both grasp types, cheapest first; the candidate keeps the first failure.
+  // Filters shared by both grasp types (width, contact, height and yaw are set by the samplers),
+  // cheapest first; the candidate keeps the first failure.
   auto finish = [&](GraspCandidate& c) {
-    if (c.rejected == Rejection::kNone && c.width_m > max_width) c.rejected = Rejection::kWidth;
     const Vec3d shoulder = robot_.shoulder(c.arm, surface_height_);
     const Vec3d x = c.pose.linear().col(0);
     if (c.rejected == Rejection::kNone) {
@@ -394,7 +399,8 @@ ObjectGrasps GraspPlanner::plan(int index) {
         c.pre_grasp = make_gripper_pose(Vec3d(pre.x(), pre.y(), grasp_z), yaw, 0.0);
         c.width_m = across.y() - across.x();
         const Vec2d range = robot_.yaw_range_rad(arm);
-        if (!tall_enough) c.rejected = Rejection::kHeight;
+        if (c.width_m > max_width) c.rejected = Rejection::kWidth;
+        else if (!tall_enough) c.rejected = Rejection::kHeight;
         else if (yaw < range.x() - 1e-9 || yaw > range.y() + 1e-9) c.rejected = Rejection::kYawRange;
         finish(c);
       }

@@ -119,6 +119,9 @@ class GraspPlanner {
   // The motion primitive for a candidate: rest pose, reach (yaw interpolated), pre-grasp (pitch set
   // there for top grasps), grasp, close, lift, retreat to the rest pose.
   std::vector<Waypoint> waypoints(const GraspCandidate& candidate) const;
+  // The points that are not obstacles when planning for `object`: its own, and unlabelled ones
+  // within target_margin_m of its box.
+  TargetExclusion target_exclusion(const perception::ObjectSegment& object) const;
   // The 2D regions the collision test checks for a candidate (base x-y), for pictures.
   struct CollisionRegions {
     Vec2d shoulder, grasp;
