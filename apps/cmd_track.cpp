@@ -74,6 +74,10 @@ std::vector<SequenceEntry> read_sequence(const fs::path& dir) {
   throw IoError(dir.string() + ": no sequence.json and no depth.txt");
 }
 
+// A true object counts when this many of its pixels have depth; with fewer (at the image border,
+// hidden behind another) it is neither required nor a false positive when tracked.
+constexpr int kMinTruthPixels = 100;
+
 nlohmann::json vec(const Vec3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
 void run_track(const TrackOptions& options) {
@@ -123,12 +127,16 @@ void run_track(const TrackOptions& options) {
     // The true objects in view (enough valid pixels), at their box centres.
     const sim::Scene truth = io::read_truth_json(e.truth);
     std::map<int, Vec3d> truth_positions, reported;
-    for (const auto& o : truth.objects)
-      if (o.num_valid_pixels >= 100) truth_positions[o.label] = o.pose * Vec3d(0, 0, o.dimensions_m.z() / 2);
+    std::vector<Vec3d> barely_in_view;
+    for (const auto& o : truth.objects) {
+      const Vec3d centre = o.pose * Vec3d(0, 0, o.dimensions_m.z() / 2);
+      if (o.num_valid_pixels >= kMinTruthPixels) truth_positions[o.label] = centre;
+      else if (o.num_valid_pixels > 0) barely_in_view.push_back(centre);
+    }
     for (const auto& t : tracks)
       if (t.status == tracking::TrackStatus::kConfirmed) reported[t.id] = t.position;
     const int switches_before = mot.score().id_switches;
-    mot.add_frame(truth_positions, reported);
+    mot.add_frame(truth_positions, reported, barely_in_view);
     if (mot.score().id_switches > switches_before) std::cout << "frame " << k << ": identity switch\n";
     for (const auto& [label, p] : truth_positions) {
       double best = 0.1;

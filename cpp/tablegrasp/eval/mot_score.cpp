@@ -6,7 +6,8 @@
 
 namespace tablegrasp::eval {
 
-void MotAccumulator::add_frame(const std::map<int, Vec3d>& truth, const std::map<int, Vec3d>& tracks) {
+void MotAccumulator::add_frame(const std::map<int, Vec3d>& truth, const std::map<int, Vec3d>& tracks,
+                               const std::vector<Vec3d>& dont_care) {
   std::map<int, int> match;  // truth id -> track id
   std::set<int> used_tracks;
   // Keep last frame's pairs that are still close enough.
@@ -34,12 +35,20 @@ void MotAccumulator::add_frame(const std::map<int, Vec3d>& truth, const std::map
     }
   const std::vector<int> assigned = tracking::solve_assignment(cost, int(truth_ids.size()), int(track_ids.size()), kForbidden);
   for (std::size_t a = 0; a < truth_ids.size(); ++a)
-    if (assigned[a] >= 0) match[truth_ids[a]] = track_ids[assigned[a]];
+    if (assigned[a] >= 0) {
+      match[truth_ids[a]] = track_ids[assigned[a]];
+      used_tracks.insert(track_ids[assigned[a]]);
+    }
 
   score_.truth_count += int(truth.size());
   score_.matches += int(match.size());
   score_.misses += int(truth.size() - match.size());
-  score_.false_positives += int(tracks.size() - match.size());
+  for (const auto& [id, p] : tracks) {
+    if (used_tracks.count(id)) continue;
+    bool on_dont_care = false;
+    for (const Vec3d& q : dont_care) on_dont_care |= (q - p).norm() <= match_distance_m_;
+    score_.false_positives += !on_dont_care;
+  }
   for (const auto& [id, p] : truth) {
     const auto m = match.find(id);
     const bool now = m != match.end();

@@ -25,7 +25,10 @@ class MotAccumulator {
  public:
   explicit MotAccumulator(double match_distance_m = 0.1) : match_distance_m_(match_distance_m) {}
   // `truth`: object id -> true position; `tracks`: track id -> reported position (same frame).
-  void add_frame(const std::map<int, Vec3d>& truth, const std::map<int, Vec3d>& tracks);
+  // `dont_care`: positions of objects too little in view to be required (a few pixels at the
+  // image border): a track on one is neither a match nor a false positive.
+  void add_frame(const std::map<int, Vec3d>& truth, const std::map<int, Vec3d>& tracks,
+                 const std::vector<Vec3d>& dont_care = {});
   const MotScore& score() const { return score_; }
   // ID switches of one true object.
   int id_switches_of(int truth_id) const {

@@ -1,6 +1,7 @@
 #include "tablegrasp/sim/sequence.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -53,6 +54,45 @@ void move_shapes(const Pose& T, std::vector<Shape>& shapes) {
   for (Shape& s : shapes) s.T_world_shape = T * s.T_world_shape;
 }
 
+double footprint_radius(const ObjectTruth& o) { return 0.5 * o.dimensions_m.head<2>().norm(); }
+
+// Where a hand puts `moved` down, `shift_m` from where it stood: towards the surface's middle if
+// that spot is free (on the surface, kMinGap clear of every other object), else the free
+// direction nearest to it; else the direction with the most room (crowded tables).
+Vec2d hand_move_step(const Scene& world, const ObjectTruth& moved, double shift_m) {
+  constexpr double kMinGap = 0.03, kEdgeMargin = 0.02;
+  const Vec2d from = moved.pose.translation().head<2>();
+  const double r = footprint_radius(moved);
+  Vec2d centre = Vec2d::Zero();
+  for (const Vec2d& p : world.support.outline) centre += p / double(world.support.outline.size());
+  // Room at a spot: the least of its clearance to the others and its distance inside the outline
+  // (counter-clockwise, so the inside is to each edge's left), both beyond what is needed.
+  const auto room = [&](const Vec2d& xy) {
+    double least = std::numeric_limits<double>::infinity();
+    const auto& outline = world.support.outline;
+    for (std::size_t i = 0; i < outline.size(); ++i) {
+      const Vec2d a = outline[i], edge = (outline[(i + 1) % outline.size()] - a).normalized();
+      least = std::min(least, edge.x() * (xy - a).y() - edge.y() * (xy - a).x() - r - kEdgeMargin);
+    }
+    for (const ObjectTruth& other : world.objects)
+      if (other.label != moved.label)
+        least = std::min(least, (other.pose.translation().head<2>() - xy).norm() - r - footprint_radius(other) - kMinGap);
+    return least;
+  };
+  const Vec2d towards = centre - from;
+  const double heading = towards.norm() > 1e-6 ? std::atan2(towards.y(), towards.x()) : 0.0;
+  Vec2d best = Vec2d::Zero();
+  double best_room = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 24; ++k) {  // 0, +15, -15, +30, ..., 180 degrees off the middle
+    const double a = heading + (k % 2 ? 1 : -1) * ((k + 1) / 2) * std::numbers::pi / 12;
+    const Vec2d step = shift_m * Vec2d(std::cos(a), std::sin(a));
+    const double spot_room = room(from + step);
+    if (spot_room >= 0) return step;
+    if (spot_room > best_room) best_room = spot_room, best = step;
+  }
+  return best;
+}
+
 }  // namespace
 
 std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const SceneParams& scene_params,
@@ -92,13 +132,10 @@ std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const ScenePara
     }
     previous_true = f.T_world_base;
     if (k == move_at) {
-      // Moved by hand towards the middle of the table (so it stays on it), and left there.
-      Vec2d centre = Vec2d::Zero();
-      for (const Vec2d& p : world.support.outline) centre += p / double(world.support.outline.size());
+      // Moved by hand to a free spot on the table, and left there.
       for (ObjectTruth& o : world.objects)
         if (o.label == moved_label) {
-          const Vec2d towards = centre - o.pose.translation().head<2>();
-          const Vec2d step = towards.norm() > 1e-6 ? Vec2d(towards.normalized() * params.moved_object_shift_m) : Vec2d(0, 0);
+          const Vec2d step = hand_move_step(world, o, params.moved_object_shift_m);
           const Pose shift = planar(step.x(), step.y(), 0.0);
           o.pose = shift * o.pose;
           move_shapes(shift, o.parts);
