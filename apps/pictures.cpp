@@ -17,8 +17,12 @@ Image8 segmentation_picture(const OrganizedCloud& cloud, const CameraIntrinsics&
     const auto on_plane = [&](const Vec2d& h) {
       return Vec3d(h.x(), h.y(), -(r.plane.plane.offset + n.x() * h.x() + n.y() * h.y()) / n.z());
     };
-    for (std::size_t i = 0; i < hull.size(); ++i)
-      viz::draw_segment_3d(picture, k, T, on_plane(hull[i]), on_plane(hull[(i + 1) % hull.size()]), white, 2);
+    // Edges where the surface was seen to end in white, open ones (image border, hidden) in grey.
+    const viz::Rgb grey{150, 150, 150};
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const bool open = i < r.plane.hull_edge_open.size() && r.plane.hull_edge_open[i];
+      viz::draw_segment_3d(picture, k, T, on_plane(hull[i]), on_plane(hull[(i + 1) % hull.size()]), open ? grey : white, 2);
+    }
   }
   const int scale = cloud.width >= 320 ? 2 : 1;
   for (const auto& o : r.objects) {

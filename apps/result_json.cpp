@@ -32,6 +32,8 @@ json segmentation_to_json(const SegmentationResult& r) {
     plane["offset"] = p.plane.offset;
     plane["height_m"] = p.height_m;
     plane["hull"] = hull;
+    plane["hull_edge_open"] = json::array();
+    for (std::uint8_t open : p.hull_edge_open) plane["hull_edge_open"].push_back(bool(open));
   } else {
     plane["reason"] = p.reason;
   }

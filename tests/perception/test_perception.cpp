@@ -263,6 +263,46 @@ TEST(Plane, LeastSquaresAndHull) {
   EXPECT_TRUE(inside.contains({0.5, 0.5}));
   EXPECT_FALSE(inside.contains({0.05, 0.5}));
   EXPECT_TRUE(outside.contains({-0.05, 0.5}));
+  // Skipped edges bound nothing; with every edge skipped the region is the whole plane.
+  const perception::ConvexRegion open_left(hull, 0.1, {0, 0, 0, 1});  // hull[3] -> hull[0]: x = 0
+  EXPECT_TRUE(open_left.contains({-5.0, 0.5}));
+  EXPECT_FALSE(open_left.contains({0.5, 0.95}));
+  EXPECT_TRUE(perception::ConvexRegion(hull, 0.1, {1, 1, 1, 1}).contains({9.0, -9.0}));
+  EXPECT_FALSE(perception::ConvexRegion().contains({0.0, 0.0}));
+}
+
+// Open hull edges are the traces of the image border on the plane: their ends project next to
+// one border; tables running out of the image have some, and edges the table was seen to end
+// along stay closed.
+TEST(Plane, HullEdgesOpenOnlyAlongTheImageBorder) {
+  Pipeline pipeline;
+  int open_edges = 0, closed_edges = 0;
+  for (int index = 0; index < 12; ++index) {
+    const Frame f = make_frame(sim::Family::kTabletop, 41, index);
+    const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
+    ASSERT_TRUE(r.plane.found);
+    const auto& hull = r.plane.hull;
+    ASSERT_EQ(r.plane.hull_edge_open.size(), hull.size());
+    const auto& k = f.scene.camera.intrinsics;
+    const Pose T_camera_base = f.scene.camera.T_base_camera->inverse();
+    // Bits of the borders a plane point projects within 45 pixels of (left, right, top, bottom).
+    const auto borders = [&](const Vec2d& xy) {
+      const Vec3d c = T_camera_base * Vec3d(xy.x(), xy.y(), r.plane.height_m);
+      const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy, near = 45;
+      return int(u < near) | int(u > k.width - near) << 1 | int(v < near) << 2 | int(v > k.height - near) << 3;
+    };
+    for (std::size_t e = 0; e < hull.size(); ++e) {
+      const Vec2d a = hull[e], b = hull[(e + 1) % hull.size()];
+      if (!r.plane.hull_edge_open[e]) {
+        ++closed_edges;
+        continue;
+      }
+      ++open_edges;
+      EXPECT_NE(borders(a) & borders(b) & borders(0.5 * (a + b)), 0) << "scene " << index << " edge " << e;
+    }
+  }
+  EXPECT_GT(open_edges, 0);
+  EXPECT_GT(closed_edges, 3 * open_edges);
 }
 
 // ---- the pipeline ------------------------------------------------------------------------

@@ -6,13 +6,19 @@
 
 namespace tablegrasp::perception {
 
+namespace {
+// Candidate classes of mask_ (0: no candidate).
+constexpr std::uint8_t kCore = 1, kFringe = 2, kOpen = 3;
+}  // namespace
+
 void ObjectParams::visit(ParamVisitor& v) {
   v.field("min_height_m", min_height_m, "least height above the plane (3 x 3 smoothed) of an object point");
   v.field("max_height_m", max_height_m, "most height above the plane of an object point");
   v.field("hull_margin_m", hull_margin_m, "shrink the plane's convex hull by this before the inside test (shelf walls)");
   v.field("hull_extension_m", hull_extension_m,
           "points this far beyond the shrunk hull join objects that are partly inside it (occluded table corners)");
-  v.field("min_inside_fraction", min_inside_fraction, "an object has at least this share of its points inside the shrunk hull");
+  v.field("min_inside_fraction", min_inside_fraction,
+          "an object has at least this share of its points inside the shrunk hull or beyond its open edges (image border)");
   v.field("cluster_tolerance_m", cluster_tolerance_m, "points closer than this (plus the depth term) are one object");
   v.field("cluster_tolerance_per_m2", cluster_tolerance_per_m2, "depth term of the tolerance: this times depth squared");
   v.field("cluster_tolerance_per_px", cluster_tolerance_per_px,
@@ -58,11 +64,14 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   // its 3 x 3 mean height above the minimum: a pen 1 cm high stands out of sensor noise and
   // disparity steps after smoothing, while the raw height keeps the table pixels beside tall
   // objects out. Only the few pixels passing the raw test pay for the mean.
-  // Inside the shrunk hull a point is "core"; in a band beyond it, "fringe". A cluster stays when
-  // enough of it is core, and keeps its fringe: an object in front of the table's corner hides that
-  // corner, cutting the visible table's hull through the object's foot.
+  // Inside the shrunk hull a point is "core"; in a band beyond it, "fringe", or "open" where the
+  // band lies beyond open hull edges only (the image border, a hidden corner: the surface may go on
+  // there). A cluster stays when enough of it is core or open, and keeps its fringe: an object in
+  // front of the table's corner hides that corner, cutting the visible table's hull through the
+  // object's foot.
   const ConvexRegion core_region(support.hull, params_.hull_margin_m);
   const ConvexRegion outer_region(support.hull, -params_.hull_extension_m);
+  const ConvexRegion seen_edges_region(support.hull, params_.hull_margin_m, support.hull_edge_open);
   const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
   const float raw_min = 0.5f * min_h;
   const float max_r2 = float(max_distance_m * max_distance_m);
@@ -84,8 +93,8 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
       const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
       const Vec2d xy = foot.head<2>();
-      if (core_region.contains(xy)) mask_[i] = 1;
-      else if (outer_region.contains(xy)) mask_[i] = 2;
+      if (core_region.contains(xy)) mask_[i] = kCore;
+      else if (outer_region.contains(xy)) mask_[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
       else continue;
       ++num_candidates;
     }
@@ -103,7 +112,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
     std::size_t core = 0;
     double area = 0.0;
     for (int i : cluster) {
-      core += mask_[i] == 1;
+      core += mask_[i] != kFringe;
       area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
     }
     if (double(core) < params_.min_inside_fraction * double(cluster.size()) || area < min_area) continue;

@@ -59,9 +59,11 @@ std::vector<Vec2d> simplify_convex_polygon(std::vector<Vec2d> polygon, double to
   return polygon;
 }
 
-ConvexRegion::ConvexRegion(const std::vector<Vec2d>& hull, double margin) {
+ConvexRegion::ConvexRegion(const std::vector<Vec2d>& hull, double margin, const std::vector<std::uint8_t>& skip_edge) {
   if (hull.size() < 3) return;
+  valid_ = true;
   for (std::size_t i = 0; i < hull.size(); ++i) {
+    if (i < skip_edge.size() && skip_edge[i]) continue;
     const Vec2d& a = hull[i];
     const Vec2d& b = hull[(i + 1) % hull.size()];
     const Vec2d along = b - a;

@@ -1,5 +1,6 @@
 #pragma once
 // Planes, the least-squares plane fit and the 2D convex hull used by the support-plane stage.
+#include <cstdint>
 #include <vector>
 
 #include "tablegrasp/core/types.hpp"
@@ -58,15 +59,17 @@ std::vector<Vec2d> convex_hull(std::vector<Vec2d> points);
 // neighbours (the polygon shrinks by less than that), so that inside tests have fewer edges.
 std::vector<Vec2d> simplify_convex_polygon(std::vector<Vec2d> polygon, double tolerance);
 
-// A convex polygon shrunk by `margin` (> 0 inwards) for inside tests.
+// A convex polygon shrunk by `margin` (> 0 inwards) for inside tests. With `skip_edge` (one flag
+// per edge, hull[i] to hull[i + 1]) the flagged edges bound nothing: the region is the
+// intersection of the other edges' half-planes, unbounded if every edge is flagged.
 class ConvexRegion {
  public:
   ConvexRegion() = default;
-  ConvexRegion(const std::vector<Vec2d>& hull_ccw, double margin);
+  ConvexRegion(const std::vector<Vec2d>& hull_ccw, double margin, const std::vector<std::uint8_t>& skip_edge = {});
   bool contains(const Vec2d& p) const {
     for (const Edge& e : edges_)
       if (e.normal.dot(p) < e.limit) return false;
-    return !edges_.empty();
+    return valid_;
   }
 
  private:
@@ -75,6 +78,7 @@ class ConvexRegion {
     double limit;  // normal . p >= limit inside
   };
   std::vector<Edge> edges_;
+  bool valid_ = false;  // built from a polygon (a default or degenerate region contains nothing)
 };
 
 }  // namespace tablegrasp::perception

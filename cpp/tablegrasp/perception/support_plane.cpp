@@ -9,6 +9,7 @@ namespace tablegrasp::perception {
 namespace {
 constexpr int kCell = 4;                  // pixels per side of the cells of the hull's region search
 constexpr double kHullTolerance_m = 0.004;  // hull vertices this close to their neighbours' line go
+constexpr int kBorderSearch_px = 40;        // how far from a hull point the image border is looked for
 }  // namespace
 
 void SupportPlaneParams::visit(ParamVisitor& v) {
@@ -192,6 +193,7 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   // Homographies keep convexity, so the hull's vertices are among each row's outermost
   // horizontal inliers.
   hull_points_.clear();
+  hull_sides_.clear();
   for (int v = 0; v < H; ++v) {
     const std::uint8_t* row = mask.data() + std::size_t(v) * W;
     const int* cells = cell_parent_.data() + std::size_t(v / kCell) * cw;
@@ -211,9 +213,29 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
       const Vec3d p = cloud.points[std::size_t(v) * W + u].cast<double>();
       const Vec3d on_plane = p - out.plane.signed_distance(p) * out.plane.normal;
       hull_points_.push_back(on_plane.head<2>());
+      // Which image borders the pixel is at (bits: left, right, top, bottom): reached through
+      // pixels on the plane (near the border their normals are unknown) or without depth.
+      const auto reaches = [&](int du, int dv) {
+        for (int step = 1; step <= kBorderSearch_px; ++step) {
+          const int x = u + du * step, y = v + dv * step;
+          if (x < 0 || y < 0 || x >= W || y >= H) return true;
+          const std::size_t i = std::size_t(y) * W + x;
+          if (!mask[i] && cloud.valid(int(i))) return false;
+        }
+        return false;
+      };
+      hull_sides_.push_back(std::uint8_t(reaches(-1, 0) | reaches(1, 0) << 1 | reaches(0, -1) << 2 | reaches(0, 1) << 3));
     }
   }
   out.hull = simplify_convex_polygon(convex_hull(hull_points_), kHullTolerance_m);
+  // An edge between two vertices at the same image border follows that border's trace on the plane
+  // (a straight image line is a straight line on the plane): the surface goes on beyond it, unseen.
+  vertex_sides_.clear();
+  for (const Vec2d& h : out.hull)
+    vertex_sides_.push_back(hull_sides_[std::find(hull_points_.begin(), hull_points_.end(), h) - hull_points_.begin()]);
+  out.hull_edge_open.assign(out.hull.size(), 0);
+  for (std::size_t e = 0; e < out.hull.size(); ++e)
+    out.hull_edge_open[e] = (vertex_sides_[e] & vertex_sides_[(e + 1) % out.hull.size()]) != 0;
 }
 
 bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up,

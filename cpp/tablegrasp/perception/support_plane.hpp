@@ -34,6 +34,9 @@ struct SupportPlane {
   Plane plane;                       // base frame, normal up
   double height_m = 0.0;             // height of the plane under the plane's inlier centroid
   std::vector<Vec2d> hull;           // convex hull in base x/y (counter-clockwise)
+  // Per hull edge (hull[i] to hull[i + 1]): 1 where the image border cuts the surface, so that it
+  // may go on beyond the edge, unseen.
+  std::vector<std::uint8_t> hull_edge_open;
   int num_inliers = 0;               // all points within inlier distance
   int num_horizontal = 0;            // horizontal points in the search space (RANSAC candidates)
   int ransac_inliers = 0;            // horizontal points on the best hypothesis
@@ -66,6 +69,7 @@ class SupportPlaneFinder {
   std::vector<int> candidates_, sample_;      // reused per frame
   std::vector<int> cell_parent_, cell_count_, region_count_;  // union-find over the coarse inlier grid
   std::vector<Vec2d> hull_points_;
+  std::vector<std::uint8_t> hull_sides_, vertex_sides_;  // image borders a hull point's pixel is at
 };
 
 // Camera pose estimated from a plane seen in the camera frame: base z along the plane normal,
