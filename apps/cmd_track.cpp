@@ -102,7 +102,7 @@ void run_track(const TrackOptions& options) {
     const DepthImage depth = io::read_depth_png(e.depth, camera);
     const SegmentationResult& r = pipeline.segment(depth, camera);
     detections.clear();
-    for (const auto& o : r.objects) detections.push_back({o.box_pose.translation(), o.extent_m});
+    for (const auto& o : r.objects) detections.push_back(tracking::detection_of_box(o.box_pose, o.extent_m));
     const double dt = std::isnan(e.time_s) || std::isnan(previous_time) ? NAN : e.time_s - previous_time;
     if (!std::isnan(e.time_s)) previous_time = e.time_s;
     Camera view = camera;
@@ -135,9 +135,13 @@ void run_track(const TrackOptions& options) {
     }
     for (const auto& t : tracks)
       if (t.status == tracking::TrackStatus::kConfirmed) reported[t.id] = t.position;
-    const int switches_before = mot.score().id_switches;
+    std::map<int, std::pair<int, int>> before;  // truth label -> (switches, last track)
+    for (const auto& [label, p] : truth_positions) before[label] = {mot.id_switches_of(label), mot.last_track_of(label)};
     mot.add_frame(truth_positions, reported, barely_in_view);
-    if (mot.score().id_switches > switches_before) std::cout << "frame " << k << ": identity switch\n";
+    for (const auto& [label, b] : before)
+      if (mot.id_switches_of(label) > b.first)
+        std::cout << "frame " << k << ": identity switch of object " << label << ", track " << b.second << " -> "
+                  << mot.last_track_of(label) << "\n";
     for (const auto& [label, p] : truth_positions) {
       double best = 0.1;
       for (const auto& d : detections) best = std::min(best, (d.position - p).norm());

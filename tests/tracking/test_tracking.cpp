@@ -145,16 +145,22 @@ TEST(Tracker, LifecycleConfirmCoastDrop) {
   EXPECT_EQ(tracker.update({}, std::nullopt, 0.1).size(), 0u);
 }
 
+// A camera 1 m up looking along the base's +x, 640 x 480.
+Camera forward_camera() {
+  Camera camera;
+  camera.intrinsics = {640, 480, 525, 525, 319.5, 239.5};
+  Pose T = Pose::Identity();
+  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  T.translation() = Vec3d(0, 0, 1.0);
+  camera.T_base_camera = T;
+  return camera;
+}
+
 TEST(Tracker, OutOfViewTracksCoastWithoutMisses) {
   TrackerParams p;
   p.max_misses = 1;
   Tracker tracker(p);
-  Camera camera;
-  camera.intrinsics = {640, 480, 525, 525, 319.5, 239.5};
-  Pose T = Pose::Identity();
-  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // looking along +x
-  T.translation() = Vec3d(0, 0, 1.0);
-  camera.T_base_camera = T;
+  const Camera camera = forward_camera();
   const Detection d{Vec3d(1.5, 0, 0.8), Vec3d(0.1, 0.1, 0.1)};
   for (int k = 0; k < 3; ++k) tracker.update({d}, std::nullopt, 0.1, &camera);
   const Pose turn = planar(0, 0, M_PI / 2);  // the object is now to the right, out of view
@@ -162,6 +168,57 @@ TEST(Tracker, OutOfViewTracksCoastWithoutMisses) {
   for (int k = 0; k < 5; ++k) tracker.update({}, std::nullopt, 0.1, &camera);
   ASSERT_EQ(tracker.tracks().size(), 1u);
   EXPECT_EQ(tracker.tracks()[0].misses, 0);
+}
+
+// An object the robot turns half out of view: its cut detection (the visible part, shifted by
+// 4 cm) still updates its track, loosely and without shrinking it; when it is no longer detected
+// it coasts as out of view, however long.
+TEST(Tracker, ObjectCutByTheImageBorder) {
+  TrackerParams p;
+  p.max_misses = 2;
+  Tracker tracker(p);
+  const Camera camera = forward_camera();
+  // At 1.5 m the image's right border (u = 640) is 0.91 m to the right (y = -0.91).
+  const Detection whole{Vec3d(1.5, -0.7, 0.8), Vec3d(0.1, 0.1, 0.1)};
+  for (int k = 0; k < 3; ++k) tracker.update({whole}, std::nullopt, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const int id = tracker.tracks()[0].id;
+  // The robot turned left by 8 degrees: the object is at y = -0.91 now, half outside; its visible
+  // half's box is 4 cm narrower and shifted 4 cm into the image.
+  const Pose turn = planar(0, 0, 8 * M_PI / 180);
+  const Vec3d moved = turn.inverse() * whole.position;
+  const Detection cut{moved + Vec3d(0, 0.04, 0), Vec3d(0.05, 0.1, 0.1)};
+  tracker.update({cut}, turn, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_EQ(t.id, id);
+  EXPECT_EQ(t.detection, 0);
+  EXPECT_LT((t.position - moved).norm(), 0.025);  // a loose update stays nearer the prediction
+  EXPECT_NEAR(t.extent_m.x(), 0.1, 1e-9);          // the cut box did not shrink it
+  for (int k = 0; k < 10; ++k) tracker.update({}, std::nullopt, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_EQ(tracker.tracks()[0].misses, 0);
+  // A wholly visible object that goes undetected is dropped after max_misses.
+  Tracker other(p);
+  for (int k = 0; k < 3; ++k) other.update({whole}, std::nullopt, 0.1, &camera);
+  for (int k = 0; k < 3; ++k) other.update({}, std::nullopt, 0.1, &camera);
+  EXPECT_TRUE(other.tracks().empty());
+}
+
+// The segmentation split a pen in two: the half its track does not take starts no track, while a
+// detection beside the pen does.
+TEST(Tracker, PiecesOfASplitObjectStartNoTrack) {
+  Tracker tracker;
+  const Detection pen{Vec3d(1.0, 0.0, 0.75), Vec3d(0.14, 0.01, 0.01), 0.3};
+  for (int k = 0; k < 3; ++k) tracker.update({pen}, std::nullopt, 0.1);
+  const Vec3d along(std::cos(0.3), std::sin(0.3), 0), across(-along.y(), along.x(), 0);
+  const Detection half_a{pen.position + 0.035 * along, Vec3d(0.07, 0.01, 0.01), 0.3};
+  const Detection half_b{pen.position - 0.035 * along, Vec3d(0.07, 0.01, 0.01), 0.3};
+  tracker.update({half_a, half_b}, std::nullopt, 0.1);
+  EXPECT_EQ(tracker.tracks().size(), 1u);
+  const Detection beside{pen.position + 0.04 * across, Vec3d(0.03, 0.03, 0.05)};
+  tracker.update({pen, beside}, std::nullopt, 0.1);
+  EXPECT_EQ(tracker.tracks().size(), 2u);
 }
 
 TEST(Tracker, BadInput) {
@@ -195,6 +252,38 @@ TEST(MotScore, CountsMissesFalsePositivesAndSwitches) {
   EXPECT_EQ(mot.id_switches_of(2), 1);
   EXPECT_NEAR(s.mota(), 1.0 - 3.0 / 5.0, 1e-12);
   EXPECT_NEAR(s.motp_m(), (0.01 + 0.02) / 4, 1e-12);
+  // A track on an object barely in view (don't care) is neither a match nor a false positive; a
+  // track elsewhere still is one.
+  mot.add_frame({{1, Vec3d(0, 0, 0)}}, {{10, Vec3d(0, 0, 0)}, {13, Vec3d(2, 0, 0)}}, {Vec3d(2.05, 0, 0)});
+  mot.add_frame({{1, Vec3d(0, 0, 0)}}, {{10, Vec3d(0, 0, 0)}, {13, Vec3d(3, 0, 0)}}, {Vec3d(2.05, 0, 0)});
+  EXPECT_EQ(s.matches, 6);
+  EXPECT_EQ(s.false_positives, 2);
+}
+
+// The hand puts the moved object down on a free spot: on the table, clear of the others.
+TEST(Sequence, MovedObjectLandsClearOfTheOthers) {
+  sim::SequenceParams sequence;
+  sequence.frames = 4;
+  int moved_checked = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    const auto frames = sim::generate_sequence(seed, sim::SceneParams{}, sequence);
+    const sim::Scene& before = frames[1].scene;
+    const sim::Scene& after = frames[2].scene;
+    ASSERT_GE(frames[2].moved_label, 0);
+    const auto radius = [](const sim::ObjectTruth& o) { return 0.5 * o.dimensions_m.head<2>().norm(); };
+    for (const auto& o : after.objects) {
+      if (o.label != frames[2].moved_label) continue;
+      const Vec3d from = frames[2].T_world_base.inverse() * frames[1].T_world_base *
+                         std::find_if(before.objects.begin(), before.objects.end(), [&](const auto& b) { return b.label == o.label; })->pose.translation();
+      EXPECT_NEAR((o.pose.translation() - from).head<2>().norm(), sequence.moved_object_shift_m, 1e-6);
+      bool crowded = false;  // no free spot at all: the roomiest one is taken, which may be tight
+      for (const auto& other : after.objects)
+        if (other.label != o.label)
+          crowded |= (other.pose.translation() - o.pose.translation()).head<2>().norm() < radius(o) + radius(other) + 0.03;
+      moved_checked += !crowded;
+    }
+  }
+  EXPECT_GE(moved_checked, 27);
 }
 
 // Segmentation and tracking on short generated sequences (the robot drives and turns, odometry
@@ -220,7 +309,7 @@ TEST(Tracker, GeneratedSequencesEndToEnd) {
         r.depth = DepthImage::from_uint16(r.depth.width(), r.depth.height(), std::vector<std::uint16_t>(r.depth.size(), 0), 0.001);
       const SegmentationResult& s = pipeline.segment(r.depth, f.scene.camera);
       std::vector<Detection> detections;
-      for (const auto& o : s.objects) detections.push_back({o.box_pose.translation(), o.extent_m});
+      for (const auto& o : s.objects) detections.push_back(detection_of_box(o.box_pose, o.extent_m));
       const auto& tracks = tracker.update(detections, k ? std::optional<Pose>(f.odometry_T_prev_curr) : std::nullopt,
                                           sequence.frame_period_s, &f.scene.camera);
       if (f.moved_label >= 0) moved.insert(f.moved_label);

@@ -30,6 +30,11 @@ class MotAccumulator {
   void add_frame(const std::map<int, Vec3d>& truth, const std::map<int, Vec3d>& tracks,
                  const std::vector<Vec3d>& dont_care = {});
   const MotScore& score() const { return score_; }
+  // The track a true object was last matched to, or -1.
+  int last_track_of(int truth_id) const {
+    const auto it = last_track_.find(truth_id);
+    return it == last_track_.end() ? -1 : it->second;
+  }
   // ID switches of one true object.
   int id_switches_of(int truth_id) const {
     const auto it = switches_.find(truth_id);

@@ -127,15 +127,16 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
 }
 
 // A small cluster right beside a much larger one (a cup's handle, the top disc of a folded cloth)
-// is part of it: merged when some pair of their points, at most 3 pixels apart, is within
-// fragment_merge_factor times the cluster tolerance.
+// is part of it: merged when some pair of their points, at most about a centimetre apart in the
+// image (3 to 12 pixels), is within fragment_merge_factor times the cluster tolerance.
 void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance) {
   if (params_.fragment_merge_factor <= 0.0 || clusters_.size() < 2) return;
   const int W = cloud.width, H = cloud.height;
   cluster_of_.assign(std::size_t(W) * H, -1);
   for (std::size_t c = 0; c < clusters_.size(); ++c)
     for (int i : clusters_[c]) cluster_of_[i] = int(c);
-  constexpr int kReach = 3;
+  constexpr double kReach_m = 0.01;
+  constexpr int kMinReach = 3, kMaxReach = 12;
   constexpr std::size_t kSizeRatio = 4;  // the larger one has at least this many times the points
   std::size_t largest = 0;
   for (const auto& cluster : clusters_) largest = std::max(largest, cluster.size());
@@ -152,8 +153,9 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
       const float z = cloud.depth_m[i];
       const float limit = float(params_.fragment_merge_factor *
                                 (tolerance.base_m + tolerance.per_m2 * z * z + tolerance.per_pixel * z / tolerance.focal_px));
-      for (int dv = std::max(-kReach, -v); dv <= kReach && v + dv < H && target < 0; ++dv)
-        for (int du = std::max(-kReach, -u); du <= kReach && u + du < W; ++du) {
+      const int reach = std::clamp(int(std::ceil(kReach_m * tolerance.focal_px / z)), kMinReach, kMaxReach);
+      for (int dv = std::max(-reach, -v); dv <= reach && v + dv < H && target < 0; ++dv)
+        for (int du = std::max(-reach, -u); du <= reach && u + du < W; ++du) {
           const int j = i + dv * W + du, other = cluster_of_[j];
           if (other < 0 || other == int(c) || clusters_[other].size() < kSizeRatio * small.size()) continue;
           if ((cloud.points[j] - cloud.points[i]).squaredNorm() <= limit * limit) {

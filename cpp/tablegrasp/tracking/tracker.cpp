@@ -1,5 +1,6 @@
 #include "tablegrasp/tracking/tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -50,6 +51,11 @@ void TrackerParams::validate() const {
   check::positive("tracker.frame_period_s", frame_period_s);
 }
 
+Detection detection_of_box(const Pose& box_pose, const Vec3d& extent_m) {
+  const Vec3d major = box_pose.linear().col(0);
+  return {box_pose.translation(), extent_m, std::atan2(major.y(), major.x())};
+}
+
 const char* track_status_name(TrackStatus status) {
   switch (status) {
     case TrackStatus::kTentative: return "tentative";
@@ -89,6 +95,7 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
     if (T_prev_curr) {
       t.position = T_curr_prev * Vec3d(x.head<3>());
       t.velocity = R * x.tail<3>();
+      t.yaw_rad += std::atan2(R(1, 0), R(0, 0));
       P = J * P * J.transpose();
       // Odometry error: a translation error plus a heading error swinging the track around the robot.
       const double lever = rot_noise * t.position.head<2>().norm();
@@ -106,8 +113,8 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
 namespace {
 
 // Whether a base-frame point projects into the camera's image (with a small margin).
-bool in_view(const Camera& camera, const Vec3d& p_base) {
-  const Vec3d c = camera.T_base_camera->inverse() * p_base;
+bool in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d& p_base) {
+  const Vec3d c = T_camera_base * p_base;
   if (c.z() <= 0.1) return false;
   const auto& k = camera.intrinsics;
   const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
@@ -115,14 +122,46 @@ bool in_view(const Camera& camera, const Vec3d& p_base) {
   return u >= margin && v >= margin && u <= k.width - margin && v <= k.height - margin;
 }
 
+// The whole box in the image: its centre and its eight corners (x along the major axis, at `yaw`).
+bool wholly_in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d& centre, const Vec3d& extent, double yaw) {
+  if (!in_view(camera, T_camera_base, centre)) return false;
+  const Vec3d major(std::cos(yaw), std::sin(yaw), 0), minor(-major.y(), major.x(), 0);
+  for (int c = 0; c < 8; ++c) {
+    const Vec3d corner = centre + (c & 1 ? 0.5 : -0.5) * extent.x() * major + (c & 2 ? 0.5 : -0.5) * extent.y() * minor +
+                         Vec3d(0, 0, (c & 4 ? 0.5 : -0.5) * extent.z());
+    if (!in_view(camera, T_camera_base, corner)) return false;
+  }
+  return true;
+}
+
+// Whether a detection is a piece of a track's object: its centre within the track's width and its
+// footprint overlapping the track's along the track's major axis (a pen split in two halves).
+bool piece_of(const Track& t, const Detection& d) {
+  const Vec2d offset = (d.position - t.position).head<2>();
+  const double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
+  const double along = c * offset.x() + s * offset.y(), across = -s * offset.x() + c * offset.y();
+  const double turn = d.yaw_rad - t.yaw_rad;
+  const double half_length = 0.5 * (std::abs(std::cos(turn)) * d.extent_m.x() + std::abs(std::sin(turn)) * d.extent_m.y());
+  return std::abs(across) <= t.extent_m.y() / 2 && std::abs(along) <= t.extent_m.x() / 2 + half_length;
+}
+
+// The major axis is a line: the heading difference folded into [-pi/2, pi/2).
+double axis_difference(double to, double from) {
+  return std::remainder(to - from, std::numbers::pi);
+}
+
 // Position noise of a detection: larger for larger objects, whose visible part shifts with the view.
 double measurement_sigma(const TrackerParams& p, const Detection& d) {
   return p.measurement_noise_m + p.measurement_noise_per_extent * d.extent_m.maxCoeff();
 }
 
+// The part of an object cut off by the image border shifts its detected centre by up to half its
+// size: a cut detection measures a track's position this much more loosely.
+double cut_slack(const Track& t, bool cut) { return cut ? 0.5 * t.extent_m.head<2>().maxCoeff() : 0.0; }
+
 // Innovation covariance of a detection against a track.
-Mat3d innovation_covariance(const TrackerParams& p, const Track& t, const Detection& d) {
-  const double sigma = measurement_sigma(p, d);
+Mat3d innovation_covariance(const TrackerParams& p, const Track& t, const Detection& d, bool cut) {
+  const double sigma = measurement_sigma(p, d) + cut_slack(t, cut);
   return t.covariance.block<3, 3>(0, 0) + Mat3d::Identity() * sigma * sigma;
 }
 
@@ -146,14 +185,22 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   const int n = int(tracks_.size()), m = int(detections.size());
   constexpr double kForbidden = 1e18;
   cost_.assign(std::size_t(n) * m, kForbidden);
-  const double max_d2 = params_.max_association_distance_m * params_.max_association_distance_m;
+  // Detections cut by the image border (part of the footprint outside it).
+  const Pose T_camera_base = view ? Pose(view->T_base_camera->inverse()) : Pose::Identity();
+  detection_cut_.assign(m, 0);
+  if (view)
+    for (int b = 0; b < m; ++b) {
+      const Detection& d = detections[b];
+      detection_cut_[b] = !wholly_in_view(*view, T_camera_base, d.position, d.extent_m, d.yaw_rad);
+    }
   for (int a = 0; a < n; ++a) {
     const Track& t = tracks_[a];
     for (int b = 0; b < m; ++b) {
       const Detection& d = detections[b];
       const Vec3d y = d.position - t.position;
-      if (y.squaredNorm() > max_d2) continue;
-      const double d2 = y.dot(innovation_covariance(params_, t, d).ldlt().solve(y));
+      const double max_distance = params_.max_association_distance_m + cut_slack(t, detection_cut_[b]);
+      if (y.squaredNorm() > max_distance * max_distance) continue;
+      const double d2 = y.dot(innovation_covariance(params_, t, d, detection_cut_[b]).ldlt().solve(y));
       if (!(d2 <= params_.gate_chi2)) continue;
       cost_[std::size_t(a) * m + b] = d2 + params_.extent_weight * (d.extent_m - t.extent_m).cwiseAbs().sum() / 0.05 +
                                       params_.lost_frame_cost * std::min(10, t.misses + t.unseen);
@@ -167,7 +214,7 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
     Track& t = tracks_[a];
     const int b = match[a];
     if (b < 0) {
-      if (view && !in_view(*view, t.position)) ++t.unseen;
+      if (view && (t.last_seen_cut || !wholly_in_view(*view, T_camera_base, t.position, t.extent_m, t.yaw_rad))) ++t.unseen;
       else ++t.misses;
       if (t.status == TrackStatus::kConfirmed) t.status = TrackStatus::kCoasting;
       t.velocity *= params_.coasting_velocity_decay;
@@ -177,7 +224,8 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
     detection_used_[b] = 1;
     const Detection& d = detections[b];
     // H = [I 0]: P H^T is P's first three columns, H P its first three rows.
-    const Eigen::Matrix<double, 6, 3> K = t.covariance.block<6, 3>(0, 0) * innovation_covariance(params_, t, d).inverse();
+    const bool cut = t.last_seen_cut = detection_cut_[b];
+    const Eigen::Matrix<double, 6, 3> K = t.covariance.block<6, 3>(0, 0) * innovation_covariance(params_, t, d, cut).inverse();
     Eigen::Matrix<double, 6, 1> x;
     x << t.position, t.velocity;
     x += K * (d.position - t.position);
@@ -185,7 +233,10 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
     t.velocity = x.tail<3>();
     t.covariance -= (K * t.covariance.block<3, 6>(0, 0)).eval();
     t.covariance = 0.5 * (t.covariance + t.covariance.transpose()).eval();
-    t.extent_m = (1 - params_.extent_smoothing) * t.extent_m + params_.extent_smoothing * d.extent_m;
+    if (!cut) {  // a cut detection's box is the visible part's
+      t.extent_m = (1 - params_.extent_smoothing) * t.extent_m + params_.extent_smoothing * d.extent_m;
+      t.yaw_rad += params_.extent_smoothing * axis_difference(d.yaw_rad, t.yaw_rad);
+    }
     t.detection = b;
     ++t.hits;
     t.misses = 0;
@@ -199,10 +250,16 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   });
   for (int b = 0; b < m; ++b) {
     if (detection_used_[b]) continue;
+    const auto split_off = [&](const Track& t) {
+      return t.age > 0 && t.detection >= 0 && t.status == TrackStatus::kConfirmed && piece_of(t, detections[b]);
+    };
+    if (std::any_of(tracks_.begin(), tracks_.end(), split_off)) continue;
     Track t;
     t.id = next_id_++;
     t.position = detections[b].position;
     t.extent_m = detections[b].extent_m;
+    t.yaw_rad = detections[b].yaw_rad;
+    t.last_seen_cut = detection_cut_[b];
     const double sigma = measurement_sigma(params_, detections[b]);
     t.covariance.setZero();
     t.covariance.block<3, 3>(0, 0) = Mat3d::Identity() * sigma * sigma;

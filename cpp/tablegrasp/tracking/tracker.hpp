@@ -41,8 +41,12 @@ const char* track_status_name(TrackStatus status);
 
 struct Detection {
   Vec3d position = Vec3d::Zero();  // base frame, metres (an object's box centre)
-  Vec3d extent_m = Vec3d::Zero();  // box size
+  Vec3d extent_m = Vec3d::Zero();  // box size along its major axis, minor axis, up
+  double yaw_rad = 0.0;            // heading of the box's major axis in the base frame
 };
+
+// The detection of an object box (centre, x the major axis, z up) of size `extent_m`.
+Detection detection_of_box(const Pose& box_pose, const Vec3d& extent_m);
 
 struct Track {
   int id = 0;                      // stable, 1, 2, ... in order of creation
@@ -50,11 +54,13 @@ struct Track {
   Vec3d position = Vec3d::Zero();  // current base frame
   Vec3d velocity = Vec3d::Zero();  // m/s, in the current base frame's axes
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
-  Vec3d extent_m = Vec3d::Zero();  // smoothed
+  Vec3d extent_m = Vec3d::Zero();  // smoothed, along the major axis, minor axis, up
+  double yaw_rad = 0.0;            // smoothed heading of the major axis, in the current base frame
   int age = 0;                     // frames since creation
   int hits = 0, misses = 0;        // detections associated; consecutive frames in view without
   int unseen = 0;                  // consecutive frames out of the camera's view
   int detection = -1;              // index of this frame's detection that updated it, or -1
+  bool last_seen_cut = false;      // its last detection was cut by the image border
 };
 
 class Tracker {
@@ -63,8 +69,12 @@ class Tracker {
 
   // One frame. `T_prev_curr`: the base's motion since the previous frame as odometry measured it
   // (nothing: no motion). `dt_s`: time since the previous frame (>= 0; NaN: frame_period_s).
-  // `view`: the camera that saw the frame (with T_base_camera); a track outside its image cannot
-  // have been seen, so it coasts without counting misses. Throws InvalidArgument for a non-rigid
+  // `view`: the camera that saw the frame (with T_base_camera); a track not wholly inside its
+  // image cannot have been seen (or only in part), nor one last seen cut by the image border (it
+  // has most likely left the view), so it coasts without counting misses.
+  // A detection cut by the image border measures its track loosely (its box is the visible part).
+  // A detection inside the footprint of a track another detection updated is a piece of that
+  // object (the segmentation split it) and starts no track. Throws InvalidArgument for a non-rigid
   // or non-finite odometry, a negative dt (time going backwards) or a non-finite detection. Zero
   // detections are fine: the tracks coast.
   const std::vector<Track>& update(const std::vector<Detection>& detections, const std::optional<Pose>& T_prev_curr,
@@ -80,7 +90,7 @@ class Tracker {
   std::vector<Track> tracks_;
   int next_id_ = 1;
   std::vector<double> cost_;  // reused per frame
-  std::vector<char> detection_used_;
+  std::vector<char> detection_used_, detection_cut_;
 };
 
 }  // namespace tablegrasp::tracking
