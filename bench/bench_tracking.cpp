@@ -19,6 +19,14 @@ void BM_TrackerUpdate(benchmark::State& state) {
   step.translation() = Vec3d(0.005, 0.002, 0);
   step.linear() = Eigen::AngleAxisd(0.004, Vec3d::UnitZ()).toRotationMatrix();
   Tracker tracker;
+  // The camera 1 m up, looking along +x and 30 degrees down: the view tests run for every track.
+  Camera camera;
+  camera.intrinsics = {640, 480, 525, 525, 319.5, 239.5};
+  Pose T_base_camera = Pose::Identity();
+  T_base_camera.linear() = Eigen::AngleAxisd(M_PI / 6, Vec3d::UnitY()).toRotationMatrix() *
+                           (Mat3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished();
+  T_base_camera.translation() = Vec3d(0, 0, 1.0);
+  camera.T_base_camera = T_base_camera;
   Pose T_world_base = Pose::Identity();
   std::vector<Detection> detections(n);
   for (auto _ : state) {
@@ -27,7 +35,7 @@ void BM_TrackerUpdate(benchmark::State& state) {
     for (int i = 0; i < n; ++i)
       detections[i] = {T_world_base.inverse() * world[i] + Vec3d(noise(rng), noise(rng), noise(rng)), Vec3d(0.08, 0.06, 0.1)};
     state.ResumeTiming();
-    benchmark::DoNotOptimize(tracker.update(detections, step, 0.1).data());
+    benchmark::DoNotOptimize(tracker.update(detections, step, 0.1, &camera).data());
   }
   state.counters["tracks"] = double(tracker.tracks().size());
 }

@@ -349,6 +349,32 @@ TEST(Pipeline, AccuracyOnAFixedSet) {
   EXPECT_EQ(objects_in_empty, 0);
 }
 
+// A ball shows its near half only: its centre comes from the fitted sphere, not from the box of
+// its points (which sits about a third of its radius too close to the camera).
+TEST(Pipeline, BallCentreFromTheFittedSphere) {
+  Pipeline pipeline;
+  double error_sum = 0;
+  int balls = 0;
+  for (int index = 0; index < 40 && balls < 8; ++index) {
+    const Frame f = make_frame(sim::Family::kTabletop, 77, index);
+    const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
+    for (const auto& o : f.scene.objects) {
+      if (o.type != "sphere" || o.num_valid_pixels < 500) continue;
+      const Vec3d centre = o.pose * Vec3d(0, 0, o.dimensions_m.z() / 2);
+      double nearest = 1e9;
+      const perception::ObjectSegment* found = nullptr;
+      for (const auto& s : r.objects)
+        if ((s.box_pose.translation() - centre).norm() < nearest) nearest = (s.box_pose.translation() - centre).norm(), found = &s;
+      ASSERT_NE(found, nullptr);
+      error_sum += nearest;
+      ++balls;
+      EXPECT_NEAR(found->extent_m.x(), o.dimensions_m.x(), 0.01) << "scene " << index;
+    }
+  }
+  ASSERT_GE(balls, 4);
+  EXPECT_LT(error_sum / balls, 0.005);
+}
+
 TEST(Pipeline, PenLyingFlatAtOneAndAHalfMetres) {
   // A table 1.5 m from the camera with a pen on it (hand-placed into a generated scene).
   int found = 0, tried = 0;

@@ -95,6 +95,44 @@ TEST(Tracker, StaticObjectSeenFromAMovingRobotStaysPutInTheWorld) {
   }
 }
 
+// Odometry with half a degree and 5 mm of noise per frame: with the static objects as landmarks
+// the tracks stay on them; without, they wander with the odometry's errors. One object moved by
+// hand on the way spoils nothing.
+TEST(Tracker, StaticObjectsCorrectTheOdometry) {
+  const std::vector<Vec3d> world = {{1.0, 0.3, 0.8}, {1.2, -0.2, 0.8}, {0.9, -0.4, 0.8}, {1.4, 0.1, 0.8}};
+  const auto run = [&](bool correct) {
+    TrackerParams p;
+    p.correct_odometry = correct;
+    Tracker tracker(p);
+    std::vector<Vec3d> objects = world;
+    Pose T_world_base = Pose::Identity();
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> noise(0.0, 0.003), unit(0.0, 1.0);
+    double worst = 0;
+    for (int k = 0; k < 60; ++k) {
+      const Pose step = planar(0.01, 0.0, 0.02);
+      const Pose measured = planar(0.01 + 0.005 * unit(rng), 0.005 * unit(rng), 0.02 + 0.5 * M_PI / 180 * unit(rng));
+      if (k > 0) T_world_base = T_world_base * step;
+      if (k == 30) objects[3] += Vec3d(0.0, 0.12, 0.0);
+      std::vector<Detection> detections;
+      for (const Vec3d& o : objects)
+        detections.push_back({T_world_base.inverse() * o + Vec3d(noise(rng), noise(rng), noise(rng)), Vec3d(0.08, 0.08, 0.1)});
+      const auto& tracks = tracker.update(detections, k > 0 ? std::optional<Pose>(measured) : std::nullopt, 0.1);
+      if (k < 40) continue;
+      for (int i = 0; i < 3; ++i) {  // the ones nobody moved
+        double nearest = 1e9;
+        for (const Track& t : tracks)
+          if (t.id <= 3) nearest = std::min(nearest, (T_world_base * t.position - world[i]).norm());
+        worst = std::max(worst, nearest);
+      }
+    }
+    return worst;
+  };
+  const double corrected = run(true), uncorrected = run(false);
+  EXPECT_LT(corrected, 0.01) << corrected << " " << uncorrected;
+  EXPECT_GT(uncorrected, 1.5 * corrected) << corrected << " " << uncorrected;
+}
+
 TEST(Tracker, PureOdometryTurnKeepsTracksWhereTheyShouldBe) {
   Tracker tracker;
   const Vec3d object(1.0, 0.0, 0.7);

@@ -212,13 +212,54 @@ void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, 
   object.height_m = scratch_[top];
   object.extent_m = Vec3d(hi_a - lo_a, hi_b - lo_b, object.height_m);
 
-  const Vec3d centre_2d = object.centroid + object.major_axis * (lo_a + hi_a) / 2 + object.minor_axis * (lo_b + hi_b) / 2;
+  Vec3d centre_2d = object.centroid + object.major_axis * (lo_a + hi_a) / 2 + object.minor_axis * (lo_b + hi_b) / 2;
+  // A ball shows its near half only, so the box of its points sits too close to the camera; the
+  // fitted sphere's centre is where the ball is.
+  if (const auto ball = fit_resting_sphere(cloud, plane, object)) {
+    centre_2d = ball->head<3>();
+    object.extent_m.head<2>().setConstant(2 * (*ball)(3));
+  }
   const Vec3d foot = centre_2d - plane.signed_distance(centre_2d) * up;
   object.box_pose = Pose::Identity();
   object.box_pose.linear().col(0) = object.major_axis;
   object.box_pose.linear().col(1) = object.minor_axis;
   object.box_pose.linear().col(2) = up;
   object.box_pose.translation() = foot + up * (object.height_m / 2);
+}
+
+// The sphere through the object's points (algebraic least squares: |p|^2 = 2 c.p + k), when the
+// object is one: about as wide as high, the points within a few millimetres of the sphere, and
+// the sphere resting on the plane. Centre and radius, or nothing.
+std::optional<Eigen::Vector4d> ObjectExtractor::fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
+                                                                    const ObjectSegment& object) {
+  const Vec3d& e = object.extent_m;
+  const double width = std::max(e.x(), e.y());
+  if (object.pixels.size() < 30 || e.z() < 0.7 * width || e.z() > 1.3 * width || e.y() < 0.6 * e.x()) return std::nullopt;
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+  for (int i : object.pixels) {
+    const Vec3d p = cloud.points[i].cast<double>() - object.centroid;  // centred: well conditioned
+    const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
+    normal += row * row.transpose();
+    rhs += row * p.squaredNorm();
+  }
+  const Eigen::Vector4d x = normal.ldlt().solve(rhs);
+  const Vec3d centre = x.head<3>();
+  const double r2 = x(3) + centre.squaredNorm();
+  if (!(r2 > 0)) return std::nullopt;
+  const double radius = std::sqrt(r2);
+  double residual2 = 0;
+  for (int i : object.pixels) {
+    const double d = (cloud.points[i].cast<double>() - object.centroid - centre).norm() - radius;
+    residual2 += d * d;
+  }
+  const double rms = std::sqrt(residual2 / double(object.pixels.size()));
+  const Vec3d c = object.centroid + centre;
+  const bool resting = std::abs(plane.signed_distance(c) - radius) < 0.25 * radius;
+  if (rms > std::max(0.003, 0.08 * radius) || !resting || radius < 0.35 * width || radius > 0.8 * width) return std::nullopt;
+  Eigen::Vector4d ball;
+  ball << c, radius;
+  return ball;
 }
 
 }  // namespace tablegrasp::perception

@@ -2,6 +2,7 @@
 // Objects on the support plane (article section 4.1, steps 6-8): candidates above the plane inside
 // its (shrunk) hull, clustered on the image grid, and each cluster's shape.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "tablegrasp/core/organized_cloud.hpp"
@@ -55,6 +56,8 @@ class ObjectExtractor {
  private:
   void merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance);
   void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
+  static std::optional<Eigen::Vector4d> fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
+                                                           const ObjectSegment& object);
 
   ObjectParams params_;
   OrganizedClustering clustering_;

@@ -24,6 +24,9 @@ void TrackerParams::visit(ParamVisitor& v) {
   v.field("lost_frame_cost", lost_frame_cost, "association cost per frame (up to 10) a track went without a detection");
   v.field("extent_smoothing", extent_smoothing, "weight of a new extent in the track's smoothed extent");
   v.field("coasting_velocity_decay", coasting_velocity_decay, "a coasting track's velocity shrinks by this factor per frame (objects on tables stop)");
+  v.field("correct_odometry", correct_odometry, "align the established tracks to their detections each frame (static objects as landmarks)");
+  v.field("max_correction_m", max_correction_m, "largest shift of that alignment");
+  v.field("max_correction_deg", max_correction_deg, "largest turn of that alignment");
   v.field("confirm_hits", confirm_hits, "hits that confirm a tentative track");
   v.field("max_tentative_misses", max_tentative_misses, "misses after which a tentative track is dropped (more than this)");
   v.field("max_misses", max_misses, "frames in view a confirmed track coasts without detections before it is dropped");
@@ -44,6 +47,8 @@ void TrackerParams::validate() const {
   check::non_negative("tracker.lost_frame_cost", lost_frame_cost);
   check::in_range("tracker.extent_smoothing", extent_smoothing, 0.0, 1.0);
   check::in_range("tracker.coasting_velocity_decay", coasting_velocity_decay, 0.0, 1.0);
+  check::non_negative("tracker.max_correction_m", max_correction_m);
+  check::in_range("tracker.max_correction_deg", max_correction_deg, 0.0, 45.0);
   if (confirm_hits < 1) check::fail("tracker.confirm_hits", confirm_hits, "must be >= 1");
   if (max_tentative_misses < 0) check::fail("tracker.max_tentative_misses", max_tentative_misses, "must be >= 0");
   if (max_misses < 0) check::fail("tracker.max_misses", max_misses, "must be >= 0");
@@ -82,33 +87,41 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
   Q.block<3, 3>(0, 3) = Q.block<3, 3>(3, 0) = Mat3d::Identity() * q * dt * dt / 2;
   Q.block<3, 3>(3, 3) = Mat3d::Identity() * q * dt;
   // The robot moved by T_prev_curr: a point p_prev of the old base frame is T_curr_prev p_prev.
-  const Pose T_curr_prev = T_prev_curr ? Pose(T_prev_curr->inverse()) : Pose::Identity();
-  const Mat3d R = T_curr_prev.linear();
-  Mat6 J = Mat6::Zero();
-  J.block<3, 3>(0, 0) = J.block<3, 3>(3, 3) = R;
   const double rot_noise = params_.odometry_rotation_noise_deg * std::numbers::pi / 180.0;
   for (Track& t : tracks_) {
     Eigen::Matrix<double, 6, 1> x;
     x << t.position, t.velocity;
     x = F * x;
-    Mat6 P = F * t.covariance * F.transpose() + Q;
-    if (T_prev_curr) {
-      t.position = T_curr_prev * Vec3d(x.head<3>());
-      t.velocity = R * x.tail<3>();
-      t.yaw_rad += std::atan2(R(1, 0), R(0, 0));
-      P = J * P * J.transpose();
-      // Odometry error: a translation error plus a heading error swinging the track around the robot.
-      const double lever = rot_noise * t.position.head<2>().norm();
-      P.block<3, 3>(0, 0) += Mat3d::Identity() * (params_.odometry_translation_noise_m * params_.odometry_translation_noise_m + lever * lever);
-    } else {
-      t.position = x.head<3>();
-      t.velocity = x.tail<3>();
-    }
-    t.covariance = P;
+    t.position = x.head<3>();
+    t.velocity = x.tail<3>();
+    t.covariance = F * t.covariance * F.transpose() + Q;
     t.detection = -1;
     ++t.age;
   }
+  if (!T_prev_curr) return;
+  move_tracks(Pose(T_prev_curr->inverse()));
+  for (Track& t : tracks_) {
+    // Odometry error: a translation error plus a heading error swinging the track around the robot.
+    const double lever = rot_noise * t.position.head<2>().norm();
+    t.covariance.block<3, 3>(0, 0) +=
+        Mat3d::Identity() * (params_.odometry_translation_noise_m * params_.odometry_translation_noise_m + lever * lever);
+  }
 }
+
+// Every track into a new base frame: a point p of the old one is T_new_old p there.
+void Tracker::move_tracks(const Pose& T_new_old) {
+  const Mat3d R = T_new_old.linear();
+  Mat6 J = Mat6::Zero();
+  J.block<3, 3>(0, 0) = J.block<3, 3>(3, 3) = R;
+  const double turn = std::atan2(R(1, 0), R(0, 0));
+  for (Track& t : tracks_) {
+    t.position = T_new_old * t.position;
+    t.velocity = R * t.velocity;
+    t.yaw_rad += turn;
+    t.covariance = J * t.covariance * J.transpose();
+  }
+}
+
 
 namespace {
 
@@ -167,6 +180,58 @@ Mat3d innovation_covariance(const TrackerParams& p, const Track& t, const Detect
 
 }  // namespace
 
+// The planar turn and shift that best moves the established tracks onto their detections
+// (weighted least squares, Kabsch in 2D; a shift only with fewer than three), twice with the
+// pairs that fit within three sigmas; applied to every track when small enough to be odometry
+// error. Cut detections and young tracks take no part. The tracks are taken where they would be
+// without their own motion this frame: the turn and shift are the robot's, and what is left of
+// the innovations corrects the velocities.
+void Tracker::correct_odometry(const std::vector<Detection>& detections, const std::vector<int>& match, double dt) {
+  constexpr int kMinHits = 3;
+  landmarks_.clear();
+  for (int a = 0; a < int(tracks_.size()); ++a)
+    if (match[a] >= 0 && !detection_cut_[match[a]] && tracks_[a].hits >= kMinHits) landmarks_.push_back(a);
+  const auto still = [&](int a) -> Vec2d { return (tracks_[a].position - tracks_[a].velocity * dt).head<2>(); };
+  Pose correction = Pose::Identity();
+  for (int pass = 0; pass < 2; ++pass) {
+    if (landmarks_.size() < 2) return;
+    double weight_sum = 0;
+    Vec2d track_mean = Vec2d::Zero(), detection_mean = Vec2d::Zero();
+    const auto weight = [&](int a) {
+      const double sigma = measurement_sigma(params_, detections[match[a]]);
+      return 1.0 / (sigma * sigma);
+    };
+    for (int a : landmarks_) {
+      const double w = weight(a);
+      weight_sum += w;
+      track_mean += w * still(a);
+      detection_mean += w * detections[match[a]].position.head<2>();
+    }
+    track_mean /= weight_sum, detection_mean /= weight_sum;
+    double turn = 0;
+    if (landmarks_.size() >= 3) {
+      double sxx = 0, sxy = 0;  // cross terms of the centred pairs: cos and sin parts
+      for (int a : landmarks_) {
+        const Vec2d p = still(a) - track_mean, q = detections[match[a]].position.head<2>() - detection_mean;
+        sxx += weight(a) * p.dot(q);
+        sxy += weight(a) * (p.x() * q.y() - p.y() * q.x());
+      }
+      turn = std::atan2(sxy, sxx);
+    }
+    const Eigen::Rotation2Dd R(turn);
+    const Vec2d shift = detection_mean - R * track_mean;
+    correction = planar_pose(shift.x(), shift.y(), 0.0, turn);
+    if (pass == 0)
+      std::erase_if(landmarks_, [&](int a) {
+        const double sigma = measurement_sigma(params_, detections[match[a]]);
+        return (correction * Vec3d(still(a).x(), still(a).y(), 0) - detections[match[a]].position).head<2>().norm() > 3 * sigma;
+      });
+  }
+  const double turn_deg = std::abs(std::atan2(correction.linear()(1, 0), correction.linear()(0, 0))) * 180.0 / std::numbers::pi;
+  if (correction.translation().norm() > params_.max_correction_m || turn_deg > params_.max_correction_deg) return;
+  move_tracks(correction);
+}
+
 const std::vector<Track>& Tracker::update(const std::vector<Detection>& detections,
                                           const std::optional<Pose>& T_prev_curr, double dt_s, const Camera* view) {
   if (view && !view->T_base_camera) view = nullptr;  // no pose: every track counts as in view
@@ -207,6 +272,7 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
     }
   }
   const std::vector<int> match = solve_assignment(cost_, n, m, kForbidden);
+  if (params_.correct_odometry) correct_odometry(detections, match, dt_s);
 
   // Correct the matched tracks.
   detection_used_.assign(m, 0);

@@ -26,6 +26,9 @@ struct TrackerParams {
   double lost_frame_cost = 1.0;              // cost per frame a track went unseen (up to 10): seen tracks come first
   double extent_smoothing = 0.3;             // weight of a new extent in the smoothed one
   double coasting_velocity_decay = 0.5;      // a coasting track's velocity shrinks by this factor per frame
+  bool correct_odometry = true;              // align the established tracks to their detections each frame
+  double max_correction_m = 0.05;            // ...by at most this shift...
+  double max_correction_deg = 3.0;           // ...and this turn (larger: the odometry is trusted)
   int confirm_hits = 1;                      // a new track is confirmed after this many hits (1: at once)
   int max_tentative_misses = 0;              // a tentative track is dropped after more misses than this
   int max_misses = 10;                       // a confirmed track coasts up to this many missed frames in view
@@ -72,6 +75,9 @@ class Tracker {
   // `view`: the camera that saw the frame (with T_base_camera); a track not wholly inside its
   // image cannot have been seen (or only in part), nor one last seen cut by the image border (it
   // has most likely left the view), so it coasts without counting misses.
+  // Objects stand still more often than odometry is exact: with correct_odometry, the established
+  // tracks are aligned to their detections first (a planar turn and shift, robust to an object
+  // that moved), which removes the odometry's per-frame error from every track.
   // A detection cut by the image border measures its track loosely (its box is the visible part).
   // A detection inside the footprint of a track another detection updated is a piece of that
   // object (the segmentation split it) and starts no track. Throws InvalidArgument for a non-rigid
@@ -85,12 +91,15 @@ class Tracker {
 
  private:
   void predict(const std::optional<Pose>& T_prev_curr, double dt);
+  void move_tracks(const Pose& T_new_old);
+  void correct_odometry(const std::vector<Detection>& detections, const std::vector<int>& match, double dt);
 
   TrackerParams params_;
   std::vector<Track> tracks_;
   int next_id_ = 1;
   std::vector<double> cost_;  // reused per frame
   std::vector<char> detection_used_, detection_cut_;
+  std::vector<int> landmarks_;  // tracks whose detections align the odometry this frame
 };
 
 }  // namespace tablegrasp::tracking
