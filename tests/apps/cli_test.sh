@@ -76,7 +76,7 @@ expect 2 "PCD header line .hello." -- "$bin" info --pcd "$tmp/text.png"
 # segment: outputs, scoring, pose estimation, bad input.
 expect 0 "objects: [1-9]" -- "$bin" segment --depth "${sample}_depth.png" --camera "${sample}_camera.json" \
   --json "$tmp/r.json" --labels "$tmp/l.png" --picture "$tmp/p.png"
-for key in '"plane"' '"found": true' '"objects"' '"extent_m"' '"timing_ms"' '"hull"'; do
+for key in '"plane"' '"found": true' '"objects"' '"extent_m"' '"timing_ms"' '"hull"' '"hull_edge_open"'; do
   if grep -q -- "$key" "$tmp/r.json"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $key not in JSON"; fi
 done
 expect 0 "valid pixels: +[0-9]+ of 307200" -- "$bin" info --depth "$tmp/l.png" --camera "${sample}_camera.json"
