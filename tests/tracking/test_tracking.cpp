@@ -262,6 +262,7 @@ TEST(Tracker, PiecesOfASplitObjectStartNoTrack) {
 TEST(Tracker, BadInput) {
   Tracker tracker;
   EXPECT_THROW(tracker.update({{Vec3d(NAN, 0, 0), Vec3d::Zero()}}, std::nullopt, 0.1), InvalidArgument);
+  EXPECT_THROW(tracker.update({{Vec3d(1, 0, 0), Vec3d(0.1, 0.1, 0.1), NAN}}, std::nullopt, 0.1), InvalidArgument);
   EXPECT_THROW(tracker.update({}, std::nullopt, -0.1), InvalidArgument);
   EXPECT_THROW(tracker.update({}, std::nullopt, INFINITY), InvalidArgument);
   Pose scaled = Pose::Identity();

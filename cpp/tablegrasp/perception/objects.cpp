@@ -65,10 +65,10 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   // disparity steps after smoothing, while the raw height keeps the table pixels beside tall
   // objects out. Only the few pixels passing the raw test pay for the mean.
   // Inside the shrunk hull a point is "core"; in a band beyond it, "fringe", or "open" where the
-  // band lies beyond open hull edges only (the image border, a hidden corner: the surface may go on
-  // there). A cluster stays when enough of it is core or open, and keeps its fringe: an object in
-  // front of the table's corner hides that corner, cutting the visible table's hull through the
-  // object's foot.
+  // band lies beyond open hull edges only (the image border cuts the surface there: it may go on).
+  // A cluster stays when enough of it is core or open, and keeps its fringe: an object in front of
+  // the table's corner hides that corner, cutting the visible table's hull through the object's
+  // foot.
   const ConvexRegion core_region(support.hull, params_.hull_margin_m);
   const ConvexRegion outer_region(support.hull, -params_.hull_extension_m);
   const ConvexRegion seen_edges_region(support.hull, params_.hull_margin_m, support.hull_edge_open);

@@ -91,6 +91,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   out.found = false;
   out.reason.clear();
   out.hull.clear();
+  out.hull_edge_open.clear();
   out.num_inliers = out.num_horizontal = out.ransac_inliers = 0;
   inlier_mask.assign(cloud.size(), 0);
 

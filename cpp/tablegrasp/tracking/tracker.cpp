@@ -86,7 +86,6 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
   Q.block<3, 3>(0, 0) = Mat3d::Identity() * q * dt * dt * dt / 3;
   Q.block<3, 3>(0, 3) = Q.block<3, 3>(3, 0) = Mat3d::Identity() * q * dt * dt / 2;
   Q.block<3, 3>(3, 3) = Mat3d::Identity() * q * dt;
-  // The robot moved by T_prev_curr: a point p_prev of the old base frame is T_curr_prev p_prev.
   const double rot_noise = params_.odometry_rotation_noise_deg * std::numbers::pi / 180.0;
   for (Track& t : tracks_) {
     Eigen::Matrix<double, 6, 1> x;
@@ -99,6 +98,7 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
     ++t.age;
   }
   if (!T_prev_curr) return;
+  // The robot moved by T_prev_curr: a point p_prev of the old base frame is T_curr_prev p_prev.
   move_tracks(Pose(T_prev_curr->inverse()));
   for (Track& t : tracks_) {
     // Odometry error: a translation error plus a heading error swinging the track around the robot.
@@ -121,7 +121,6 @@ void Tracker::move_tracks(const Pose& T_new_old) {
     t.covariance = J * t.covariance * J.transpose();
   }
 }
-
 
 namespace {
 
@@ -240,8 +239,8 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   if (!std::isfinite(dt_s)) throw InvalidArgument("tracker: time step is infinite");
   if (dt_s < 0) throw InvalidArgument("tracker: time went backwards (dt = " + std::to_string(dt_s) + " s)");
   for (const Detection& d : detections)
-    if (!d.position.allFinite() || !d.extent_m.allFinite())
-      throw InvalidArgument("tracker: a detection has a non-finite position or extent");
+    if (!d.position.allFinite() || !d.extent_m.allFinite() || !std::isfinite(d.yaw_rad))
+      throw InvalidArgument("tracker: a detection has a non-finite position, extent or heading");
 
   predict(T_prev_curr, dt_s);
 
