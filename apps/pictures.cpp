@@ -17,7 +17,7 @@ Image8 segmentation_picture(const OrganizedCloud& cloud, const CameraIntrinsics&
     const auto on_plane = [&](const Vec2d& h) {
       return Vec3d(h.x(), h.y(), -(r.plane.plane.offset + n.x() * h.x() + n.y() * h.y()) / n.z());
     };
-    // Hull edges in white, open ones (where the image border cuts the surface) in grey.
+    // Hull edges in white, open ones (the image border, a hidden corner) in grey.
     const viz::Rgb grey{150, 150, 150};
     for (std::size_t i = 0; i < hull.size(); ++i) {
       const bool open = i < r.plane.hull_edge_open.size() && r.plane.hull_edge_open[i];

@@ -271,12 +271,12 @@ TEST(Plane, LeastSquaresAndHull) {
   EXPECT_FALSE(perception::ConvexRegion().contains({0.0, 0.0}));
 }
 
-// Open hull edges are the traces of the image border on the plane: their ends project next to
-// one border; tables running out of the image have some, and edges the table was seen to end
-// along stay closed.
-TEST(Plane, HullEdgesOpenOnlyAlongTheImageBorder) {
+// Open hull edges are where the surface may go on unseen: the image border's trace on the plane,
+// or a chord across a part of the table hidden behind an object. So beyond an open edge there is
+// table (or the image border), and beyond a closed one the table ends.
+TEST(Plane, HullEdgesOpenWhereTheTableGoesOnUnseen) {
   Pipeline pipeline;
-  int open_edges = 0, closed_edges = 0;
+  int open_edges = 0, chords = 0, closed_edges = 0, closed_where_it_ends = 0;
   for (int index = 0; index < 12; ++index) {
     const Frame f = make_frame(sim::Family::kTabletop, 41, index);
     const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
@@ -291,18 +291,31 @@ TEST(Plane, HullEdgesOpenOnlyAlongTheImageBorder) {
       const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy, near = 45;
       return int(u < near) | int(u > k.width - near) << 1 | int(v < near) << 2 | int(v > k.height - near) << 3;
     };
-    for (std::size_t e = 0; e < hull.size(); ++e) {
-      const Vec2d a = hull[e], b = hull[(e + 1) % hull.size()];
-      if (!r.plane.hull_edge_open[e]) {
-        ++closed_edges;
-        continue;
+    const auto& outline = f.scene.support.outline;  // counter-clockwise
+    const auto on_table = [&](const Vec2d& p) {
+      for (std::size_t i = 0; i < outline.size(); ++i) {
+        const Vec2d a = outline[i], e = outline[(i + 1) % outline.size()] - a;
+        if (e.x() * (p - a).y() - e.y() * (p - a).x() < 0) return false;
       }
-      ++open_edges;
-      EXPECT_NE(borders(a) & borders(b) & borders(0.5 * (a + b)), 0) << "scene " << index << " edge " << e;
+      return true;
+    };
+    for (std::size_t e = 0; e < hull.size(); ++e) {
+      const Vec2d a = hull[e], b = hull[(e + 1) % hull.size()], middle = 0.5 * (a + b);
+      const Vec2d outward = Vec2d((b - a).y(), -(b - a).x()).normalized();  // right of a counter-clockwise edge
+      if (r.plane.hull_edge_open[e]) {
+        ++open_edges;
+        if (borders(a) & borders(b) & borders(middle)) continue;
+        ++chords;
+        EXPECT_TRUE(on_table(middle + 0.02 * outward)) << "scene " << index << ": no table beyond open edge " << e;
+      } else {
+        ++closed_edges;
+        closed_where_it_ends += !on_table(middle + 0.08 * outward);
+      }
     }
   }
   EXPECT_GT(open_edges, 0);
-  EXPECT_GT(closed_edges, 3 * open_edges);
+  EXPECT_GT(chords, 0);
+  EXPECT_GE(closed_where_it_ends, 0.9 * closed_edges) << open_edges << " open, " << chords << " chords, " << closed_edges << " closed";
 }
 
 // ---- the pipeline ------------------------------------------------------------------------

@@ -18,7 +18,7 @@ void ObjectParams::visit(ParamVisitor& v) {
   v.field("hull_extension_m", hull_extension_m,
           "points this far beyond the shrunk hull join objects that are partly inside it (occluded table corners)");
   v.field("min_inside_fraction", min_inside_fraction,
-          "an object has at least this share of its points inside the shrunk hull or beyond its open edges (image border)");
+          "an object has at least this share of its points inside the shrunk hull or beyond its open edges (image border, hidden corner)");
   v.field("cluster_tolerance_m", cluster_tolerance_m, "points closer than this (plus the depth term) are one object");
   v.field("cluster_tolerance_per_m2", cluster_tolerance_per_m2, "depth term of the tolerance: this times depth squared");
   v.field("cluster_tolerance_per_px", cluster_tolerance_per_px,
@@ -65,10 +65,10 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   // disparity steps after smoothing, while the raw height keeps the table pixels beside tall
   // objects out. Only the few pixels passing the raw test pay for the mean.
   // Inside the shrunk hull a point is "core"; in a band beyond it, "fringe", or "open" where the
-  // band lies beyond open hull edges only (the image border cuts the surface there: it may go on).
-  // A cluster stays when enough of it is core or open, and keeps its fringe: an object in front of
-  // the table's corner hides that corner, cutting the visible table's hull through the object's
-  // foot.
+  // band lies beyond open hull edges only (the image border, or a corner hidden behind an object:
+  // the surface may go on there). A cluster stays when enough of it is core or open, and keeps its
+  // fringe: an object in front of the table's corner hides that corner, cutting the visible
+  // table's hull through the object's foot.
   const ConvexRegion core_region(support.hull, params_.hull_margin_m);
   const ConvexRegion outer_region(support.hull, -params_.hull_extension_m);
   const ConvexRegion seen_edges_region(support.hull, params_.hull_margin_m, support.hull_edge_open);

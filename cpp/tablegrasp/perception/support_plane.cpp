@@ -9,7 +9,10 @@ namespace tablegrasp::perception {
 namespace {
 constexpr int kCell = 4;                  // pixels per side of the cells of the hull's region search
 constexpr double kHullTolerance_m = 0.004;  // hull vertices this close to their neighbours' line go
-constexpr int kBorderSearch_px = 40;        // how far from a hull point the image border is looked for
+constexpr int kBorderSearch_px = 40;        // how far from a boundary pixel (at 640 wide) the image border and
+                                            // the surface's end are looked for
+constexpr double kMinChord_m = 0.04;        // shorter hull edges are never taken for chords...
+constexpr double kEdgeSupport_m = 0.03;     // ...and boundary points this close to an edge support it
 }  // namespace
 
 void SupportPlaneParams::visit(ParamVisitor& v) {
@@ -146,7 +149,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
       ++counts[u / kCell];
     }
   }
-  hull_of_largest_region(cloud, inlier_mask, out);
+  hull_of_largest_region(cloud, inlier_mask, height, out);
   if (out.hull.size() < 3) {
     out.reason = "the plane's inliers span no area";
     return;
@@ -160,7 +163,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
 }
 
 void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
-                                                SupportPlane& out) {
+                                                const std::vector<float>& height, SupportPlane& out) {
   // Connected inlier regions on a coarse grid of cells (4 x 4 pixels), so that a far surface at the
   // same height (another table, a chair) does not stretch the hull. Within the largest region only
   // the horizontal inliers (mask 2) give hull points.
@@ -193,50 +196,117 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   if (count[best] == 0) return;
   // Homographies keep convexity, so the hull's vertices are among each row's outermost
   // horizontal inliers.
+  const int search_px = std::max(8, kBorderSearch_px * W / 640);
+  const auto in_region = [&](int u, int v) {
+    return mask[std::size_t(v) * W + u] == 2 && cell_parent_[std::size_t(v / kCell) * cw + u / kCell] == best;
+  };
+  // Which image borders pixel (u, v) is at (bits: left, right, top, bottom): reached through
+  // pixels on the plane (near the border their normals are unknown) or without depth.
+  const auto borders = [&](int u, int v) {
+    const auto reaches = [&](int du, int dv) {
+      const int to_border = du < 0 ? u : du > 0 ? W - 1 - u : dv < 0 ? v : H - 1 - v;
+      if (to_border >= search_px) return false;  // the walk cannot get there
+      for (int step = 1; step <= search_px; ++step) {
+        const int x = u + du * step, y = v + dv * step;
+        if (x < 0 || y < 0 || x >= W || y >= H) return true;
+        const std::size_t i = std::size_t(y) * W + x;
+        if (!mask[i] && cloud.valid(int(i))) return false;
+      }
+      return false;
+    };
+    return std::uint8_t(reaches(-1, 0) | reaches(1, 0) << 1 | reaches(0, -1) << 2 | reaches(0, 1) << 3);
+  };
+  // Whether the surface visibly ends beyond boundary pixel (u, v), looking along (du, dv): past
+  // the pixels on the plane and those without depth, the first other pixel is below the plane (a
+  // table's rim, the floor) or not nearer (a wall behind it); not when it is above and nearer (an
+  // object in front hides the surface).
+  const float threshold = float(params_.inlier_distance_m);
+  const auto ends_beyond = [&](int u, int v, int du, int dv) {
+    const float depth = cloud.depth_m[std::size_t(v) * W + u];
+    const float nearer = depth - std::max(0.02f, 0.03f * depth);
+    for (int step = 1; step <= search_px; ++step) {
+      const int x = u + du * step, y = v + dv * step;
+      if (x < 0 || y < 0 || x >= W || y >= H) return false;
+      const std::size_t i = std::size_t(y) * W + x;
+      if (mask[i] || !cloud.valid(int(i))) continue;
+      return height[i] < threshold || cloud.depth_m[i] >= nearer;
+    }
+    return true;
+  };
+  const auto on_plane = [&](int u, int v) -> Vec2d {
+    const Vec3d p = cloud.points[std::size_t(v) * W + u].cast<double>();
+    return (p - out.plane.signed_distance(p) * out.plane.normal).head<2>();
+  };
   hull_points_.clear();
   hull_sides_.clear();
+  edge_support_.clear();
   for (int v = 0; v < H; ++v) {
-    const std::uint8_t* row = mask.data() + std::size_t(v) * W;
-    const int* cells = cell_parent_.data() + std::size_t(v / kCell) * cw;
     int first = -1, last = -1;
-    for (int u = 0; u < W; ++u)
-      if (row[u] == 2 && cells[u / kCell] == best) {
-        first = u;
-        break;
-      }
+    for (int u = 0; u < W && first < 0; ++u)
+      if (in_region(u, v)) first = u;
     if (first < 0) continue;
-    for (int u = W - 1; u >= first; --u)
-      if (row[u] == 2 && cells[u / kCell] == best) {
-        last = u;
-        break;
-      }
+    for (int u = W - 1; u >= first && last < 0; --u)
+      if (in_region(u, v)) last = u;
     for (int u : {first, last}) {
-      const Vec3d p = cloud.points[std::size_t(v) * W + u].cast<double>();
-      const Vec3d on_plane = p - out.plane.signed_distance(p) * out.plane.normal;
-      hull_points_.push_back(on_plane.head<2>());
-      // Which image borders the pixel is at (bits: left, right, top, bottom): reached through
-      // pixels on the plane (near the border their normals are unknown) or without depth.
-      const auto reaches = [&](int du, int dv) {
-        for (int step = 1; step <= kBorderSearch_px; ++step) {
-          const int x = u + du * step, y = v + dv * step;
-          if (x < 0 || y < 0 || x >= W || y >= H) return true;
-          const std::size_t i = std::size_t(y) * W + x;
-          if (!mask[i] && cloud.valid(int(i))) return false;
-        }
-        return false;
-      };
-      hull_sides_.push_back(std::uint8_t(reaches(-1, 0) | reaches(1, 0) << 1 | reaches(0, -1) << 2 | reaches(0, 1) << 3));
+      hull_points_.push_back(on_plane(u, v));
+      hull_sides_.push_back(borders(u, v));
+      if (!hull_sides_.back() && ends_beyond(u, v, u == first ? -1 : 1, 0)) edge_support_.push_back(hull_points_.back());
     }
   }
+  // Each column's outermost horizontal inliers, too, support the edges the surface was seen to end
+  // along (a table's far and near edges run across the image rows).
+  top_cell_.assign(cw, -1);
+  bottom_cell_.assign(cw, -1);
+  for (int cy = 0; cy < ch; ++cy)
+    for (int cx = 0; cx < cw; ++cx)
+      if (cell_parent_[std::size_t(cy) * cw + cx] == best) {
+        if (top_cell_[cx] < 0) top_cell_[cx] = cy;
+        bottom_cell_[cx] = cy;
+      }
+  for (int u = 0; u < W; ++u) {
+    const int cx = u / kCell;
+    if (top_cell_[cx] < 0) continue;
+    for (int v = top_cell_[cx] * kCell; v < H; ++v)
+      if (in_region(u, v)) {
+        if (!borders(u, v) && ends_beyond(u, v, 0, -1)) edge_support_.push_back(on_plane(u, v));
+        break;
+      }
+    for (int v = std::min(H, (bottom_cell_[cx] + 1) * kCell) - 1; v >= 0; --v)
+      if (in_region(u, v)) {
+        if (!borders(u, v) && ends_beyond(u, v, 0, 1)) edge_support_.push_back(on_plane(u, v));
+        break;
+      }
+  }
   out.hull = simplify_convex_polygon(convex_hull(hull_points_), kHullTolerance_m);
-  // An edge between two vertices at the same image border follows that border's trace on the plane
-  // (a straight image line is a straight line on the plane): the surface goes on beyond it, unseen.
+  // Open edges: between two vertices at the same image border the edge follows that border's trace
+  // on the plane (a straight image line is a straight line on the plane); an edge with no boundary
+  // point along its middle is a chord across a corner hidden behind an object. Beyond both the
+  // surface may go on, unseen.
   vertex_sides_.clear();
   for (const Vec2d& h : out.hull)
     vertex_sides_.push_back(hull_sides_[std::find(hull_points_.begin(), hull_points_.end(), h) - hull_points_.begin()]);
-  out.hull_edge_open.assign(out.hull.size(), 0);
-  for (std::size_t e = 0; e < out.hull.size(); ++e)
-    out.hull_edge_open[e] = (vertex_sides_[e] & vertex_sides_[(e + 1) % out.hull.size()]) != 0;
+  const std::size_t n = out.hull.size();
+  out.hull_edge_open.assign(n, 0);
+  for (std::size_t e = 0; e < n; ++e) {
+    if (vertex_sides_[e] & vertex_sides_[(e + 1) % n]) {
+      out.hull_edge_open[e] = 1;
+      continue;
+    }
+    const Vec2d a = out.hull[e], along = out.hull[(e + 1) % n] - a;
+    const double length = along.norm();
+    if (length < kMinChord_m) continue;
+    const Vec2d direction = along / length;
+    bool supported = false;
+    for (const Vec2d& b : edge_support_) {
+      const Vec2d r = b - a;
+      const double t = r.dot(direction);
+      if (t > 0.15 * length && t < 0.85 * length && std::abs(direction.x() * r.y() - direction.y() * r.x()) < kEdgeSupport_m) {
+        supported = true;
+        break;
+      }
+    }
+    out.hull_edge_open[e] = !supported;
+  }
 }
 
 bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up,
