@@ -278,10 +278,14 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
       }
   }
   out.hull = simplify_convex_polygon(convex_hull(hull_points_), kHullTolerance_m);
-  // Open edges: between two vertices at the same image border the edge follows that border's trace
-  // on the plane (a straight image line is a straight line on the plane); an edge with no boundary
-  // point along its middle is a chord across a corner hidden behind an object. Beyond both the
-  // surface may go on, unseen.
+  classify_hull_edges(out);
+}
+
+// Open edges: between two vertices at the same image border the edge follows that border's trace
+// on the plane (a straight image line is a straight line on the plane); an edge with no boundary
+// point along its middle is a chord across a corner hidden behind an object. Beyond both the
+// surface may go on, unseen.
+void SupportPlaneFinder::classify_hull_edges(SupportPlane& out) {
   vertex_sides_.clear();
   for (const Vec2d& h : out.hull)
     vertex_sides_.push_back(hull_sides_[std::find(hull_points_.begin(), hull_points_.end(), h) - hull_points_.begin()]);

@@ -65,6 +65,7 @@ class SupportPlaneFinder {
   bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);
   void hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
                               const std::vector<float>& height, SupportPlane& out);
+  void classify_hull_edges(SupportPlane& out);
 
   SupportPlaneParams params_;
   std::vector<int> candidates_, sample_;      // reused per frame
