@@ -309,7 +309,6 @@ TEST(Sequence, MovedObjectLandsClearOfTheOthers) {
     const sim::Scene& before = frames[1].scene;
     const sim::Scene& after = frames[2].scene;
     ASSERT_GE(frames[2].moved_label, 0);
-    const auto radius = [](const sim::ObjectTruth& o) { return 0.5 * o.dimensions_m.head<2>().norm(); };
     for (const auto& o : after.objects) {
       if (o.label != frames[2].moved_label) continue;
       const Vec3d from = frames[2].T_world_base.inverse() * frames[1].T_world_base *
@@ -318,7 +317,7 @@ TEST(Sequence, MovedObjectLandsClearOfTheOthers) {
       bool crowded = false;  // no free spot at all: the roomiest one is taken, which may be tight
       for (const auto& other : after.objects)
         if (other.label != o.label)
-          crowded |= (other.pose.translation() - o.pose.translation()).head<2>().norm() < radius(o) + radius(other) + 0.03;
+          crowded |= (other.pose.translation() - o.pose.translation()).head<2>().norm() < o.footprint_radius() + other.footprint_radius() + 0.03;
       moved_checked += !crowded;
     }
   }

@@ -352,8 +352,6 @@ class Generator {
     scene_.objects.push_back(std::move(o));
   }
 
-  double footprint_radius(const ObjectTruth& o) const { return 0.5 * o.dimensions_m.head<2>().norm(); }
-
   // In the image, with a margin, and far enough for the sensor to see it.
   bool visible(const Vec3d& p) const {
     const Vec3d c = scene_.camera.T_base_camera->inverse() * p;
@@ -366,7 +364,7 @@ class Generator {
 
   // Can `o` (footprint radius r) stand at (x, y): on the table, in view, `gap` clear of the others?
   bool fits(const ObjectTruth& o, const Vec2d& xy, double gap) const {
-    const double r = footprint_radius(o);
+    const double r = o.footprint_radius();
     const Vec2d local = table_.to_local(xy);
     if (std::abs(local.x()) > table_.depth_m / 2 - r - 0.02 || std::abs(local.y()) > table_.width_m / 2 - r - 0.02)
       return false;
@@ -375,7 +373,7 @@ class Generator {
     for (const auto& [a, b] : {std::pair{0.0, 0.0}, {r, 0.0}, {-r, 0.0}, {0.0, r}, {0.0, -r}})
       if (!visible(Vec3d(xy.x() + a, xy.y() + b, z + (a == 0 && b == 0 ? o.dimensions_m.z() : 0.0)))) return false;
     for (const auto& other : scene_.objects)
-      if ((other.pose.translation().head<2>() - xy).norm() < r + footprint_radius(other) + gap) return false;
+      if ((other.pose.translation().head<2>() - xy).norm() < r + other.footprint_radius() + gap) return false;
     return true;
   }
 
@@ -425,7 +423,7 @@ class Generator {
           for (int attempt = 0; attempt < 200; ++attempt) {
             const ObjectTruth& neighbour = scene_.objects[uniform_int(0, int(scene_.objects.size()) - 1)];
             const double gap = uniform(params_.clutter_min_gap_m, params_.clutter_max_gap_m);
-            const double distance = footprint_radius(neighbour) + footprint_radius(o) + gap, a = uniform(0, 2 * kPi);
+            const double distance = neighbour.footprint_radius() + o.footprint_radius() + gap, a = uniform(0, 2 * kPi);
             const Vec2d xy = neighbour.pose.translation().head<2>() + distance * Vec2d(std::cos(a), std::sin(a));
             if (fits(o, xy, params_.clutter_min_gap_m)) {
               place(o, xy.x(), xy.y(), yaw);

@@ -22,6 +22,9 @@ struct ObjectTruth {
   std::vector<Shape> parts;                 // the analytic solid, base frame
   int num_pixels = 0;                       // filled by the renderer
   int num_valid_pixels = 0;                 // ... of those, with valid depth
+
+  // Radius of the circle around its footprint (half the box's diagonal seen from above).
+  double footprint_radius() const { return 0.5 * dimensions_m.head<2>().norm(); }
 };
 
 struct SupportTruth {

@@ -54,15 +54,13 @@ void move_shapes(const Pose& T, std::vector<Shape>& shapes) {
   for (Shape& s : shapes) s.T_world_shape = T * s.T_world_shape;
 }
 
-double footprint_radius(const ObjectTruth& o) { return 0.5 * o.dimensions_m.head<2>().norm(); }
-
 // Where a hand puts `moved` down, `shift_m` from where it stood: towards the surface's middle if
 // that spot is free (on the surface, kMinGap clear of every other object), else the free
 // direction nearest to it; else the direction with the most room (crowded tables).
 Vec2d hand_move_step(const Scene& world, const ObjectTruth& moved, double shift_m) {
   constexpr double kMinGap = 0.03, kEdgeMargin = 0.02;
   const Vec2d from = moved.pose.translation().head<2>();
-  const double r = footprint_radius(moved);
+  const double r = moved.footprint_radius();
   Vec2d centre = Vec2d::Zero();
   for (const Vec2d& p : world.support.outline) centre += p / double(world.support.outline.size());
   // Room at a spot: the least of its clearance to the others and its distance inside the outline
@@ -76,7 +74,7 @@ Vec2d hand_move_step(const Scene& world, const ObjectTruth& moved, double shift_
     }
     for (const ObjectTruth& other : world.objects)
       if (other.label != moved.label)
-        least = std::min(least, (other.pose.translation().head<2>() - xy).norm() - r - footprint_radius(other) - kMinGap);
+        least = std::min(least, (other.pose.translation().head<2>() - xy).norm() - r - other.footprint_radius() - kMinGap);
     return least;
   };
   const Vec2d towards = centre - from;
