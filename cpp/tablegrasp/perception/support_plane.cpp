@@ -200,38 +200,36 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   const auto in_region = [&](int u, int v) {
     return mask[std::size_t(v) * W + u] == 2 && cell_parent_[std::size_t(v / kCell) * cw + u / kCell] == best;
   };
-  // Which image borders pixel (u, v) is at (bits: left, right, top, bottom): reached through
-  // pixels on the plane (near the border their normals are unknown) or without depth.
+  // From pixel (u, v) along (du, dv), past the pixels on the plane (near the image border their
+  // normals are unknown) and those without depth: the first other pixel, kBorder when the walk
+  // leaves the image first, kNothing when neither comes within search_px.
+  constexpr std::ptrdiff_t kBorder = -1, kNothing = -2;
+  const auto first_beyond = [&](int u, int v, int du, int dv) -> std::ptrdiff_t {
+    for (int step = 1; step <= search_px; ++step) {
+      const int x = u + du * step, y = v + dv * step;
+      if (x < 0 || y < 0 || x >= W || y >= H) return kBorder;
+      const std::size_t i = std::size_t(y) * W + x;
+      if (!mask[i] && cloud.valid(int(i))) return std::ptrdiff_t(i);
+    }
+    return kNothing;
+  };
+  // Which image borders pixel (u, v) is at (bits: left, right, top, bottom).
   const auto borders = [&](int u, int v) {
     const auto reaches = [&](int du, int dv) {
       const int to_border = du < 0 ? u : du > 0 ? W - 1 - u : dv < 0 ? v : H - 1 - v;
-      if (to_border >= search_px) return false;  // the walk cannot get there
-      for (int step = 1; step <= search_px; ++step) {
-        const int x = u + du * step, y = v + dv * step;
-        if (x < 0 || y < 0 || x >= W || y >= H) return true;
-        const std::size_t i = std::size_t(y) * W + x;
-        if (!mask[i] && cloud.valid(int(i))) return false;
-      }
-      return false;
+      return to_border < search_px && first_beyond(u, v, du, dv) == kBorder;  // far borders cannot be reached
     };
     return std::uint8_t(reaches(-1, 0) | reaches(1, 0) << 1 | reaches(0, -1) << 2 | reaches(0, 1) << 3);
   };
-  // Whether the surface visibly ends beyond boundary pixel (u, v), looking along (du, dv): past
-  // the pixels on the plane and those without depth, the first other pixel is below the plane (a
-  // table's rim, the floor) or not nearer (a wall behind it); not when it is above and nearer (an
-  // object in front hides the surface).
+  // Whether the surface visibly ends beyond boundary pixel (u, v), looking along (du, dv): the first
+  // pixel past it is below the plane (a table's rim, the floor) or not nearer (a wall behind it);
+  // not when it is above and nearer (an object in front hides the surface), nor at the border.
   const float threshold = float(params_.inlier_distance_m);
   const auto ends_beyond = [&](int u, int v, int du, int dv) {
+    const std::ptrdiff_t i = first_beyond(u, v, du, dv);
+    if (i < 0) return i == kNothing;
     const float depth = cloud.depth_m[std::size_t(v) * W + u];
-    const float nearer = depth - std::max(0.02f, 0.03f * depth);
-    for (int step = 1; step <= search_px; ++step) {
-      const int x = u + du * step, y = v + dv * step;
-      if (x < 0 || y < 0 || x >= W || y >= H) return false;
-      const std::size_t i = std::size_t(y) * W + x;
-      if (mask[i] || !cloud.valid(int(i))) continue;
-      return height[i] < threshold || cloud.depth_m[i] >= nearer;
-    }
-    return true;
+    return height[i] < threshold || cloud.depth_m[i] >= depth - std::max(0.02f, 0.03f * depth);
   };
   const auto on_plane = [&](int u, int v) -> Vec2d {
     const Vec3d p = cloud.points[std::size_t(v) * W + u].cast<double>();
