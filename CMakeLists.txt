@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.20)
-project(tablegrasp VERSION 0.1.0 LANGUAGES CXX)
+# The whole tree: the core package (cpp/tablegrasp, its own CMake project), the command-line tool,
+# examples, tests and benchmarks.
+project(tablegrasp_tree LANGUAGES CXX)
 
 # Release unless the user chose a build type.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -18,19 +20,11 @@ option(TABLEGRASP_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(TABLEGRASP_NATIVE "Optimize for this machine's CPU (-march=native)" OFF)
 option(TABLEGRASP_WITH_PCL "Compare against PCL in the benchmarks (never needed by the library)" OFF)
 
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(PNG REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(nanoflann REQUIRED)
 
 if(TABLEGRASP_NATIVE)
   add_compile_options(-march=native)
 endif()
-
-add_library(tablegrasp_warnings INTERFACE)
-target_compile_options(tablegrasp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
 
 add_subdirectory(cpp/tablegrasp)
 add_subdirectory(apps)

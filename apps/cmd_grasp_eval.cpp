@@ -70,7 +70,7 @@ void run_grasp_eval(const GraspEvalOptions& options) {
       sim::Scene scene = sim::generate_scene(family, options.seed, index, params.synth.scene);
       const sim::Rendering rendering = sim::render(scene, params.synth.sensor, options.seed * 7919 + std::uint64_t(index));
       const SegmentationResult& seg = pipeline.segment(rendering.depth, scene.camera);
-      planner.set_frame(pipeline.cloud(), seg, pipeline.heights());
+      planner.set_frame(pipeline.grasp_frame());
       const std::vector<grasping::ObjectGrasps> plans = planner.plan_all();
       plan_ms.push_back(planner.timings().planning_ms);
       const auto trials = eval::grasp_trials(scene, rendering.labels, seg, plans, params.robot);

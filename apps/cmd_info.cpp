@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "tablegrasp/core/math.hpp"
 
 namespace tablegrasp::app {
 namespace {
@@ -46,7 +47,7 @@ void run_info(const InfoOptions& options) {
     const Vec3d t = frame.camera.T_base_camera->translation();
     const Vec3d optical_axis = frame.camera.T_base_camera->linear().col(2);
     std::cout << "camera pose:   position " << t.transpose() << " m, looking "
-              << std::asin(std::clamp(-optical_axis.z(), -1.0, 1.0)) * 180.0 / M_PI << " deg down\n";
+              << rad_to_deg(std::asin(std::clamp(-optical_axis.z(), -1.0, 1.0))) << " deg down\n";
   } else {
     std::cout << "camera pose:   unknown (estimated from the scene by segment)\n";
   }

@@ -9,7 +9,7 @@
 #include "common.hpp"
 #include "report.hpp"
 #include "pictures.hpp"
-#include "result_json.hpp"
+#include "tablegrasp/io/result_file.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/io/png.hpp"
 
@@ -34,7 +34,7 @@ void run_plan(const PlanOptions& options) {
                                               : pipeline.segment_cloud(*frame.cloud, frame.camera.T_base_camera,
                                                                        frame.camera.intrinsics.fx);
   grasping::GraspPlanner planner(params.robot, params.grasping);
-  planner.set_frame(pipeline.cloud(), seg, pipeline.heights());
+  planner.set_frame(pipeline.grasp_frame());
   std::vector<grasping::ObjectGrasps> plans;
   if (options.object_id == 0) {
     plans = planner.plan_all();
@@ -56,11 +56,7 @@ void run_plan(const PlanOptions& options) {
             << planner.timings().obstacles_ms + planner.timings().planning_ms << " ms (obstacles "
             << planner.timings().obstacles_ms << ", planning " << planner.timings().planning_ms << ")\n";
   if (!options.json_file.empty()) {
-    nlohmann::json result = segmentation_to_json(seg);
-    add_grasps_to_json(planner, plans, result);
-    std::ofstream out(options.json_file);
-    out << result.dump(2) << "\n";
-    if (!out) throw IoError(options.json_file + ": cannot write");
+    io::write_result_json(options.json_file, seg, planner, plans);
   }
   if (!options.picture_file.empty())
     io::write_png(options.picture_file, grasp_picture(pipeline.cloud(), frame.camera.intrinsics, seg, planner, plans));

@@ -13,8 +13,9 @@
 #include "common.hpp"
 #include "pictures.hpp"
 #include "report.hpp"
-#include "result_json.hpp"
+#include "tablegrasp/io/result_file.hpp"
 #include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/core/math.hpp"
 #include "tablegrasp/eval/segmentation_score.hpp"
 #include "tablegrasp/io/camera_file.hpp"
 #include "tablegrasp/io/png.hpp"
@@ -35,9 +36,7 @@ struct SegmentOptions {
 void write_outputs(const SegmentOptions& options, const Pipeline& pipeline, const Camera& camera,
                    const SegmentationResult& result) {
   if (!options.json_file.empty()) {
-    std::ofstream out(options.json_file);
-    out << segmentation_to_json(result).dump(2) << "\n";
-    if (!out) throw IoError(options.json_file + ": cannot write");
+    io::write_result_json(options.json_file, result);
   }
   if (!options.labels_file.empty()) {
     Image16 labels(result.width, result.height, 1);
@@ -166,7 +165,7 @@ void run_dir(const SegmentOptions& options, const AppParams& params) {
         const Vec2d& c = truth->plane_centre;
         const double z = -(r.plane.plane.offset + n.x() * c.x() + n.y() * c.y()) / n.z();
         tally.height_errors_mm.push_back(1000.0 * std::abs(z - truth->plane_height_m));
-        tally.normal_errors_deg.push_back(std::acos(std::clamp(n.z(), -1.0, 1.0)) * 180.0 / M_PI);
+        tally.normal_errors_deg.push_back(rad_to_deg(std::acos(std::clamp(n.z(), -1.0, 1.0))));
       }
     }
     if (s.found_objects < s.true_objects || s.predicted_objects > s.found_objects)

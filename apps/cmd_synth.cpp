@@ -12,7 +12,7 @@
 #include "tablegrasp/io/truth_file.hpp"
 #include "tablegrasp/sim/generator.hpp"
 #include "tablegrasp/sim/sequence.hpp"
-#include "tablegrasp/io/json_file.hpp"
+#include "tablegrasp/io/sequence_file.hpp"
 #include "tablegrasp/sim/render.hpp"
 #include "tablegrasp/viz/picture.hpp"
 
@@ -50,7 +50,7 @@ void write_scene(const std::string& base, const sim::Scene& scene, const sim::Re
 // A tracking sequence: frame_NNN_* files and sequence.json listing them with their odometry.
 void write_sequence(const SynthOptions& options, const AppParams& params, const std::filesystem::path& dir) {
   std::vector<sim::SequenceFrame> frames = sim::generate_sequence(options.seed, params.synth.scene, params.synth.sequence);
-  nlohmann::json list = nlohmann::json::array();
+  std::vector<io::SequenceEntry> entries;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     sim::SequenceFrame& f = frames[k];
     sim::Rendering rendering = sim::render(f.scene, params.synth.sensor, options.seed * 7919 + k);
@@ -62,16 +62,17 @@ void write_sequence(const SynthOptions& options, const AppParams& params, const 
     std::ostringstream name;
     name << "frame_" << std::setw(3) << std::setfill('0') << k;
     write_scene((dir / name.str()).string(), f.scene, rendering, options.pictures);
-    nlohmann::json entry = {{"depth", name.str() + "_depth.png"},
-                            {"camera", name.str() + "_camera.json"},
-                            {"truth", name.str() + "_truth.json"},
-                            {"time_s", f.time_s},
-                            {"odometry", io::pose_to_json(f.odometry_T_prev_curr)},
-                            {"true_T_world_base", io::pose_to_json(f.T_world_base)}};
-    if (f.moved_label >= 0) entry["moved_label"] = f.moved_label;
-    list.push_back(entry);
+    io::SequenceEntry entry;
+    entry.depth = name.str() + "_depth.png";
+    entry.camera = name.str() + "_camera.json";
+    entry.truth = name.str() + "_truth.json";
+    entry.time_s = f.time_s;
+    entry.odometry = f.odometry_T_prev_curr;
+    entry.true_T_world_base = f.T_world_base;
+    entry.moved_label = f.moved_label;
+    entries.push_back(entry);
   }
-  io::write_json_file((dir / "sequence.json").string(), {{"frames", list}});
+  io::write_sequence_json(dir.string(), entries);
   std::cout << dir.string() << ": " << frames.size() << " frames, " << frames[0].scene.objects.size() << " objects\n";
 }
 

@@ -14,8 +14,10 @@
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/eval/mot_score.hpp"
 #include "tablegrasp/io/camera_file.hpp"
-#include "tablegrasp/io/json_file.hpp"
+#include "tablegrasp/io/result_file.hpp"
+#include "tablegrasp/io/sequence_file.hpp"
 #include "tablegrasp/io/truth_file.hpp"
+#include "tablegrasp/tracking/detections.hpp"
 #include "tablegrasp/tracking/tracker.hpp"
 
 namespace tablegrasp::app {
@@ -28,63 +30,15 @@ struct TrackOptions {
   std::string dir, out_dir;
 };
 
-struct SequenceEntry {
-  std::string depth, camera, truth;  // paths; truth may be empty
-  std::optional<Pose> odometry;      // T_prev_curr
-  double time_s = NAN;
-  int moved_label = -1;
-};
-
-// sequence.json, or a TUM RGB-D folder (depth.txt: "timestamp file" lines, camera.json beside it).
-std::vector<SequenceEntry> read_sequence(const fs::path& dir) {
-  std::vector<SequenceEntry> entries;
-  if (fs::exists(dir / "sequence.json")) {
-    const std::string where = (dir / "sequence.json").string();
-    const nlohmann::json root = io::read_json_file(where);
-    if (!root.contains("frames") || !root["frames"].is_array()) throw IoError(where + ": needs a \"frames\" array");
-    for (const auto& f : root["frames"]) {
-      if (!f.is_object() || !f.contains("depth") || !f.contains("camera") || !f["depth"].is_string() || !f["camera"].is_string())
-        throw IoError(where + ": every frame needs \"depth\" and \"camera\" file names");
-      SequenceEntry e;
-      e.depth = (dir / f["depth"].get<std::string>()).string();
-      e.camera = (dir / f["camera"].get<std::string>()).string();
-      if (f.contains("truth") && f["truth"].is_string()) e.truth = (dir / f["truth"].get<std::string>()).string();
-      if (f.contains("odometry") && !f["odometry"].is_null()) e.odometry = io::pose_from_json(f["odometry"], where + ": odometry");
-      if (f.contains("time_s") && f["time_s"].is_number()) e.time_s = f["time_s"].get<double>();
-      if (f.contains("moved_label") && f["moved_label"].is_number_integer()) e.moved_label = f["moved_label"].get<int>();
-      entries.push_back(e);
-    }
-    return entries;
-  }
-  if (fs::exists(dir / "depth.txt")) {
-    std::ifstream list(dir / "depth.txt");
-    std::string line;
-    while (std::getline(list, line)) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream words(line);
-      SequenceEntry e;
-      std::string file;
-      if (!(words >> e.time_s >> file)) throw IoError((dir / "depth.txt").string() + ": bad line '" + line + "'");
-      e.depth = (dir / file).string();
-      e.camera = (dir / "camera.json").string();
-      entries.push_back(e);
-    }
-    return entries;
-  }
-  throw IoError(dir.string() + ": no sequence.json and no depth.txt");
-}
-
 // A true object counts when this many of its pixels have depth; with fewer (at the image border,
 // hidden behind another) it is neither required nor a false positive when tracked.
 constexpr int kMinTruthPixels = 100;
-
-nlohmann::json vec(const Vec3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
 void run_track(const TrackOptions& options) {
   AppParams params;
   if (resolve_params(options.params, params)) return;
   if (options.dir.empty()) throw InvalidArgument("--dir is required");
-  const std::vector<SequenceEntry> entries = read_sequence(options.dir);
+  const std::vector<io::SequenceEntry> entries = io::read_sequence(options.dir);
   if (entries.empty()) throw IoError(options.dir + ": the sequence has no frames");
   if (!options.out_dir.empty()) fs::create_directories(options.out_dir);
 
@@ -97,12 +51,11 @@ void run_track(const TrackOptions& options) {
   double previous_time = NAN;
   std::vector<tracking::Detection> detections;
   for (std::size_t k = 0; k < entries.size(); ++k) {
-    const SequenceEntry& e = entries[k];
+    const io::SequenceEntry& e = entries[k];
     const Camera camera = io::read_camera_file(e.camera);
     const DepthImage depth = io::read_depth_png(e.depth, camera);
     const SegmentationResult& r = pipeline.segment(depth, camera);
-    detections.clear();
-    for (const auto& o : r.objects) detections.push_back(tracking::detection_of_box(o.box_pose, o.extent_m));
+    tracking::detections_of(r.objects, detections);
     const double dt = std::isnan(e.time_s) || std::isnan(previous_time) ? NAN : e.time_s - previous_time;
     if (!std::isnan(e.time_s)) previous_time = e.time_s;
     Camera view = camera;
@@ -110,16 +63,9 @@ void run_track(const TrackOptions& options) {
     const auto& tracks = tracker.update(detections, k == 0 ? std::nullopt : e.odometry, dt, &view);
 
     if (!options.out_dir.empty()) {
-      nlohmann::json list = nlohmann::json::array();
-      for (const auto& t : tracks) {
-        if (t.status == tracking::TrackStatus::kTentative) continue;
-        list.push_back({{"id", t.id}, {"status", tracking::track_status_name(t.status)}, {"position", vec(t.position)},
-                        {"velocity", vec(t.velocity)}, {"extent_m", vec(t.extent_m)},
-                        {"object", t.detection >= 0 ? nlohmann::json(r.objects[t.detection].id) : nlohmann::json(nullptr)}});
-      }
       std::ostringstream name;
       name << "frame_" << std::setw(3) << std::setfill('0') << k << ".json";
-      io::write_json_file((fs::path(options.out_dir) / name.str()).string(), {{"frame", k}, {"tracks", list}});
+      io::write_tracks_json((fs::path(options.out_dir) / name.str()).string(), int(k), tracks, r.objects);
     }
     if (e.truth.empty()) continue;
     ++with_truth;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <iomanip>
 
+#include "tablegrasp/core/math.hpp"
+
 namespace tablegrasp::app {
 
 void print_segmentation_summary(const SegmentationResult& r, std::ostream& out) {
@@ -33,7 +35,7 @@ void print_grasp_summary(const std::vector<grasping::ObjectGrasps>& plans, std::
     if (const GraspCandidate* c = plan.chosen()) {
       const Vec3d p = c->pose.translation(), x = c->pose.linear().col(0);
       out << grasp_type_name(c->type) << " grasp, " << arm_name(c->arm) << " arm, at [" << p.x() << ", " << p.y() << ", "
-          << p.z() << "] m, yaw " << std::setprecision(0) << std::atan2(x.y(), x.x()) * 180 / M_PI << " deg, width "
+          << p.z() << "] m, yaw " << std::setprecision(0) << rad_to_deg(std::atan2(x.y(), x.x())) << " deg, width "
           << std::setprecision(3) << c->width_m << " m, score " << c->score << " (" << plan.ranked.size()
           << " feasible of " << plan.candidates.size() << ")\n";
     } else {

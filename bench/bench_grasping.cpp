@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "tablegrasp/grasping/grasp_planner.hpp"
+#include "tablegrasp/pipeline/pipeline.hpp"
 #include "tablegrasp/sim/generator.hpp"
 #include "tablegrasp/sim/render.hpp"
 
@@ -51,7 +52,7 @@ SegmentedFrame& ten_objects() {
 void BM_GraspPlanObject(benchmark::State& state) {
   SegmentedFrame& f = segmented(sim::Family::kArticle, int(state.range(0)) * 12 + 1, false);
   GraspPlanner planner;
-  planner.set_frame(f.pipeline.cloud(), *f.result, f.pipeline.heights());
+  planner.set_frame(f.pipeline.grasp_frame());
   // The largest segment (a cup's handle may come out as a fragment of its own).
   int largest = 0;
   for (int i = 0; i < int(f.result->objects.size()); ++i)
@@ -70,7 +71,7 @@ BENCHMARK(BM_GraspPlanObject)->DenseRange(0, 7)->Unit(benchmark::kMicrosecond);
 void BM_GraspObstacleMap(benchmark::State& state) {
   SegmentedFrame& f = ten_objects();
   GraspPlanner planner;
-  for (auto _ : state) planner.set_frame(f.pipeline.cloud(), *f.result, f.pipeline.heights());
+  for (auto _ : state) planner.set_frame(f.pipeline.grasp_frame());
   state.counters["obstacle_points"] = double(planner.obstacles().num_points());
 }
 BENCHMARK(BM_GraspObstacleMap)->Unit(benchmark::kMicrosecond);
@@ -79,7 +80,7 @@ void BM_GraspPlanFrame(benchmark::State& state) {
   SegmentedFrame& f = ten_objects();
   GraspPlanner planner;
   for (auto _ : state) {
-    planner.set_frame(f.pipeline.cloud(), *f.result, f.pipeline.heights());
+    planner.set_frame(f.pipeline.grasp_frame());
     benchmark::DoNotOptimize(planner.plan_all().size());
   }
   state.counters["objects"] = double(f.result->objects.size());
@@ -91,7 +92,7 @@ BENCHMARK(BM_GraspPlanFrame)->Unit(benchmark::kMicrosecond);
 void BM_GraspCollisionTests(benchmark::State& state) {
   SegmentedFrame& f = ten_objects();
   GraspPlanner planner;
-  planner.set_frame(f.pipeline.cloud(), *f.result, f.pipeline.heights());
+  planner.set_frame(f.pipeline.grasp_frame());
   const perception::ObjectSegment& object = f.result->objects[0];
   const ObjectGrasps plan = planner.plan(0);
   const TargetExclusion exclude = planner.target_exclusion(object);

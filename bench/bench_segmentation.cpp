@@ -6,9 +6,9 @@
 
 #include <cmath>
 #include <map>
-#include <numbers>
 
 #include "tablegrasp/pipeline/pipeline.hpp"
+#include "tablegrasp/core/math.hpp"
 #include "tablegrasp/sim/generator.hpp"
 #include "tablegrasp/sim/render.hpp"
 
@@ -132,7 +132,7 @@ struct PclStages {
     ne.setInputCloud(cloud);
     ne.compute(normals);
     pcl::PointIndices::Ptr horizontal(new pcl::PointIndices);
-    const float cos_tilt = float(std::cos(20.0 * std::numbers::pi / 180.0));
+    const float cos_tilt = float(std::cos(deg_to_rad(20.0)));
     for (std::size_t i = 0; i < cloud->size(); ++i) {
       const auto& n = normals[i];
       const auto& p = (*cloud)[i];

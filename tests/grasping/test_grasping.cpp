@@ -6,6 +6,7 @@
 #include <random>
 #include <set>
 
+#include "tablegrasp/core/math.hpp"
 #include "tablegrasp/eval/grasp_check.hpp"
 #include "tablegrasp/grasping/grasp_planner.hpp"
 #include "tablegrasp/sim/generator.hpp"
@@ -27,7 +28,7 @@ struct Run {
 void run_scene(Run& run) {
   run.rendering = sim::render(run.scene, sim::SensorParams{}, run.scene.seed * 7919 + std::uint64_t(run.scene.index));
   const SegmentationResult& seg = run.pipeline.segment(run.rendering.depth, run.scene.camera);
-  run.planner.set_frame(run.pipeline.cloud(), seg, run.pipeline.heights());
+  run.planner.set_frame(run.pipeline.grasp_frame());
   run.plans = run.planner.plan_all();
   run.trials = eval::grasp_trials(run.scene, run.rendering.labels, seg, run.plans, run.planner.robot());
 }
@@ -99,7 +100,7 @@ TEST(ObstacleMap, AgreesWithAScanOfEveryPoint) {
     labels.push_back(std::uint16_t(i % 7 == 0 ? 1 + i % 3 : 0));
   }
   ObstacleMap map;
-  map.build(cloud, height, labels, 0.02, 0.6, Vec2d::Zero(), 0.9, 0.01);
+  map.build(cloud.points, height, labels, 0.02, 0.6, Vec2d::Zero(), 0.9, 0.01);
   auto is_obstacle = [&](int i) {
     const Vec3f& p = cloud.points[i];
     if (std::abs(p.x()) >= 0.9 || std::abs(p.y()) >= 0.9) return false;
@@ -201,7 +202,7 @@ TEST(GraspPlanner, GripperFrameAndWaypointsFollowTheMotionPrimitives) {
     const Mat3d R = c->pose.linear();
     EXPECT_NEAR((R.col(0).cross(R.col(1)) - R.col(2)).norm(), 0.0, 1e-9);  // z = x cross y
     EXPECT_NEAR(R.col(1).z(), 0.0, 1e-9);                                // closing axis horizontal
-    const double pitch = std::asin(-R.col(0).z()) * 180 / M_PI;
+    const double pitch = rad_to_deg(std::asin(-R.col(0).z()));
     EXPECT_NEAR(pitch, c->type == GraspType::kTop ? 45.0 : 0.0, 1e-6);
     const Vec3d x = R.col(0);
     const double yaw = std::atan2(x.y(), x.x());

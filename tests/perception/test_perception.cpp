@@ -3,11 +3,12 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <map>
-#include <nanoflann.hpp>
+#include "tablegrasp/core/detail/point_kd_tree.hpp"
 #include <numeric>
 #include <set>
 
 #include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/core/math.hpp"
 #include "tablegrasp/eval/segmentation_score.hpp"
 #include "tablegrasp/perception/clustering.hpp"
 #include "tablegrasp/perception/normals.hpp"
@@ -41,7 +42,7 @@ Frame make_frame(sim::Family family, std::uint64_t seed, int index, bool noise_f
 }
 
 double angle_deg(const Vec3f& a, const Vec3f& b) {
-  return std::acos(std::clamp(double(a.normalized().dot(b.normalized())), -1.0, 1.0)) * 180.0 / M_PI;
+  return rad_to_deg(std::acos(std::clamp(double(a.normalized().dot(b.normalized())), -1.0, 1.0)));
 }
 
 // ---- normals -----------------------------------------------------------------------------
@@ -151,14 +152,6 @@ TEST(Normals, RejectsBadParameters) {
 
 // ---- clustering --------------------------------------------------------------------------
 
-struct CloudAdaptor {
-  const std::vector<Vec3f>& points;
-  std::size_t kdtree_get_point_count() const { return points.size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return points[i][int(d)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
-};
-
 // Reference: Euclidean clustering with a kd-tree (nanoflann) on the masked points, joining pairs
 // within base + per_m2 * min(z)^2.
 std::vector<int> kdtree_clusters(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
@@ -167,14 +160,13 @@ std::vector<int> kdtree_clusters(const OrganizedCloud& cloud, const std::vector<
   std::vector<Vec3f> points;
   for (int i = 0; i < cloud.size(); ++i)
     if (mask[i]) index.push_back(i), points.push_back(cloud.points[i]);
-  CloudAdaptor adaptor{points};
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3>;
-  Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tablegrasp::detail::PointCloudAdaptor adaptor{points};
+  tablegrasp::detail::PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   float max_z = 0;
   for (int i : index) max_z = std::max(max_z, cloud.depth_m[i]);
   const float max_radius = float(tol.base_m + tol.per_m2 * max_z * max_z);
   std::vector<int> label(points.size(), -1);
-  std::vector<std::pair<std::uint32_t, float>> found;
+  tablegrasp::detail::KdMatches found;
   int next = 0;
   for (std::size_t seed = 0; seed < points.size(); ++seed) {
     if (label[seed] >= 0) continue;

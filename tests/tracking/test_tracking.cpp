@@ -9,6 +9,7 @@
 #include <random>
 
 #include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/core/math.hpp"
 #include "tablegrasp/eval/mot_score.hpp"
 #include "tablegrasp/tracking/hungarian.hpp"
 #include "tablegrasp/pipeline/pipeline.hpp"
@@ -111,7 +112,7 @@ TEST(Tracker, StaticObjectsCorrectTheOdometry) {
     double worst = 0;
     for (int k = 0; k < 60; ++k) {
       const Pose step = planar(0.01, 0.0, 0.02);
-      const Pose measured = planar(0.01 + 0.005 * unit(rng), 0.005 * unit(rng), 0.02 + 0.5 * M_PI / 180 * unit(rng));
+      const Pose measured = planar(0.01 + 0.005 * unit(rng), 0.005 * unit(rng), 0.02 + deg_to_rad(0.5) * unit(rng));
       if (k > 0) T_world_base = T_world_base * step;
       if (k == 30) objects[3] += Vec3d(0.0, 0.12, 0.0);
       std::vector<Detection> detections;
@@ -139,7 +140,7 @@ TEST(Tracker, PureOdometryTurnKeepsTracksWhereTheyShouldBe) {
   for (int k = 0; k < 3; ++k) tracker.update({{object, Vec3d(0.1, 0.1, 0.1)}}, std::nullopt, 0.1);
   Pose total = Pose::Identity();
   for (int k = 0; k < 8; ++k) {  // turn left 8 x 5 degrees, nothing detected
-    const Pose step = planar(0, 0, 5 * M_PI / 180);
+    const Pose step = planar(0, 0, deg_to_rad(5));
     total = total * step;
     tracker.update({}, step, 0.1);
   }
@@ -223,7 +224,7 @@ TEST(Tracker, ObjectCutByTheImageBorder) {
   const int id = tracker.tracks()[0].id;
   // The robot turned left by 8 degrees: the object is at y = -0.91 now, half outside; its visible
   // half's box is 4 cm narrower and shifted 4 cm into the image.
-  const Pose turn = planar(0, 0, 8 * M_PI / 180);
+  const Pose turn = planar(0, 0, deg_to_rad(8));
   const Vec3d moved = turn.inverse() * whole.position;
   const Detection cut{moved + Vec3d(0, 0.04, 0), Vec3d(0.05, 0.1, 0.1)};
   tracker.update({cut}, turn, 0.1, &camera);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "tablegrasp/grasping/grasp_planner.hpp"
+#include "tablegrasp/pipeline/pipeline.hpp"
 #include "tablegrasp/sim/scene.hpp"
 
 namespace tablegrasp::eval {

@@ -2,23 +2,41 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <nanoflann.hpp>
-#include <numbers>
 
+#include "tablegrasp/core/detail/point_kd_tree.hpp"
+#include "tablegrasp/core/math.hpp"
+#include "tablegrasp/core/stopwatch.hpp"
 #include "tablegrasp/perception/plane.hpp"
 
 namespace tablegrasp::grasping {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
-
-double now_ms() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+// The workspace around the robot's centre reaches this far beyond the arm, fingers and gripper.
+constexpr double kWorkspaceMargin_m = 0.05;
+// Side grasps: the hull of the footprint from column extremes this wide.
+constexpr double kHullColumn_m = 0.002;
+// Fewer footprint points than this go to the hull as they are.
+constexpr std::size_t kMinPointsForColumns = 64;
+constexpr int kMaxHullColumns = 4096;
+// A segment whose voxel grid would have more cells than this keeps its points unthinned.
+constexpr std::size_t kMaxVoxelCells = std::size_t(1) << 24;
+// The forearm cone's far end is an arc of this many steps.
+constexpr int kConeArcSteps = 4;
+// Ranking: the centre distance is normalised by at least this half extent.
+constexpr double kMinHalfExtent_m = 0.01;
+// Top grasps: the pitched fingers' lower edges stay this far above the surface.
+constexpr double kFingerSurfaceClearance_m = 0.003;
+// A plane whose normal has less z than this is not horizontal enough to take heights from.
+constexpr double kMinNormalZ = 1e-6;
+// Yaw comparisons allow this much rounding.
+constexpr double kYawTolerance_rad = 1e-9;
+// Top band voxels are this much higher than the band, so the band is one voxel high.
+constexpr double kBandVoxelSlack_m = 1e-6;
+// kd-tree: leaf size, and checks per radius search (nanoflann's default, unsorted results).
+constexpr int kKdLeafSize = 10;
+constexpr int kKdChecks = 32;
 
 Vec2d perpendicular(const Vec2d& v) { return {-v.y(), v.x()}; }  // 90 degrees counter-clockwise
 
@@ -48,16 +66,6 @@ Vec2d projected_span(const std::vector<Vec2d>& points, const Vec2d& direction) {
   return span;
 }
 
-struct PointAdaptor {
-  const std::vector<Vec3f>& points;
-  std::size_t kdtree_get_point_count() const { return points.size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointAdaptor>, PointAdaptor, 3,
-                                                   std::uint32_t>;
-
 // Voxel-grid thinning: the centroid of each occupied voxel, in the order the points first reach
 // them (deterministic). A dense grid over the points' bounds that stays zeroed between calls
 // (only touched cells are visited and cleared); `cells` and `cell_of` are reused scratch.
@@ -70,7 +78,7 @@ void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double vo
   const Eigen::Array3f inv(float(1.0 / voxel_m), float(1.0 / voxel_m), float(1.0 / voxel_z_m));
   const Eigen::Array3i dims = ((box.max() - box.min()).array() * inv).floor().cast<int>() + 1;
   const std::size_t num_cells = std::size_t(dims.x()) * dims.y() * dims.z();
-  if (num_cells > (std::size_t(1) << 24)) {  // a huge segment: every point stands for itself
+  if (num_cells > kMaxVoxelCells) {  // a huge segment: every point stands for itself
     out = points;
     return;
   }
@@ -100,14 +108,14 @@ void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double vo
 void hull_candidates(const std::vector<Vec2d>& points, double column_m, std::vector<Vec2d>& extremes,
                      std::vector<Vec2d>& out) {
   out.clear();
-  if (points.size() < 64) {
+  if (points.size() < kMinPointsForColumns) {
     out = points;
     return;
   }
   Eigen::AlignedBox2d box;
   for (const Vec2d& p : points) box.extend(p);
   const int nx = int((box.max().x() - box.min().x()) / column_m) + 1, ny = int((box.max().y() - box.min().y()) / column_m) + 1;
-  if (nx > 4096 || ny > 4096) {
+  if (nx > kMaxHullColumns || ny > kMaxHullColumns) {
     out = points;
     return;
   }
@@ -126,6 +134,21 @@ void hull_candidates(const std::vector<Vec2d>& points, double column_m, std::vec
   }
   for (const Vec2d& e : extremes)
     if (e.x() == e.x()) out.push_back(e);
+}
+
+// Principal horizontal direction of the points `found` (indices into `points`): the ridge a top
+// grasp closes across.
+Vec2d principal_direction(const std::vector<Vec3f>& points, const detail::KdMatches& found) {
+  Vec2d mean = Vec2d::Zero();
+  for (const auto& [i, d2] : found) mean += points[i].head<2>().cast<double>();
+  mean /= double(std::max<std::size_t>(1, found.size()));
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& [i, d2] : found) {
+    const Vec2d d = points[i].head<2>().cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  return eig.eigenvectors().col(1);
 }
 
 }  // namespace
@@ -214,7 +237,19 @@ struct GraspPlanner::Work {
   std::vector<Eigen::Vector4f> cells;  // voxel grid scratch, all zero between uses
   std::vector<std::uint32_t> cell_of;
   std::vector<Vec2d> extremes;
-  std::vector<std::pair<std::uint32_t, float>> found;
+  detail::KdMatches found;
+};
+
+// What the sampling, filtering and scoring steps share about the object being planned for.
+struct GraspPlanner::Target {
+  const perception::ObjectSegment& object;
+  Vec2d centre_xy = Vec2d::Zero();  // box centre, base x-y
+  double surface_z = 0.0;           // the plane's height under it
+  float top_z = -HUGE_VALF;         // its highest point
+  double extent = 0.0;              // its larger horizontal extent
+  double max_width = 0.0;           // widest object the open fingers close around
+  TargetExclusion exclude;          // points that are no obstacles for it
+  std::array<int, 2> shoulder_state{-1, -1};  // per arm: -1 untested, 0 blocked, 1 free
 };
 
 GraspPlanner::GraspPlanner(const RobotParams& robot, const GraspParams& params)
@@ -226,26 +261,63 @@ GraspPlanner::~GraspPlanner() = default;
 GraspPlanner::GraspPlanner(GraspPlanner&&) noexcept = default;
 GraspPlanner& GraspPlanner::operator=(GraspPlanner&&) noexcept = default;
 
-void GraspPlanner::set_frame(const OrganizedCloud& cloud, const SegmentationResult& segmentation,
-                             const std::vector<float>& height) {
-  const double start = now_ms();
-  cloud_ = &cloud;
-  segmentation_ = &segmentation;
-  surface_height_ = segmentation.plane.found ? segmentation.plane.height_m : 0.0;
-  if (int(segmentation.labels.size()) != cloud.size())
-    throw InvalidArgument("grasp planner: the segmentation does not belong to this cloud (label count differs)");
-  // The workspace: everything the arms, the cone to the robot's centre and the gripper can cover.
-  const auto& a = robot_.arm;
-  const Vec2d centre(robot_.centre_x_m, robot_.centre_y_m);
-  const double shoulder_distance = Vec2d(a.shoulder_forward_m - centre.x(), a.shoulder_lateral_m + std::abs(centre.y())).norm();
-  const double radius = shoulder_distance + a.upper_arm_length_m + a.forearm_length_m + robot_.gripper.finger_length_m +
-                        robot_.gripper.open_gripper_diameter_m + 0.05;
-  if (segmentation.plane.found)
-    obstacles_.build(cloud, height, segmentation.labels, params_.obstacle_min_height_m, params_.obstacle_max_height_m,
-                     centre, radius, params_.collision_cell_m);
+void GraspPlanner::set_frame(const Frame& frame) {
+  const Stopwatch clock;
+  const std::size_t size = std::size_t(std::max(0, frame.width)) * std::size_t(std::max(0, frame.height));
+  if (frame.width < 0 || frame.height < 0 || frame.points.size() != size)
+    throw InvalidArgument("grasp planner: the frame's points (" + std::to_string(frame.points.size()) +
+                          ") do not fill its image of " + std::to_string(frame.width) + " x " +
+                          std::to_string(frame.height));
+  if (frame.labels.size() != size)
+    throw InvalidArgument("grasp planner: the segmentation does not belong to this cloud (label count " +
+                          std::to_string(frame.labels.size()) + ", points " + std::to_string(size) + ")");
+  if (!frame.heights.empty() && frame.heights.size() != size)
+    throw InvalidArgument("grasp planner: the frame's heights (" + std::to_string(frame.heights.size()) +
+                          ") must be empty or one per point (" + std::to_string(size) + ")");
+  for (const perception::ObjectSegment& o : frame.objects) {
+    if (o.id < 1 || o.id > 0xFFFF)
+      throw InvalidArgument("grasp planner: object id " + std::to_string(o.id) + " must be in [1, 65535]");
+    for (int pixel : o.pixels)
+      if (pixel < 0 || std::size_t(pixel) >= size)
+        throw InvalidArgument("grasp planner: object " + std::to_string(o.id) + " has pixel " +
+                              std::to_string(pixel) + " outside the image");
+  }
+  // Keep copies of what plan() reads, so the frame's owner may reuse its buffers.
+  plane_ = frame.plane;
+  objects_.assign(frame.objects.begin(), frame.objects.end());
+  object_points_.clear();
+  object_start_.assign(1, 0);
+  for (const perception::ObjectSegment& o : objects_) {
+    for (int pixel : o.pixels) object_points_.push_back(frame.points[std::size_t(pixel)]);
+    object_start_.push_back(object_points_.size());
+  }
+  surface_height_ = plane_.found ? plane_.height_m : 0.0;
+  if (plane_.found)
+    obstacles_.build(frame.points, frame_heights(frame), frame.labels, params_.obstacle_min_height_m,
+                     params_.obstacle_max_height_m, workspace_centre(), workspace_radius(), params_.collision_cell_m);
   else
     obstacles_ = ObstacleMap{};
-  timings_.obstacles_ms = now_ms() - start;
+  has_frame_ = true;
+  timings_.obstacles_ms = clock.elapsed_ms();
+}
+
+View<float> GraspPlanner::frame_heights(const Frame& frame) {
+  if (!frame.heights.empty()) return frame.heights;
+  const perception::PlaneF plane(plane_.plane);
+  heights_.resize(frame.points.size());
+  for (std::size_t i = 0; i < frame.points.size(); ++i) heights_[i] = plane.signed_distance(frame.points[i]);
+  return heights_;
+}
+
+Vec2d GraspPlanner::workspace_centre() const { return {robot_.centre_x_m, robot_.centre_y_m}; }
+
+// Everything the arms, the cone to the robot's centre and the gripper can cover.
+double GraspPlanner::workspace_radius() const {
+  const auto& a = robot_.arm;
+  const Vec2d centre = workspace_centre();
+  const double shoulder_distance = Vec2d(a.shoulder_forward_m - centre.x(), a.shoulder_lateral_m + std::abs(centre.y())).norm();
+  return shoulder_distance + a.upper_arm_length_m + a.forearm_length_m + robot_.gripper.finger_length_m +
+         robot_.gripper.open_gripper_diameter_m + kWorkspaceMargin_m;
 }
 
 TargetExclusion GraspPlanner::target_exclusion(const perception::ObjectSegment& object) const {
@@ -270,11 +342,10 @@ GraspPlanner::CollisionRegions GraspPlanner::collision_regions(const GraspCandid
   const Vec2d back = -Vec2d(x.x(), x.y()).normalized();
   const Vec2d side = perpendicular(back) * r.gripper_radius;
   const double length = robot_.gripper.finger_length_m + robot_.arm.forearm_length_m;
-  const double half = params_.cone_opening_deg * kDeg / 2;
-  std::vector<Vec2d> points{r.grasp + side, r.grasp - side, Vec2d(robot_.centre_x_m, robot_.centre_y_m)};
-  constexpr int kArcSteps = 4;
-  for (int k = 0; k <= kArcSteps; ++k) {
-    const double a = -half + 2 * half * k / kArcSteps;
+  const double half = deg_to_rad(params_.cone_opening_deg) / 2;
+  std::vector<Vec2d> points{r.grasp + side, r.grasp - side, workspace_centre()};
+  for (int k = 0; k <= kConeArcSteps; ++k) {
+    const double a = -half + 2 * half * k / kConeArcSteps;
     points.push_back(r.grasp + length * (Eigen::Rotation2Dd(a) * back));
   }
   r.forearm = perception::convex_hull(std::move(points));
@@ -282,221 +353,241 @@ GraspPlanner::CollisionRegions GraspPlanner::collision_regions(const GraspCandid
 }
 
 ObjectGrasps GraspPlanner::plan(int index) {
-  if (!segmentation_ || !cloud_) throw InvalidArgument("grasp planner: set_frame() must come before plan()");
-  if (index < 0 || index >= int(segmentation_->objects.size()))
+  if (!has_frame_) throw InvalidArgument("grasp planner: set_frame() must come before plan()");
+  if (index < 0 || index >= int(objects_.size()))
     throw InvalidArgument("grasp planner: no object at index " + std::to_string(index) + " (the frame has " +
-                          std::to_string(segmentation_->objects.size()) + ")");
-  const perception::ObjectSegment& object = segmentation_->objects[index];
-  const perception::Plane& plane = segmentation_->plane.plane;
-  const GripperParams& gripper = robot_.gripper;
-  Work& w = *work_;
+                          std::to_string(objects_.size()) + ")");
+  Target target = make_target(index);
   ObjectGrasps out;
-  out.object_id = object.id;
+  out.object_id = target.object.id;
+  sample_side_grasps(target, out);
+  sample_top_grasps(target, out);
+  rank(out);
+  if (!out.ranked.empty()) out.waypoints = waypoints(out.candidates[out.ranked.front()]);
+  return out;
+}
 
-  // The object's points, and the plane's height under its centre.
-  w.points.clear();
-  for (int pixel : object.pixels) w.points.push_back(cloud_->points[pixel]);
-  const Vec3d centre = object.box_pose.translation();
-  const Vec2d centre_xy = centre.head<2>();
-  const double surface_z = std::abs(plane.normal.z()) > 1e-6
-                               ? -(plane.offset + plane.normal.x() * centre.x() + plane.normal.y() * centre.y()) / plane.normal.z()
-                               : surface_height_;
-  float top_z = -HUGE_VALF;
-  for (const Vec3f& p : w.points) top_z = std::max(top_z, p.z());
-  const double height = object.height_m;
-  const double extent = std::max(object.extent_m.x(), object.extent_m.y());
+// The object's points, and the plane's height under its centre.
+GraspPlanner::Target GraspPlanner::make_target(int index) {
+  const perception::ObjectSegment& object = objects_[std::size_t(index)];
+  Work& w = *work_;
+  w.points.assign(object_points_.begin() + std::ptrdiff_t(object_start_[std::size_t(index)]),
+                  object_points_.begin() + std::ptrdiff_t(object_start_[std::size_t(index) + 1]));
+  Target t{object};
+  t.centre_xy = object.box_pose.translation().head<2>();
+  const perception::Plane& plane = plane_.plane;
+  t.surface_z = std::abs(plane.normal.z()) > kMinNormalZ ? plane.height_at(t.centre_xy) : surface_height_;
+  for (const Vec3f& p : w.points) t.top_z = std::max(t.top_z, p.z());
+  t.extent = std::max(object.extent_m.x(), object.extent_m.y());
+  t.exclude = target_exclusion(object);
+  t.max_width = robot_.gripper.max_opening_m - 2 * robot_.gripper.finger_clearance_m;
+  return t;
+}
 
-  const TargetExclusion exclude = target_exclusion(object);
-
-  const std::vector<Arm> arms = robot_.arms();
-  const double max_width = gripper.max_opening_m - 2 * gripper.finger_clearance_m;
-
-  // The shoulder circle is the same for every candidate of an arm: tested once per arm.
-  std::array<int, 2> shoulder_state{-1, -1};  // -1 untested, 0 blocked, 1 free
-  auto shoulder_free = [&](Arm arm, const CollisionRegions& regions) {
-    int& state = shoulder_state[arm == Arm::kRight ? 0 : 1];
-    if (state < 0) state = obstacles_.circle_free(regions.shoulder, regions.shoulder_radius, exclude);
-    return state == 1;
-  };
-
-  // Filters shared by both grasp types (width, contact, height and yaw are set by the samplers),
-  // cheapest first; the candidate keeps the first failure.
-  auto finish = [&](GraspCandidate& c) {
-    const Vec3d shoulder = robot_.shoulder(c.arm, surface_height_);
-    const Vec3d x = c.pose.linear().col(0);
-    if (c.rejected == Rejection::kNone) {
-      const double reach = (c.pose.translation() - gripper.finger_length_m * x - shoulder).norm();
-      const double pre_reach = (c.pre_grasp.translation() - gripper.finger_length_m * c.pre_grasp.linear().col(0) - shoulder).norm();
-      const auto& a = robot_.arm;
-      if (reach > a.max_reach_m || reach < a.min_reach_m || pre_reach > a.max_reach_m || pre_reach < a.min_reach_m)
-        c.rejected = Rejection::kReach;
-    }
-    if (c.rejected == Rejection::kNone) {
-      const CollisionRegions regions = collision_regions(c);
-      if (!obstacles_.circle_free(regions.grasp, regions.gripper_radius, exclude))
-        c.rejected = Rejection::kGripperCollision;
-      else if (!obstacles_.polygon_free(regions.forearm, exclude))
-        c.rejected = Rejection::kForearmCollision;
-      else if (!shoulder_free(c.arm, regions))
-        c.rejected = Rejection::kShoulderCollision;
-    }
-    if (c.rejected == Rejection::kNone) {
-      // Ranking: each criterion a cost in [0, 1], the score one minus their weighted mean.
-      const Vec2d g = c.pose.translation().head<2>();
-      const Vec2d approach = Vec2d(x.x(), x.y()).normalized();
-      const Vec2d from_shoulder = (g - shoulder.head<2>()).normalized();
-      const double cost_centre = std::min(1.0, (g - centre_xy).norm() / std::max(0.01, extent / 2));
-      const double cost_width = std::min(1.0, std::abs(c.width_m - gripper.preferred_width_m) / gripper.max_opening_m);
-      const double cost_orientation = std::acos(std::clamp(approach.dot(from_shoulder), -1.0, 1.0)) / kPi;
-      const double cost_distance = std::min(1.0, (c.pose.translation() - shoulder).norm() / robot_.arm.max_reach_m);
-      const double weights = params_.weight_centre + params_.weight_width + params_.weight_orientation + params_.weight_distance;
-      c.score = 1.0 - (params_.weight_centre * cost_centre + params_.weight_width * cost_width +
-                       params_.weight_orientation * cost_orientation + params_.weight_distance * cost_distance) / weights;
-      // The side/top choice: tall objects favour side grasps, flat wide ones top grasps; side grasps get the bias.
-      const double tall = height / std::max(1e-6, height + extent);
-      c.choice_value = c.type == GraspType::kSide ? c.score * params_.side_bias * tall : c.score * (1.0 - tall);
-    }
-    out.candidates.push_back(c);
-  };
-
-  // ---- side grasps: pre-grasps on the ellipse around the box, approach through its centre ----
-  {
-    const double grasp_above = gripper.gripper_height_m / 2 + params_.side_height_padding_m;
-    const double grasp_z = surface_z + grasp_above;
-    const bool tall_enough = height >= grasp_above + params_.side_min_height_above_grasp_m;
-    // The object's footprint: all its points from above the fingers' lower edge, projected. The
-    // camera sees the lower sides only in part, but the top from above, so this is the safe
-    // width (an object wider above the fingers than at them is measured too wide, never too narrow).
-    w.band_xy.clear();
-    for (const Vec3f& p : w.points)
-      if (p.z() >= grasp_z - gripper.gripper_height_m / 2) w.band_xy.emplace_back(p.x(), p.y());
-    if (w.band_xy.size() < 3)
-      for (const Vec3f& p : w.points) w.band_xy.emplace_back(p.x(), p.y());
-    // The far side the camera does not see: the hull mirrored through the centre joins it (the
-    // article's objects are symmetric about their vertical axis; for others this errs wide).
-    hull_candidates(w.band_xy, 0.002, w.extremes, w.hull_xy);
-    w.hull_xy = perception::convex_hull(std::move(w.hull_xy));
-    const std::size_t visible = w.hull_xy.size();
-    for (std::size_t i = 0; i < visible; ++i) w.hull_xy.push_back(2 * centre_xy - w.hull_xy[i]);
-    w.hull_xy = perception::convex_hull(std::move(w.hull_xy));  // widths along any direction come from its vertices
-    const Vec2d major = exclude.axis, minor = perpendicular(major);
-    const double a = object.extent_m.x() / 2 + params_.pre_grasp_distance_m;
-    const double b = object.extent_m.y() / 2 + params_.pre_grasp_distance_m;
-    for (int k = 0; k < params_.num_side_samples; ++k) {
-      const double theta = 2 * kPi * k / params_.num_side_samples;
-      const Vec2d on_ellipse = centre_xy + a * std::cos(theta) * major + b * std::sin(theta) * minor;
-      const Vec2d x = (centre_xy - on_ellipse).normalized();
-      const Vec2d y = perpendicular(x);
-      const Vec2d along = projected_span(w.hull_xy, x), across = projected_span(w.hull_xy, y);
-      const Vec2d g = 0.5 * (along.x() + along.y()) * x + 0.5 * (across.x() + across.y()) * y;
-      const double yaw = std::atan2(x.y(), x.x());
-      const Vec2d pre = g - ((along.y() - along.x()) / 2 + params_.pre_grasp_distance_m) * x;
-      for (Arm arm : arms) {
-        GraspCandidate c;
-        c.type = GraspType::kSide;
-        c.arm = arm;
-        c.pose = make_gripper_pose(Vec3d(g.x(), g.y(), grasp_z), yaw, 0.0);
-        c.pre_grasp = make_gripper_pose(Vec3d(pre.x(), pre.y(), grasp_z), yaw, 0.0);
-        c.width_m = across.y() - across.x();
-        const Vec2d range = robot_.yaw_range_rad(arm);
-        if (c.width_m > max_width) c.rejected = Rejection::kWidth;
-        else if (!tall_enough) c.rejected = Rejection::kHeight;
-        else if (yaw < range.x() - 1e-9 || yaw > range.y() + 1e-9) c.rejected = Rejection::kYawRange;
-        finish(c);
-      }
+// Side grasps: pre-grasps on the ellipse around the box, approach through its centre.
+void GraspPlanner::sample_side_grasps(Target& t, ObjectGrasps& out) {
+  Work& w = *work_;
+  const GripperParams& gripper = robot_.gripper;
+  const perception::ObjectSegment& object = t.object;
+  const double grasp_above = gripper.gripper_height_m / 2 + params_.side_height_padding_m;
+  const double grasp_z = t.surface_z + grasp_above;
+  const bool tall_enough = object.height_m >= grasp_above + params_.side_min_height_above_grasp_m;
+  // The object's footprint: all its points from above the fingers' lower edge, projected. The
+  // camera sees the lower sides only in part, but the top from above, so this is the safe
+  // width (an object wider above the fingers than at them is measured too wide, never too narrow).
+  w.band_xy.clear();
+  for (const Vec3f& p : w.points)
+    if (p.z() >= grasp_z - gripper.gripper_height_m / 2) w.band_xy.emplace_back(p.x(), p.y());
+  if (w.band_xy.size() < 3)
+    for (const Vec3f& p : w.points) w.band_xy.emplace_back(p.x(), p.y());
+  // The far side the camera does not see: the hull mirrored through the centre joins it (the
+  // article's objects are symmetric about their vertical axis; for others this errs wide).
+  hull_candidates(w.band_xy, kHullColumn_m, w.extremes, w.hull_xy);
+  w.hull_xy = perception::convex_hull(std::move(w.hull_xy));
+  const std::size_t visible = w.hull_xy.size();
+  for (std::size_t i = 0; i < visible; ++i) w.hull_xy.push_back(2 * t.centre_xy - w.hull_xy[i]);
+  w.hull_xy = perception::convex_hull(std::move(w.hull_xy));  // widths along any direction come from its vertices
+  const Vec2d major = t.exclude.axis, minor = perpendicular(major);
+  const double a = object.extent_m.x() / 2 + params_.pre_grasp_distance_m;
+  const double b = object.extent_m.y() / 2 + params_.pre_grasp_distance_m;
+  for (int k = 0; k < params_.num_side_samples; ++k) {
+    const double theta = 2 * kPi * k / params_.num_side_samples;
+    const Vec2d on_ellipse = t.centre_xy + a * std::cos(theta) * major + b * std::sin(theta) * minor;
+    const Vec2d x = (t.centre_xy - on_ellipse).normalized();
+    const Vec2d y = perpendicular(x);
+    const Vec2d along = projected_span(w.hull_xy, x), across = projected_span(w.hull_xy, y);
+    const Vec2d g = 0.5 * (along.x() + along.y()) * x + 0.5 * (across.x() + across.y()) * y;
+    const double yaw = std::atan2(x.y(), x.x());
+    const Vec2d pre = g - ((along.y() - along.x()) / 2 + params_.pre_grasp_distance_m) * x;
+    for (Arm arm : robot_.arms()) {
+      GraspCandidate c;
+      c.type = GraspType::kSide;
+      c.arm = arm;
+      c.pose = make_gripper_pose(Vec3d(g.x(), g.y(), grasp_z), yaw, 0.0);
+      c.pre_grasp = make_gripper_pose(Vec3d(pre.x(), pre.y(), grasp_z), yaw, 0.0);
+      c.width_m = across.y() - across.x();
+      const Vec2d range = robot_.yaw_range_rad(arm);
+      if (c.width_m > t.max_width) c.rejected = Rejection::kWidth;
+      else if (!tall_enough) c.rejected = Rejection::kHeight;
+      else if (yaw < range.x() - kYawTolerance_rad || yaw > range.y() + kYawTolerance_rad) c.rejected = Rejection::kYawRange;
+      filter_and_score(t, c);
+      out.candidates.push_back(c);
     }
   }
+}
 
-  // ---- top grasps: one per top voxel, x along the local ridge, pitched down ----
-  {
-    w.top_band.clear();
-    for (const Vec3f& p : w.points)
-      if (p.z() >= top_z - params_.top_band_m) w.top_band.push_back(p);
-    // One sample per top voxel; the band is one voxel high, so grasps stacked in z merge.
-    voxel_centroids(w.top_band, params_.top_voxel_m, params_.top_band_m + 1e-6, w.cells, w.cell_of, w.top_samples);
-    // The ridge direction comes from the neighbourhood on the (coarse) top voxel grid; the width
-    // between the fingers from the finer grid, of the points high enough to be between them.
-    voxel_centroids(w.points, params_.object_voxel_m, params_.object_voxel_m, w.cells, w.cell_of, w.thinned);
-    voxel_centroids(w.thinned, params_.top_voxel_m, params_.top_voxel_m, w.cells, w.cell_of, w.coarse);
-    PointAdaptor adaptor{w.coarse};
-    KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    const float radius = float(gripper.max_opening_m);
-    const double pitch = params_.top_pitch_deg * kDeg;
-    const double lowest_tips = top_z - params_.top_band_m - params_.top_grasp_depth_m;
-    // The pitched fingers reach this far below the tips' centre line, and cover this along the
-    // approach behind and ahead of the tips.
-    const double finger_drop = gripper.gripper_height_m / 2 * std::cos(pitch);
-    const double slab_behind = gripper.finger_length_m * std::cos(pitch);
-    const double slab_ahead = gripper.gripper_height_m / 2 * std::sin(pitch) + params_.object_voxel_m;
-    const double edge_behind = params_.object_voxel_m - gripper.gripper_height_m / 2 * std::sin(pitch);
-    // Highest first, so each sample's scan stops at its fingers' lower edge.
-    w.upper.clear();
-    for (const Vec3f& p : w.thinned)
-      if (p.z() >= lowest_tips - finger_drop) w.upper.push_back(p);
-    std::sort(w.upper.begin(), w.upper.end(), [](const Vec3f& a, const Vec3f& b) { return a.z() > b.z(); });
-    for (const Vec3f& sample : w.top_samples) {
-      w.found.clear();
-      tree.radiusSearch(sample.data(), radius * radius, w.found, nanoflann::SearchParams(32, 0, false));
-      // Principal horizontal direction of the neighbourhood.
-      Vec2d mean = Vec2d::Zero();
-      for (const auto& [i, d2] : w.found) mean += w.coarse[i].head<2>().cast<double>();
-      mean /= double(std::max<std::size_t>(1, w.found.size()));
-      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-      for (const auto& [i, d2] : w.found) {
-        const Vec2d d = w.coarse[i].head<2>().cast<double>() - mean;
-        cov += d * d.transpose();
-      }
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-      const Vec2d ridge = eig.eigenvectors().col(1);
-      // The tips close top_grasp_depth_m below the sample (at most half its height), but the fingers'
-      // lower edges, pitched, stay above the surface.
-      const double depth = std::min(params_.top_grasp_depth_m, 0.5 * (double(sample.z()) - surface_z));
-      const double grasp_z = std::max(double(sample.z()) - std::max(0.0, depth), surface_z + finger_drop + 0.003);
-      const double pre_z = std::max(double(sample.z()) + params_.pre_grasp_distance_m, surface_z + params_.pre_grasp_distance_m);
-      for (Arm arm : arms) {
-        // Of the ridge's two directions the one nearer the arm's yaw range, clamped into it.
-        const Vec2d range = robot_.yaw_range_rad(arm);
-        const double mid = 0.5 * (range.x() + range.y());
-        double yaw = std::atan2(ridge.y(), ridge.x());
-        if (std::abs(wrap_angle(yaw - mid)) > kPi / 2) yaw = wrap_angle(yaw + kPi);
-        yaw = mid + wrap_angle(yaw - mid);
-        const double clamped = std::clamp(yaw, range.x(), range.y());
-        GraspCandidate c;
-        c.type = GraspType::kTop;
-        c.arm = arm;
-        c.yaw_clamped = std::abs(clamped - yaw) > 1e-9;
-        const Vec2d x(std::cos(clamped), std::sin(clamped)), y = perpendicular(x);
-        // Width across the closing axis of the material between the finger tips' slab, above the tips.
-        const Vec2d s(sample.x(), sample.y());
-        // The tips close symmetrically about the sample, so the material must fit on both sides of
-        // it: the width to fit is twice the farther side (stop as soon as it cannot). Thinned
-        // points sit up to half a voxel in.
-        const double reach2 = double(radius) * radius, half_fit = (max_width - params_.object_voxel_m) / 2;
-        const float lowest = float(grasp_z - finger_drop);
-        // Low objects touch the pitched fingers at their lower edges, which sit behind the tips:
-        // there must be material there, or the grasp is at the object's end and closes beside it.
-        double lo = 0.0, hi = 0.0;
-        bool contact = false;
-        for (const Vec3f& p : w.upper) {
-          if (p.z() < lowest) break;
-          const Vec2d d = p.head<2>().cast<double>() - s;
-          const double along = d.dot(x);
-          if (along < -slab_behind || along > slab_ahead || d.squaredNorm() > reach2) continue;
-          const double t = d.dot(y);
-          lo = std::min(lo, t), hi = std::max(hi, t);
-          contact = contact || along <= edge_behind;
-          if (-lo > half_fit || hi > half_fit) break;
-        }
-        c.width_m = hi - lo + params_.object_voxel_m;
-        if (-lo > half_fit || hi > half_fit) c.rejected = Rejection::kWidth;
-        else if (!contact) c.rejected = Rejection::kContact;
-        c.pose = make_gripper_pose(Vec3d(s.x(), s.y(), grasp_z), clamped, pitch);
-        c.pre_grasp = make_gripper_pose(Vec3d(s.x(), s.y(), pre_z), clamped, pitch);
-        finish(c);
-      }
+// Top grasps: one per top voxel, x along the local ridge, pitched down.
+void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
+  Work& w = *work_;
+  const GripperParams& gripper = robot_.gripper;
+  w.top_band.clear();
+  for (const Vec3f& p : w.points)
+    if (p.z() >= t.top_z - params_.top_band_m) w.top_band.push_back(p);
+  // One sample per top voxel; the band is one voxel high, so grasps stacked in z merge.
+  voxel_centroids(w.top_band, params_.top_voxel_m, params_.top_band_m + kBandVoxelSlack_m, w.cells, w.cell_of,
+                  w.top_samples);
+  // The ridge direction comes from the neighbourhood on the (coarse) top voxel grid; the width
+  // between the fingers from the finer grid, of the points high enough to be between them.
+  voxel_centroids(w.points, params_.object_voxel_m, params_.object_voxel_m, w.cells, w.cell_of, w.thinned);
+  voxel_centroids(w.thinned, params_.top_voxel_m, params_.top_voxel_m, w.cells, w.cell_of, w.coarse);
+  detail::PointCloudAdaptor adaptor{w.coarse};
+  detail::PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kKdLeafSize));
+  const float radius = float(gripper.max_opening_m);
+  const double pitch = deg_to_rad(params_.top_pitch_deg);
+  const double lowest_tips = t.top_z - params_.top_band_m - params_.top_grasp_depth_m;
+  // The pitched fingers reach this far below the tips' centre line.
+  const double finger_drop = gripper.gripper_height_m / 2 * std::cos(pitch);
+  // Highest first, so each sample's scan stops at its fingers' lower edge.
+  w.upper.clear();
+  for (const Vec3f& p : w.thinned)
+    if (p.z() >= lowest_tips - finger_drop) w.upper.push_back(p);
+  std::sort(w.upper.begin(), w.upper.end(), [](const Vec3f& a, const Vec3f& b) { return a.z() > b.z(); });
+  for (const Vec3f& sample : w.top_samples) {
+    w.found.clear();
+    tree.radiusSearch(sample.data(), radius * radius, w.found, nanoflann::SearchParams(kKdChecks, 0, false));
+    const Vec2d ridge = principal_direction(w.coarse, w.found);
+    // The tips close top_grasp_depth_m below the sample (at most half its height), but the fingers'
+    // lower edges, pitched, stay above the surface.
+    const double depth = std::min(params_.top_grasp_depth_m, 0.5 * (double(sample.z()) - t.surface_z));
+    const double grasp_z =
+        std::max(double(sample.z()) - std::max(0.0, depth), t.surface_z + finger_drop + kFingerSurfaceClearance_m);
+    const double pre_z =
+        std::max(double(sample.z()) + params_.pre_grasp_distance_m, t.surface_z + params_.pre_grasp_distance_m);
+    for (Arm arm : robot_.arms()) {
+      // Of the ridge's two directions the one nearer the arm's yaw range, clamped into it.
+      const Vec2d range = robot_.yaw_range_rad(arm);
+      const double mid = 0.5 * (range.x() + range.y());
+      double yaw = std::atan2(ridge.y(), ridge.x());
+      if (std::abs(wrap_angle(yaw - mid)) > kPi / 2) yaw = wrap_angle(yaw + kPi);
+      yaw = mid + wrap_angle(yaw - mid);
+      const double clamped = std::clamp(yaw, range.x(), range.y());
+      GraspCandidate c;
+      c.type = GraspType::kTop;
+      c.arm = arm;
+      c.yaw_clamped = std::abs(clamped - yaw) > kYawTolerance_rad;
+      c.rejected = measure_top_width(t, Vec2d(sample.x(), sample.y()), clamped, grasp_z, pitch, c.width_m);
+      c.pose = make_gripper_pose(Vec3d(sample.x(), sample.y(), grasp_z), clamped, pitch);
+      c.pre_grasp = make_gripper_pose(Vec3d(sample.x(), sample.y(), pre_z), clamped, pitch);
+      filter_and_score(t, c);
+      out.candidates.push_back(c);
     }
   }
+}
 
+// The width across the closing axis of the material between the finger tips' slab, above the
+// tips, for a top grasp at sample `s` with approach yaw `yaw`: kWidth when it does not fit, kContact
+// when the pitched fingers' lower edges would close beside the object, kNone otherwise.
+Rejection GraspPlanner::measure_top_width(const Target& t, const Vec2d& s, double yaw, double grasp_z, double pitch,
+                                          double& width_m) const {
+  const Work& w = *work_;
+  const GripperParams& gripper = robot_.gripper;
+  const Vec2d x(std::cos(yaw), std::sin(yaw)), y = perpendicular(x);
+  const double radius = float(gripper.max_opening_m);
+  // The fingers reach this far below the tips' centre line, and cover this along the approach
+  // behind and ahead of the tips.
+  const double finger_drop = gripper.gripper_height_m / 2 * std::cos(pitch);
+  const double slab_behind = gripper.finger_length_m * std::cos(pitch);
+  const double slab_ahead = gripper.gripper_height_m / 2 * std::sin(pitch) + params_.object_voxel_m;
+  const double edge_behind = params_.object_voxel_m - gripper.gripper_height_m / 2 * std::sin(pitch);
+  // The tips close symmetrically about the sample, so the material must fit on both sides of it:
+  // the width to fit is twice the farther side (stop as soon as it cannot). Thinned points sit up
+  // to half a voxel in.
+  const double reach2 = radius * radius, half_fit = (t.max_width - params_.object_voxel_m) / 2;
+  const float lowest = float(grasp_z - finger_drop);
+  // Low objects touch the pitched fingers at their lower edges, which sit behind the tips: there
+  // must be material there, or the grasp is at the object's end and closes beside it.
+  double lo = 0.0, hi = 0.0;
+  bool contact = false;
+  for (const Vec3f& p : w.upper) {
+    if (p.z() < lowest) break;
+    const Vec2d d = p.head<2>().cast<double>() - s;
+    const double along = d.dot(x);
+    if (along < -slab_behind || along > slab_ahead || d.squaredNorm() > reach2) continue;
+    const double across = d.dot(y);
+    lo = std::min(lo, across), hi = std::max(hi, across);
+    contact = contact || along <= edge_behind;
+    if (-lo > half_fit || hi > half_fit) break;
+  }
+  width_m = hi - lo + params_.object_voxel_m;
+  if (-lo > half_fit || hi > half_fit) return Rejection::kWidth;
+  if (!contact) return Rejection::kContact;
+  return Rejection::kNone;
+}
+
+// The filters both grasp types share, cheapest first (width, contact, height and yaw were set by
+// the samplers; the candidate keeps the first failure), then the score of a feasible one.
+void GraspPlanner::filter_and_score(Target& t, GraspCandidate& c) {
+  if (c.rejected == Rejection::kNone) c.rejected = reach_rejection(c);
+  if (c.rejected == Rejection::kNone) c.rejected = collision_rejection(t, c);
+  if (c.rejected == Rejection::kNone) score(t, c);
+}
+
+Rejection GraspPlanner::reach_rejection(const GraspCandidate& c) const {
+  const Vec3d shoulder = robot_.shoulder(c.arm, surface_height_);
+  const double finger = robot_.gripper.finger_length_m;
+  const double reach = (c.pose.translation() - finger * c.pose.linear().col(0) - shoulder).norm();
+  const double pre_reach = (c.pre_grasp.translation() - finger * c.pre_grasp.linear().col(0) - shoulder).norm();
+  const auto& a = robot_.arm;
+  const bool out_of_reach =
+      reach > a.max_reach_m || reach < a.min_reach_m || pre_reach > a.max_reach_m || pre_reach < a.min_reach_m;
+  return out_of_reach ? Rejection::kReach : Rejection::kNone;
+}
+
+// The 2D collision test (article section 5.2.2): gripper circle, forearm cone, shoulder circle.
+// The shoulder circle is the same for every candidate of an arm: tested once per arm.
+Rejection GraspPlanner::collision_rejection(Target& t, const GraspCandidate& c) const {
+  const CollisionRegions regions = collision_regions(c);
+  if (!obstacles_.circle_free(regions.grasp, regions.gripper_radius, t.exclude)) return Rejection::kGripperCollision;
+  if (!obstacles_.polygon_free(regions.forearm, t.exclude)) return Rejection::kForearmCollision;
+  int& shoulder = t.shoulder_state[c.arm == Arm::kRight ? 0 : 1];
+  if (shoulder < 0) shoulder = obstacles_.circle_free(regions.shoulder, regions.shoulder_radius, t.exclude);
+  return shoulder == 1 ? Rejection::kNone : Rejection::kShoulderCollision;
+}
+
+// Ranking: each criterion a cost in [0, 1], the score one minus their weighted mean; then the
+// side/top choice: tall objects favour side grasps, flat wide ones top grasps; side grasps get the bias.
+void GraspPlanner::score(const Target& t, GraspCandidate& c) const {
+  const GripperParams& gripper = robot_.gripper;
+  const Vec3d shoulder = robot_.shoulder(c.arm, surface_height_);
+  const Vec3d x = c.pose.linear().col(0);
+  const Vec2d g = c.pose.translation().head<2>();
+  const Vec2d approach = Vec2d(x.x(), x.y()).normalized();
+  const Vec2d from_shoulder = (g - shoulder.head<2>()).normalized();
+  const double cost_centre = std::min(1.0, (g - t.centre_xy).norm() / std::max(kMinHalfExtent_m, t.extent / 2));
+  const double cost_width = std::min(1.0, std::abs(c.width_m - gripper.preferred_width_m) / gripper.max_opening_m);
+  const double cost_orientation = std::acos(std::clamp(approach.dot(from_shoulder), -1.0, 1.0)) / kPi;
+  const double cost_distance = std::min(1.0, (c.pose.translation() - shoulder).norm() / robot_.arm.max_reach_m);
+  const double weights = params_.weight_centre + params_.weight_width + params_.weight_orientation + params_.weight_distance;
+  c.score = 1.0 - (params_.weight_centre * cost_centre + params_.weight_width * cost_width +
+                   params_.weight_orientation * cost_orientation + params_.weight_distance * cost_distance) / weights;
+  const double height = t.object.height_m;
+  const double tall = height / std::max(1e-6, height + t.extent);
+  c.choice_value = c.type == GraspType::kSide ? c.score * params_.side_bias * tall : c.score * (1.0 - tall);
+}
+
+// Feasible candidates best first (stable: equal values keep the sampling order), the count per
+// rejection, and when nothing is feasible the reason: the filter that rejected most candidates.
+void GraspPlanner::rank(ObjectGrasps& out) {
   for (int i = 0; i < int(out.candidates.size()); ++i) {
     ++out.rejections[std::size_t(out.candidates[i].rejected)];
     if (out.candidates[i].rejected == Rejection::kNone) out.ranked.push_back(i);
@@ -505,18 +596,13 @@ ObjectGrasps GraspPlanner::plan(int index) {
     return out.candidates[a].choice_value > out.candidates[b].choice_value;
   });
   out.rejections[0] = 0;
-  if (out.ranked.empty()) {
-    // The filter that rejected most candidates is the reason.
-    int worst = 1;
-    for (int r = 2; r < kNumRejections; ++r)
-      if (out.rejections[r] > out.rejections[worst]) worst = r;
-    out.reason = out.candidates.empty() ? "no candidates (object without points)"
-                                        : std::string("no feasible grasp; most candidates failed: ") + rejection_name(Rejection(worst));
-    return out;
-  }
-
-  out.waypoints = waypoints(out.candidates[out.ranked.front()]);
-  return out;
+  if (!out.ranked.empty()) return;
+  int worst = 1;
+  for (int r = 2; r < kNumRejections; ++r)
+    if (out.rejections[r] > out.rejections[worst]) worst = r;
+  out.reason = out.candidates.empty()
+                   ? "no candidates (object without points)"
+                   : std::string("no feasible grasp; most candidates failed: ") + rejection_name(Rejection(worst));
 }
 
 std::vector<Waypoint> GraspPlanner::waypoints(const GraspCandidate& chosen) const {
@@ -547,11 +633,11 @@ std::vector<Waypoint> GraspPlanner::waypoints(const GraspCandidate& chosen) cons
 }
 
 std::vector<ObjectGrasps> GraspPlanner::plan_all() {
-  const double start = now_ms();
+  const Stopwatch clock;
   std::vector<ObjectGrasps> out;
-  if (segmentation_)
-    for (int i = 0; i < int(segmentation_->objects.size()); ++i) out.push_back(plan(i));
-  timings_.planning_ms = now_ms() - start;
+  if (has_frame_)
+    for (int i = 0; i < int(objects_.size()); ++i) out.push_back(plan(i));
+  timings_.planning_ms = clock.elapsed_ms();
   return out;
 }
 

@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/params.hpp"
+#include "tablegrasp/core/view.hpp"
+#include "tablegrasp/grasping/frame.hpp"
 #include "tablegrasp/grasping/obstacle_map.hpp"
 #include "tablegrasp/grasping/robot_model.hpp"
-#include "tablegrasp/pipeline/pipeline.hpp"
 
 namespace tablegrasp::grasping {
 
@@ -103,13 +103,17 @@ class GraspPlanner {
   GraspPlanner(GraspPlanner&&) noexcept;
   GraspPlanner& operator=(GraspPlanner&&) noexcept;
 
-  // Takes one segmented frame: `height` is every point's signed distance to the support plane
-  // (Pipeline::heights()). Projects its obstacles once; the frame must outlive the plan() calls.
-  void set_frame(const OrganizedCloud& cloud, const SegmentationResult& segmentation, const std::vector<float>& height);
-  // Plans for the object at `index` in segmentation.objects.
+  // Takes one segmented frame (Pipeline::grasp_frame(), or one filled by hand) and projects its
+  // obstacles once. Copies what plan() needs (plane, objects, their points), so the frame's buffers
+  // may change afterwards. Throws InvalidArgument for views that do not fill the image, an object
+  // id outside [1, 65535] or an object pixel outside the image.
+  void set_frame(const Frame& frame);
+  // Plans for the object at `index` in the frame's objects.
   ObjectGrasps plan(int index);
   // Plans for every object.
   std::vector<ObjectGrasps> plan_all();
+  // The objects of the frame given to set_frame().
+  const std::vector<perception::ObjectSegment>& objects() const { return objects_; }
 
   const RobotParams& robot() const { return robot_; }
   const GraspParams& params() const { return params_; }
@@ -132,12 +136,34 @@ class GraspPlanner {
 
  private:
   struct Work;
+  struct Target;
+  // The steps of plan(): the target's points and measures, side and top sampling (the samplers
+  // set the width, contact, height and yaw rejections), the reach and collision filters, the score,
+  // the ranking with the no-grasp reason.
+  Target make_target(int index);
+  void sample_side_grasps(Target& target, ObjectGrasps& out);
+  void sample_top_grasps(Target& target, ObjectGrasps& out);
+  Rejection measure_top_width(const Target& target, const Vec2d& sample_xy, double yaw, double grasp_z, double pitch,
+                              double& width_m) const;
+  void filter_and_score(Target& target, GraspCandidate& candidate);
+  Rejection reach_rejection(const GraspCandidate& candidate) const;
+  Rejection collision_rejection(Target& target, const GraspCandidate& candidate) const;
+  void score(const Target& target, GraspCandidate& candidate) const;
+  static void rank(ObjectGrasps& out);
+  View<float> frame_heights(const Frame& frame);
+  Vec2d workspace_centre() const;
+  double workspace_radius() const;
+
   RobotParams robot_;
   GraspParams params_;
   ObstacleMap obstacles_;
   PlanTimings timings_;
-  const OrganizedCloud* cloud_ = nullptr;
-  const SegmentationResult* segmentation_ = nullptr;
+  bool has_frame_ = false;
+  perception::SupportPlane plane_;                  // copies of the frame's
+  std::vector<perception::ObjectSegment> objects_;
+  std::vector<Vec3f> object_points_;                // every object's points, object after object...
+  std::vector<std::size_t> object_start_;           // ...object i's from object_start_[i]
+  std::vector<float> heights_;                      // heights computed when the frame has none
   double surface_height_ = 0.0;
   std::unique_ptr<Work> work_;  // per-object buffers (kd-tree input, samples), reused
 };

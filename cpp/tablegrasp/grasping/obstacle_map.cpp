@@ -12,10 +12,9 @@ constexpr std::uint16_t kMixed = 0xFFFF;
 constexpr std::uint16_t kEmpty = 0xFFFE;
 }  // namespace
 
-void ObstacleMap::build(const OrganizedCloud& cloud, const std::vector<float>& height,
-                        const std::vector<std::uint16_t>& labels, double min_height_m, double max_height_m,
-                        const Vec2d& centre, double radius_m, double cell_m) {
-  if (int(height.size()) != cloud.size() || int(labels.size()) != cloud.size())
+void ObstacleMap::build(View<Vec3f> cloud, View<float> height, View<std::uint16_t> labels, double min_height_m,
+                        double max_height_m, const Vec2d& centre, double radius_m, double cell_m) {
+  if (height.size() != cloud.size() || labels.size() != cloud.size())
     throw InvalidArgument("obstacle map: heights and labels must have one entry per cloud point");
   if (!(cell_m > 0) || !(radius_m > 0)) throw InvalidArgument("obstacle map: cell size and radius must be > 0");
   cell_ = cell_m;
@@ -26,10 +25,10 @@ void ObstacleMap::build(const OrganizedCloud& cloud, const std::vector<float>& h
   points_.clear();
   std::vector<Point>& staged = points_;  // first in cloud order, then sorted by cell below
   const float lo = float(min_height_m), hi = float(max_height_m);
-  for (int i = 0; i < cloud.size(); ++i) {
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float h = height[i];
     if (!(labels[i] > 0 || (h >= lo && h <= hi))) continue;  // NaN heights fail both
-    const Vec3f& p = cloud.points[i];
+    const Vec3f& p = cloud[i];
     const int cx = int(std::floor((p.x() - origin_.x()) / cell_)), cy = int(std::floor((p.y() - origin_.y()) / cell_));
     if (cx < 0 || cy < 0 || cx >= cols_ || cy >= rows_) continue;
     staged.push_back({p.x(), p.y(), labels[i]});
@@ -98,7 +97,7 @@ bool ObstacleMap::circle_free(const Vec2d& centre, double radius, const TargetEx
   return true;
 }
 
-bool ObstacleMap::polygon_free(std::span<const Vec2d> polygon, const TargetExclusion& exclude) const {
+bool ObstacleMap::polygon_free(const std::vector<Vec2d>& polygon, const TargetExclusion& exclude) const {
   if (points_.empty() || polygon.size() < 3) return true;
   const std::size_t n = polygon.size();
   double ymin = polygon[0].y(), ymax = ymin;

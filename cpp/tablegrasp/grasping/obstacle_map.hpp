@@ -4,11 +4,10 @@
 // holds no point are skipped through per-row prefix counts, and cells that hold only the target's
 // points are skipped whole.
 #include <cstdint>
-#include <span>
 #include <vector>
 
-#include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/types.hpp"
+#include "tablegrasp/core/view.hpp"
 
 namespace tablegrasp::grasping {
 
@@ -35,16 +34,17 @@ class ObstacleMap {
 
   // Keeps every valid point that is an object (labels[i] > 0) or lies between min_height_m and
   // max_height_m above the plane (height[i]), within `radius_m` of `centre` (the workspace).
-  void build(const OrganizedCloud& cloud, const std::vector<float>& height, const std::vector<std::uint16_t>& labels,
-             double min_height_m, double max_height_m, const Vec2d& centre, double radius_m, double cell_m);
+  // `points`, `height` and `labels` are per pixel of one organized frame (base frame).
+  void build(View<Vec3f> points, View<float> height, View<std::uint16_t> labels, double min_height_m,
+             double max_height_m, const Vec2d& centre, double radius_m, double cell_m);
 
   // True when no obstacle point (other than the excluded ones) lies inside the circle.
   bool circle_free(const Vec2d& centre, double radius, const TargetExclusion& exclude) const;
   // True when no obstacle point lies inside the convex polygon (counter-clockwise, at most 16 vertices).
-  bool polygon_free(std::span<const Vec2d> polygon, const TargetExclusion& exclude) const;
+  bool polygon_free(const std::vector<Vec2d>& polygon, const TargetExclusion& exclude) const;
 
   int num_points() const { return int(points_.size()); }
-  std::span<const Point> points() const { return points_; }
+  const std::vector<Point>& points() const { return points_; }
   double cell_m() const { return cell_; }
 
  private:

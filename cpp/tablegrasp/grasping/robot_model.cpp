@@ -1,12 +1,11 @@
 #include "tablegrasp/grasping/robot_model.hpp"
+#include "tablegrasp/core/math.hpp"
 
 #include <algorithm>
-#include <numbers>
 
 namespace tablegrasp::grasping {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 }
 
 const char* arm_name(Arm arm) { return arm == Arm::kRight ? "right" : "left"; }
@@ -142,8 +141,8 @@ Vec3d RobotParams::shoulder(Arm which, double surface_height_m) const {
 }
 
 Vec2d RobotParams::yaw_range_rad(Arm which) const {
-  if (which == Arm::kRight) return {arm.min_yaw_deg * kDeg, arm.max_yaw_deg * kDeg};
-  return {-arm.max_yaw_deg * kDeg, -arm.min_yaw_deg * kDeg};
+  if (which == Arm::kRight) return {deg_to_rad(arm.min_yaw_deg), deg_to_rad(arm.max_yaw_deg)};
+  return {-deg_to_rad(arm.max_yaw_deg), -deg_to_rad(arm.min_yaw_deg)};
 }
 
 Pose RobotParams::rest_pose(Arm which, double surface_height_m) const {

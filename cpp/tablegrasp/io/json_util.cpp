@@ -1,4 +1,4 @@
-#include "tablegrasp/io/json_util.hpp"
+#include "tablegrasp/io/detail/json_util.hpp"
 
 #include <yaml-cpp/yaml.h>
 

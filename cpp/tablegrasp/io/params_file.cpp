@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "tablegrasp/core/errors.hpp"
-#include "tablegrasp/io/json_util.hpp"
+#include "tablegrasp/io/detail/json_util.hpp"
 
 namespace tablegrasp::io {
 

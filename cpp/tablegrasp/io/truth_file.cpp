@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "tablegrasp/core/errors.hpp"
-#include "tablegrasp/io/json_util.hpp"
+#include "tablegrasp/io/detail/json_util.hpp"
 
 namespace tablegrasp::io {
 

@@ -1,5 +1,7 @@
 #include "tablegrasp/perception/objects.hpp"
 
+#include "tablegrasp/core/errors.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -176,6 +178,11 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
 }
 
 void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object) {
+  if (object.pixels.empty()) throw InvalidArgument("object " + std::to_string(object.id) + " has no pixels");
+  for (int i : object.pixels)
+    if (i < 0 || i >= cloud.size() || !cloud.valid(i))
+      throw InvalidArgument("object " + std::to_string(object.id) + ": pixel " + std::to_string(i) +
+                            " is outside the image or has no depth");
   const Vec3d& up = plane.normal;
   Vec3d e1 = Vec3d::UnitX() - up * up.x();
   e1.normalize();

@@ -53,9 +53,13 @@ class ObjectExtractor {
                double max_distance_m, double focal_px, std::vector<ObjectSegment>& objects,
                std::vector<std::uint16_t>& labels, int& num_candidates);
 
+  // The shape of an object from its pixels (object.pixels, indices into `cloud`): centroid,
+  // principal axes on the plane, extent, height above the plane, box pose (a ball's from its
+  // fitted sphere). For users with their own segmentation (grasping::Frame).
+  void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
+
  private:
   void merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance);
-  void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
   static std::optional<Eigen::Vector4d> fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
                                                            const ObjectSegment& object);
 

@@ -15,6 +15,9 @@ struct Plane {
   float signed_distance(const Vec3f& p) const {
     return float(normal.x()) * p.x() + float(normal.y()) * p.y() + float(normal.z()) * p.z() + float(offset);
   }
+  // The z of the plane's point above (x, y); infinite or NaN for a vertical plane.
+  double height_at(double x, double y) const { return -(offset + normal.x() * x + normal.y() * y) / normal.z(); }
+  double height_at(const Vec2d& xy) const { return height_at(xy.x(), xy.y()); }
 };
 
 // The plane in float, for per-pixel loops.

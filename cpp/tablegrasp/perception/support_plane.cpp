@@ -1,8 +1,8 @@
 #include "tablegrasp/perception/support_plane.hpp"
+#include "tablegrasp/core/math.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace tablegrasp::perception {
 
@@ -98,7 +98,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   out.num_inliers = out.num_horizontal = out.ransac_inliers = 0;
   inlier_mask.assign(cloud.size(), 0);
 
-  const float cos_tilt = float(std::cos(params_.max_tilt_deg * std::numbers::pi / 180.0));
+  const float cos_tilt = float(std::cos(deg_to_rad(params_.max_tilt_deg)));
   const float max_z = float(params_.max_height_m);
   const float min_z = apply_min_height ? float(params_.min_height_m) : -std::numeric_limits<float>::infinity();
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);

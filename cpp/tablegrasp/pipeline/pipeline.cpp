@@ -1,11 +1,10 @@
 #include "tablegrasp/pipeline/pipeline.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <numbers>
 
 #include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/core/math.hpp"
 
 namespace tablegrasp {
 
@@ -29,11 +28,6 @@ namespace {
 // Pose unknown: a plane above the dominant one is the support surface when it holds at least this
 // share of the dominant plane's horizontal points (a table above the floor, not a box's top).
 constexpr double kShareAboveDominant = 0.2;
-
-double now_ms() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 // The depth scale is wrong when typical depths are absurd for an RGB-D camera.
 void check_plausible_depth(const OrganizedCloud& cloud, std::vector<float>& sample) {
@@ -67,18 +61,18 @@ Pipeline::Pipeline(const PipelineParams& params)
 }
 
 const SegmentationResult& Pipeline::segment(const DepthImage& depth, const Camera& camera) {
-  const double start = now_ms();
+  const Stopwatch total;
   camera.validate();
   back_project(depth, camera.intrinsics, camera.T_base_camera.value_or(Pose::Identity()), cloud_);
   check_plausible_depth(cloud_, depth_sample_);
   if (camera.T_base_camera) result_.T_base_camera = *camera.T_base_camera;
-  run(camera.T_base_camera.has_value(), camera.intrinsics.fx, start, now_ms() - start);
+  run(camera.T_base_camera.has_value(), camera.intrinsics.fx, total);
   return result_;
 }
 
 const SegmentationResult& Pipeline::segment_cloud(const OrganizedCloud& cloud_in_camera,
                                                   const std::optional<Pose>& T_base_camera, double focal_px) {
-  const double start = now_ms();
+  const Stopwatch total;
   if (cloud_in_camera.points.size() != std::size_t(cloud_in_camera.size()) ||
       cloud_in_camera.depth_m.size() != std::size_t(cloud_in_camera.size()) || cloud_in_camera.size() == 0)
     throw InvalidArgument("organized cloud buffers do not match its " + std::to_string(cloud_in_camera.width) + "x" +
@@ -90,11 +84,11 @@ const SegmentationResult& Pipeline::segment_cloud(const OrganizedCloud& cloud_in
     transform_cloud(*T_base_camera, cloud_);
     result_.T_base_camera = *T_base_camera;
   }
-  run(T_base_camera.has_value(), focal_px, start, now_ms() - start);
+  run(T_base_camera.has_value(), focal_px, total);
   return result_;
 }
 
-void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_ms) {
+void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
   SegmentationResult& r = result_;
   r.width = cloud_.width;
   r.height = cloud_.height;
@@ -103,22 +97,22 @@ void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_
   r.pose_estimated = false;
   r.pose_reason.clear();
   r.timing = StageTimings{};
-  r.timing.cloud_ms = cloud_ms;
+  r.timing.cloud_ms = total.elapsed_ms();
 
   // With a known pose, the normals' pass marks the horizontal points directly. Without one, it
   // marks the points facing the image's up (-y in the camera frame) to estimate the pose from.
-  const double max_up_angle = params_.max_up_angle_deg * std::numbers::pi / 180.0;
-  const float cos_tilt = float(std::cos(params_.support_plane.max_tilt_deg * std::numbers::pi / 180.0));
-  double t = now_ms();
+  const double max_up_angle = deg_to_rad(params_.max_up_angle_deg);
+  const float cos_tilt = float(std::cos(deg_to_rad(params_.support_plane.max_tilt_deg)));
+  Stopwatch stage;
   normal_estimator_.compute(cloud_, pose_known ? Vec3f(Vec3f::UnitZ()) : Vec3f(-Vec3f::UnitY()),
                             pose_known ? cos_tilt : float(std::cos(max_up_angle)), normals_, facing_up_, focal_px);
-  r.timing.normals_ms = now_ms() - t;
+  r.timing.normals_ms = stage.elapsed_ms();
 
   if (!pose_known) {
     // The dominant plane facing up defines the base frame (z up, origin under the camera, on the
     // plane). It may be the floor with a table above it: the table is taken when a horizontal
     // plane at least min_height_m above holds a fair share of the dominant one's points.
-    t = now_ms();
+    stage.restart();
     perception::Plane plane;
     int dominant_support = 0;
     if (plane_finder_.dominant_plane(cloud_, facing_up_, -Vec3d::UnitY(), max_up_angle, plane, dominant_support)) {
@@ -135,8 +129,8 @@ void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_
       r.T_base_camera = Pose::Identity();
       r.pose_reason = "no plane facing up in the image: the camera pose cannot be estimated";
     }
-    r.timing.pose_ms = now_ms() - t;
-    t = now_ms();
+    r.timing.pose_ms = stage.elapsed_ms();
+    stage.restart();
     if (r.pose_estimated) {
       plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_);
       if (!r.plane.found || r.plane.ransac_inliers < kShareAboveDominant * dominant_support)
@@ -147,16 +141,28 @@ void Pipeline::run(bool pose_known, double focal_px, double start, double cloud_
       r.plane_mask.assign(cloud_.size(), 0);
     }
   } else {
-    t = now_ms();
+    stage.restart();
     plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_);
   }
   if (cloud_.num_valid == 0) r.plane.reason = "no valid depth in the frame";
-  r.timing.plane_ms = now_ms() - t;
+  r.timing.plane_ms = stage.elapsed_ms();
 
-  t = now_ms();
+  stage.restart();
   object_extractor_.extract(cloud_, r.plane, height_, params_.support_plane.max_distance_m, focal_px, r.objects, r.labels, r.num_candidates);
-  r.timing.objects_ms = now_ms() - t;
-  r.timing.total_ms = now_ms() - start;
+  r.timing.objects_ms = stage.elapsed_ms();
+  r.timing.total_ms = total.elapsed_ms();
+}
+
+grasping::Frame Pipeline::grasp_frame() const {
+  grasping::Frame frame;
+  frame.width = cloud_.width;
+  frame.height = cloud_.height;
+  frame.points = cloud_.points;
+  frame.labels = result_.labels;
+  frame.plane = result_.plane;
+  if (result_.plane.found) frame.heights = height_;  // without a plane the planner needs none
+  frame.objects = result_.objects;
+  return frame;
 }
 
 }  // namespace tablegrasp

@@ -10,6 +10,8 @@
 #include "tablegrasp/core/depth_image.hpp"
 #include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/params.hpp"
+#include "tablegrasp/core/stopwatch.hpp"
+#include "tablegrasp/grasping/frame.hpp"
 #include "tablegrasp/perception/normals.hpp"
 #include "tablegrasp/perception/objects.hpp"
 #include "tablegrasp/perception/support_plane.hpp"
@@ -61,9 +63,12 @@ class Pipeline {
   // Every point's signed distance to the last frame's support plane (NaN without a plane).
   const std::vector<float>& heights() const { return height_; }
   const PipelineParams& params() const { return params_; }
+  // The last frame as the grasp planner takes it (GraspPlanner::set_frame): views of this
+  // pipeline's buffers, valid until the next segment call.
+  grasping::Frame grasp_frame() const;
 
  private:
-  void run(bool pose_known, double focal_px, double start_ms, double cloud_ms);
+  void run(bool pose_known, double focal_px, const Stopwatch& total);
 
   PipelineParams params_;
   perception::NormalEstimator normal_estimator_;

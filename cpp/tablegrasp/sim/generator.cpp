@@ -1,8 +1,8 @@
 #include "tablegrasp/sim/generator.hpp"
+#include "tablegrasp/core/math.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <random>
 
 #include "tablegrasp/core/errors.hpp"
@@ -56,8 +56,6 @@ const std::vector<std::string> kRandomObjects = {"box", "cylinder", "sphere", "b
                                                  "cup", "glue", "bowl", "cloth", "pen"};
 const std::vector<std::string> kShelfObjects = {"tea_box", "cup", "bowl", "pen"};
 
-constexpr double kPi = std::numbers::pi;
-double deg(double degrees) { return degrees * kPi / 180.0; }
 
 }  // namespace
 
@@ -114,7 +112,7 @@ class Generator {
     add_floor();
     switch (family_) {
       case Family::kNoTable: {
-        const double pitch = deg(uniform(params_.min_pitch_deg, params_.max_pitch_deg));
+        const double pitch = deg_to_rad(uniform(params_.min_pitch_deg, params_.max_pitch_deg));
         place_camera(camera_height, pitch);
         if (coin(0.6)) add_wall(uniform(2.5, 4.0), camera_yaw_);
         scene_.support.kind = "floor";
@@ -167,14 +165,14 @@ class Generator {
   // A pitch for which the optical axis meets a surface `drop` below the camera between 0.45 m and
   // 1.6 m ahead, within the allowed range.
   double pitch_for(double drop) {
-    const double lo = std::max(deg(params_.min_pitch_deg), std::atan2(drop, 1.6));
-    const double hi = std::min(deg(params_.max_pitch_deg), std::atan2(drop, 0.45));
-    return lo <= hi ? uniform(lo, hi) : deg(params_.min_pitch_deg);
+    const double lo = std::max(deg_to_rad(params_.min_pitch_deg), std::atan2(drop, 1.6));
+    const double hi = std::min(deg_to_rad(params_.max_pitch_deg), std::atan2(drop, 0.45));
+    return lo <= hi ? uniform(lo, hi) : deg_to_rad(params_.min_pitch_deg);
   }
 
   // The pitch that looks at a point `drop` below the camera and `ahead` in front, within the allowed range.
   double look_at_pitch(double drop, double ahead) const {
-    return std::clamp(std::atan2(drop, ahead), deg(params_.min_pitch_deg), deg(params_.max_pitch_deg));
+    return std::clamp(std::atan2(drop, ahead), deg_to_rad(params_.min_pitch_deg), deg_to_rad(params_.max_pitch_deg));
   }
 
   void add_floor() { scene_.environment.push_back(Shape::box(translation(0, 0, -0.01), Vec3d(30, 30, 0.01), 0)); }
@@ -208,7 +206,7 @@ class Generator {
     const bool at_table = !far && (article || params_.robot_at_table);
     const double close_edge = article ? uniform(0.25, 0.35) : uniform(0.15, 0.3);
     if (at_table) camera_height = height + uniform(0.6, 0.8);
-    const double pitch = far        ? deg(params_.min_pitch_deg)
+    const double pitch = far        ? deg_to_rad(params_.min_pitch_deg)
                          : at_table ? look_at_pitch(camera_height - height, close_edge + (article ? 0.2 : uniform(0.2, 0.3)))
                                     : pitch_for(camera_height - height);
     place_camera(camera_height, pitch);
@@ -260,7 +258,7 @@ class Generator {
     scene_.environment.push_back(Shape::box(table_.T_base_surface * translation(0, 0, -(height + 0.02) / 2 - 0.02),
                                             Vec3d(depth / 2, width / 2, (height - 0.02) / 2), 0));
 
-    const double yaw = deg(30.0 * (scene_.index % 12));
+    const double yaw = deg_to_rad(30.0 * (scene_.index % 12));
     ObjectTruth object = make_object(type, kFirstObjectLabel, false);
     place(object, object_xy.x(), object_xy.y(), shelf_yaw + yaw);
   }
@@ -308,7 +306,7 @@ class Generator {
       o.dimensions_m = Vec3d(2 * r, 2 * r, r);
     } else if (type == "banana") {
       // Capsules along a circular arc in the horizontal plane: a curved ridge.
-      const double bend = j(0.11), r = j(0.018), half_angle = deg(55);
+      const double bend = j(0.11), r = j(0.018), half_angle = deg_to_rad(55);
       const int segments = 4;
       const double sagitta = bend * (1 - std::cos(half_angle));
       std::vector<Vec3d> points;
@@ -401,7 +399,7 @@ class Generator {
         return;
       case Family::kArticle: {
         const std::string& type = kArticleObjects[(scene_.index / 12) % kArticleObjects.size()];
-        const double yaw = deg(30.0 * (scene_.index % 12));
+        const double yaw = deg_to_rad(30.0 * (scene_.index % 12));
         ObjectTruth o = make_object(type, kFirstObjectLabel, false);
         // In front of the robot, a little to the right (the right arm's side), 0.2 m into the table.
         const Vec3d nominal = table_.T_base_surface * Vec3d(-table_.depth_m / 2 + 0.2, 0, 0);

@@ -1,7 +1,7 @@
 #include "tablegrasp/sim/render.hpp"
+#include "tablegrasp/core/math.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <random>
 
 #include "tablegrasp/core/errors.hpp"
@@ -91,8 +91,8 @@ Rendering render(Scene& scene, const SensorParams& sensor, std::uint64_t noise_s
   const Vec3d eye = T.translation();
   const Vec3d projector = eye + R.col(0) * sensor.baseline_m;
   const double scale = scene.camera.depth_scale_m;
-  const double cos_start = std::cos(sensor.grazing_start_deg * std::numbers::pi / 180.0);
-  const double cos_end = std::cos(sensor.grazing_end_deg * std::numbers::pi / 180.0);
+  const double cos_start = std::cos(deg_to_rad(sensor.grazing_start_deg));
+  const double cos_end = std::cos(deg_to_rad(sensor.grazing_end_deg));
   const double disparity_per_inv_depth = sensor.baseline_m * sensor.disparity_focal_px * sensor.disparity_subpixel;
 
   std::mt19937_64 rng(noise_seed);

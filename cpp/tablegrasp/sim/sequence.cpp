@@ -1,8 +1,8 @@
 #include "tablegrasp/sim/sequence.hpp"
+#include "tablegrasp/core/math.hpp"
 
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <random>
 
 #include "tablegrasp/core/errors.hpp"
@@ -82,7 +82,7 @@ Vec2d hand_move_step(const Scene& world, const ObjectTruth& moved, double shift_
   Vec2d best = Vec2d::Zero();
   double best_room = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < 24; ++k) {  // 0, +15, -15, +30, ..., 180 degrees off the middle
-    const double a = heading + (k % 2 ? 1 : -1) * ((k + 1) / 2) * std::numbers::pi / 12;
+    const double a = heading + (k % 2 ? 1 : -1) * ((k + 1) / 2) * kPi / 12;
     const Vec2d step = shift_m * Vec2d(std::cos(a), std::sin(a));
     const double spot_room = room(from + step);
     if (spot_room >= 0) return step;
@@ -102,7 +102,7 @@ std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const ScenePara
     world = generate_scene(Family::kTabletop, s, 0, scene_params);
   std::mt19937_64 rng(seed ^ 0x5EC0E1CEull);
   std::normal_distribution<double> gaussian(0.0, 1.0);
-  const double turn = params.turn_amplitude_deg * std::numbers::pi / 180.0;
+  const double turn = deg_to_rad(params.turn_amplitude_deg);
   const double period = params.frames * params.frame_period_s;
   const int move_at = params.moved_object_shift_m > 0 ? params.frames / 2 : -1;
   const int blank_at = params.blank_frame ? params.frames / 3 : -1;
@@ -113,7 +113,7 @@ std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const ScenePara
   for (int k = 0; k < params.frames; ++k) {
     SequenceFrame& f = frames[k];
     f.time_s = k * params.frame_period_s;
-    const double phase = 2 * std::numbers::pi * f.time_s / period;
+    const double phase = 2 * kPi * f.time_s / period;
     // A smooth loop: back and forth, sideways, turning left and right (objects leave the view).
     f.T_world_base = planar(-params.drive_amplitude_m * (1 - std::cos(phase)), params.sidestep_amplitude_m * std::sin(phase),
                             turn * std::sin(2 * phase));
@@ -124,7 +124,7 @@ std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const ScenePara
       const double noise_deg = params.odometry_noise_deg * gaussian(rng);
       f.odometry_T_prev_curr = planar(t.x() + params.odometry_noise_m * gaussian(rng),
                                       t.y() + params.odometry_noise_m * gaussian(rng),
-                                      yaw + noise_deg * std::numbers::pi / 180.0);
+                                      yaw + deg_to_rad(noise_deg));
     } else {
       f.odometry_T_prev_curr = Pose::Identity();
     }

@@ -1,8 +1,8 @@
 #include "tablegrasp/tracking/tracker.hpp"
+#include "tablegrasp/core/math.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/tracking/hungarian.hpp"
@@ -86,7 +86,7 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
   Q.block<3, 3>(0, 0) = Mat3d::Identity() * q * dt * dt * dt / 3;
   Q.block<3, 3>(0, 3) = Q.block<3, 3>(3, 0) = Mat3d::Identity() * q * dt * dt / 2;
   Q.block<3, 3>(3, 3) = Mat3d::Identity() * q * dt;
-  const double rot_noise = params_.odometry_rotation_noise_deg * std::numbers::pi / 180.0;
+  const double rot_noise = deg_to_rad(params_.odometry_rotation_noise_deg);
   for (Track& t : tracks_) {
     Eigen::Matrix<double, 6, 1> x;
     x << t.position, t.velocity;
@@ -159,7 +159,7 @@ bool piece_of(const Track& t, const Detection& d) {
 
 // The major axis is a line: the heading difference folded into [-pi/2, pi/2).
 double axis_difference(double to, double from) {
-  return std::remainder(to - from, std::numbers::pi);
+  return std::remainder(to - from, kPi);
 }
 
 // Position noise of a detection: larger for larger objects, whose visible part shifts with the view.
@@ -226,7 +226,7 @@ void Tracker::correct_odometry(const std::vector<Detection>& detections, const s
         return (correction * Vec3d(still(a).x(), still(a).y(), 0) - detections[match[a]].position).head<2>().norm() > 3 * sigma;
       });
   }
-  const double turn_deg = std::abs(std::atan2(correction.linear()(1, 0), correction.linear()(0, 0))) * 180.0 / std::numbers::pi;
+  const double turn_deg = rad_to_deg(std::abs(std::atan2(correction.linear()(1, 0), correction.linear()(0, 0))));
   if (correction.translation().norm() > params_.max_correction_m || turn_deg > params_.max_correction_deg) return;
   move_tracks(correction);
 }

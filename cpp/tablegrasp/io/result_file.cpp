@@ -1,8 +1,10 @@
-#include "result_json.hpp"
+#include "tablegrasp/io/result_file.hpp"
 
-namespace tablegrasp::app {
+#include "tablegrasp/io/detail/json_util.hpp"
 
-using nlohmann::json;
+namespace tablegrasp::io {
+
+using detail::json;
 
 namespace {
 
@@ -13,22 +15,15 @@ json quat(const Pose& T) {
   return json::array({q.w(), q.x(), q.y(), q.z()});
 }
 
-json pose_json(const Pose& T) {
-  const Quatd q(T.linear());
-  return {{"position", vec(T.translation())}, {"orientation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
-}
+json pose_json(const Pose& T) { return {{"position", vec(T.translation())}, {"orientation_wxyz", quat(T)}}; }
 
-}  // namespace
-
-json segmentation_to_json(const SegmentationResult& r) {
+json segmentation_json(const SegmentationResult& r) {
   const auto& p = r.plane;
   json plane = {{"found", p.found}, {"num_inliers", p.num_inliers}, {"num_horizontal_points", p.num_horizontal}};
   if (p.found) {
     json hull = json::array();
-    const Vec3d& n = p.plane.normal;
-    for (const Vec2d& h : p.hull)
-      hull.push_back(vec(Vec3d(h.x(), h.y(), -(p.plane.offset + n.x() * h.x() + n.y() * h.y()) / n.z())));
-    plane["normal"] = vec(n);
+    for (const Vec2d& h : p.hull) hull.push_back(vec(Vec3d(h.x(), h.y(), p.plane.height_at(h))));
+    plane["normal"] = vec(p.plane.normal);
     plane["offset"] = p.plane.offset;
     plane["height_m"] = p.height_m;
     plane["hull"] = hull;
@@ -55,12 +50,15 @@ json segmentation_to_json(const SegmentationResult& r) {
           {"camera", camera},
           {"image", {{"width", r.width}, {"height", r.height}, {"num_valid_pixels", r.num_valid}}},
           {"timing_ms",
-           {{"cloud", t.cloud_ms}, {"normals", t.normals_ms}, {"pose", t.pose_ms}, {"plane", t.plane_ms},
-            {"objects", t.objects_ms}, {"total", t.total_ms}}}};
+           {{"cloud", t.cloud_ms},
+            {"normals", t.normals_ms},
+            {"pose", t.pose_ms},
+            {"plane", t.plane_ms},
+            {"objects", t.objects_ms},
+            {"total", t.total_ms}}}};
 }
 
-void add_grasps_to_json(const grasping::GraspPlanner& planner, const std::vector<grasping::ObjectGrasps>& plans,
-                        json& result) {
+void add_grasps(const grasping::GraspPlanner& planner, const std::vector<grasping::ObjectGrasps>& plans, json& result) {
   using namespace grasping;
   json grasps = json::array(), planning = json::array();
   for (const ObjectGrasps& plan : plans) {
@@ -68,7 +66,9 @@ void add_grasps_to_json(const grasping::GraspPlanner& planner, const std::vector
       const GraspCandidate& c = plan.candidates[plan.ranked[rank]];
       json waypoints = json::array();
       for (const Waypoint& w : planner.waypoints(c))
-        waypoints.push_back({{"name", w.name}, {"position", vec(w.pose.translation())}, {"orientation", quat(w.pose)},
+        waypoints.push_back({{"name", w.name},
+                             {"position", vec(w.pose.translation())},
+                             {"orientation", quat(w.pose)},
                              {"opening_m", w.opening_m}});
       grasps.push_back({{"object", plan.object_id},
                         {"type", grasp_type_name(c.type)},
@@ -90,8 +90,10 @@ void add_grasps_to_json(const grasping::GraspPlanner& planner, const std::vector
                   {"num_candidates", plan.candidates.size()},
                   {"num_feasible", plan.ranked.size()},
                   {"rejected", rejected}};
-    if (const GraspCandidate* c = plan.chosen()) entry["chosen"] = {{"type", grasp_type_name(c->type)}, {"arm", arm_name(c->arm)}};
-    else entry["chosen"] = nullptr, entry["reason"] = plan.reason;
+    if (const GraspCandidate* c = plan.chosen())
+      entry["chosen"] = {{"type", grasp_type_name(c->type)}, {"arm", arm_name(c->arm)}};
+    else
+      entry["chosen"] = nullptr, entry["reason"] = plan.reason;
     planning.push_back(entry);
   }
   result["grasps"] = grasps;
@@ -101,4 +103,50 @@ void add_grasps_to_json(const grasping::GraspPlanner& planner, const std::vector
   result["timing_ms"]["grasp_planning"] = planner.timings().planning_ms;
 }
 
-}  // namespace tablegrasp::app
+json tracks_json(int frame, const std::vector<tracking::Track>& tracks,
+                 const std::vector<perception::ObjectSegment>& objects) {
+  json list = json::array();
+  for (const auto& t : tracks) {
+    if (t.status == tracking::TrackStatus::kTentative) continue;
+    const bool matched = t.detection >= 0 && t.detection < int(objects.size());
+    list.push_back({{"id", t.id},
+                    {"status", tracking::track_status_name(t.status)},
+                    {"position", vec(t.position)},
+                    {"velocity", vec(t.velocity)},
+                    {"extent_m", vec(t.extent_m)},
+                    {"object", matched ? json(objects[std::size_t(t.detection)].id) : json(nullptr)}});
+  }
+  return {{"frame", frame}, {"tracks", list}};
+}
+
+}  // namespace
+
+std::string result_to_json(const SegmentationResult& result) { return segmentation_json(result).dump(2) + "\n"; }
+
+std::string result_to_json(const SegmentationResult& result, const grasping::GraspPlanner& planner,
+                           const std::vector<grasping::ObjectGrasps>& plans) {
+  json document = segmentation_json(result);
+  add_grasps(planner, plans, document);
+  return document.dump(2) + "\n";
+}
+
+void write_result_json(const std::string& path, const SegmentationResult& result) {
+  detail::write_text_file(path, result_to_json(result));
+}
+
+void write_result_json(const std::string& path, const SegmentationResult& result, const grasping::GraspPlanner& planner,
+                       const std::vector<grasping::ObjectGrasps>& plans) {
+  detail::write_text_file(path, result_to_json(result, planner, plans));
+}
+
+std::string tracks_to_json(int frame, const std::vector<tracking::Track>& tracks,
+                           const std::vector<perception::ObjectSegment>& objects) {
+  return tracks_json(frame, tracks, objects).dump(1) + "\n";
+}
+
+void write_tracks_json(const std::string& path, int frame, const std::vector<tracking::Track>& tracks,
+                       const std::vector<perception::ObjectSegment>& objects) {
+  detail::write_text_file(path, tracks_to_json(frame, tracks, objects));
+}
+
+}  // namespace tablegrasp::io
