@@ -120,10 +120,12 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tablegraspConfigVer
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tablegraspConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/tablegraspConfigVersion.cmake
         DESTINATION ${tablegrasp_cmake_dir})
 
-# pkg-config: static libraries, so dependents come before what they depend on.
+# pkg-config (relocatable: the prefix is found from the file's place): static libraries, so
+# dependents come before what they depend on.
 set(pkg_libs "")
 foreach(module IN ITEMS result_io eval sim_io pipeline grasping tracking perception io sim viz core)
   string(APPEND pkg_libs " -ltablegrasp_${module}")
 endforeach()
+file(RELATIVE_PATH pkg_prefix_from_pcfiledir /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
 configure_file(tablegrasp.pc.in ${CMAKE_CURRENT_BINARY_DIR}/tablegrasp.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tablegrasp.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -13,7 +13,81 @@ constexpr int kBorderSearch_px = 40;        // how far from a boundary pixel (at
                                             // the surface's end are looked for
 constexpr double kMinChord_m = 0.04;        // shorter hull edges are never taken for chords...
 constexpr double kEdgeSupport_m = 0.03;     // ...and boundary points this close to an edge support it
+constexpr double kEdgeMiddleStart = 0.15;   // ...when along the edge's middle: from this share of its length...
+constexpr double kEdgeMiddleEnd = 0.85;     // ...to this one
+constexpr int kMinBorderSearch_px = 8;      // the border search reaches at least this far at any resolution
+constexpr float kNearerBy_m = 0.02f;        // a pixel beyond the boundary is nearer (an object in front) by more
+constexpr float kNearerByPerDepth = 0.03f;  // than the larger of these two (the second times the depth)
 }  // namespace
+
+// What the hull's walks ask of the pixels of the largest inlier region: which pixels are in it,
+// which image borders a boundary pixel is at, whether the surface visibly ends beyond one.
+class RegionBoundary {
+ public:
+  RegionBoundary(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const std::vector<float>& height,
+                 const std::vector<int>& cell_region, int cells_wide, int region, const Plane& plane,
+                 double inlier_distance_m)
+      : cloud_(cloud), mask_(mask), height_(height), cell_region_(cell_region), cells_wide_(cells_wide),
+        region_(region), plane_(plane), threshold_(float(inlier_distance_m)),
+        search_px_(std::max(kMinBorderSearch_px, kBorderSearch_px * cloud.width / 640)) {}
+
+  // A horizontal inlier (mask 2) of the region.
+  bool in_region(int u, int v) const {
+    return mask_[std::size_t(v) * cloud_.width + u] == 2 &&
+           cell_region_[std::size_t(v / kCell) * cells_wide_ + u / kCell] == region_;
+  }
+
+  // Which image borders pixel (u, v) is at (bits: left, right, top, bottom).
+  std::uint8_t borders(int u, int v) const {
+    const int W = cloud_.width, H = cloud_.height;
+    const auto reaches = [&](int du, int dv) {
+      const int to_border = du < 0 ? u : du > 0 ? W - 1 - u : dv < 0 ? v : H - 1 - v;
+      return to_border < search_px_ && first_beyond(u, v, du, dv) == kBorder;  // far borders cannot be reached
+    };
+    return std::uint8_t(reaches(-1, 0) | reaches(1, 0) << 1 | reaches(0, -1) << 2 | reaches(0, 1) << 3);
+  }
+
+  // Whether the surface visibly ends beyond boundary pixel (u, v), looking along (du, dv): the first
+  // pixel past it is below the plane (a table's rim, the floor) or not nearer (a wall behind it);
+  // not when it is above and nearer (an object in front hides the surface), nor at the border.
+  bool ends_beyond(int u, int v, int du, int dv) const {
+    const std::ptrdiff_t i = first_beyond(u, v, du, dv);
+    if (i < 0) return i == kNothing;
+    const float depth = cloud_.depth_m[std::size_t(v) * cloud_.width + u];
+    return height_[i] < threshold_ || cloud_.depth_m[i] >= depth - std::max(kNearerBy_m, kNearerByPerDepth * depth);
+  }
+
+  // The pixel's point projected on the plane, base x-y.
+  Vec2d on_plane(int u, int v) const {
+    const Vec3d p = cloud_.points[std::size_t(v) * cloud_.width + u].cast<double>();
+    return (p - plane_.signed_distance(p) * plane_.normal).head<2>();
+  }
+
+ private:
+  static constexpr std::ptrdiff_t kBorder = -1, kNothing = -2;
+
+  // From pixel (u, v) along (du, dv), past the pixels on the plane (near the image border their
+  // normals are unknown) and those without depth: the first other pixel, kBorder when the walk
+  // leaves the image first, kNothing when neither comes within search_px_.
+  std::ptrdiff_t first_beyond(int u, int v, int du, int dv) const {
+    for (int step = 1; step <= search_px_; ++step) {
+      const int x = u + du * step, y = v + dv * step;
+      if (x < 0 || y < 0 || x >= cloud_.width || y >= cloud_.height) return kBorder;
+      const std::size_t i = std::size_t(y) * cloud_.width + x;
+      if (!mask_[i] && cloud_.valid(int(i))) return std::ptrdiff_t(i);
+    }
+    return kNothing;
+  }
+
+  const OrganizedCloud& cloud_;
+  const std::vector<std::uint8_t>& mask_;
+  const std::vector<float>& height_;
+  const std::vector<int>& cell_region_;
+  int cells_wide_, region_;
+  const Plane& plane_;
+  float threshold_;
+  int search_px_;
+};
 
 void SupportPlaneParams::visit(ParamVisitor& v) {
   v.field("max_tilt_deg", max_tilt_deg, "horizontal points: normal within this angle of +z; also bounds the plane's tilt");
@@ -158,18 +232,31 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   Vec2d centre = Vec2d::Zero();
   for (const Vec2d& h : out.hull) centre += h;
   centre /= double(out.hull.size());
-  out.height_m = -(plane.offset + plane.normal.x() * centre.x() + plane.normal.y() * centre.y()) / plane.normal.z();
+  out.height_m = plane.height_at(centre);
   out.found = true;
 }
 
 void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
                                                 const std::vector<float>& height, SupportPlane& out) {
-  // Connected inlier regions on a coarse grid of cells (4 x 4 pixels), so that a far surface at the
-  // same height (another table, a chair) does not stretch the hull. Within the largest region only
-  // the horizontal inliers (mask 2) give hull points.
-  const int W = cloud.width, H = cloud.height;
-  const int cw = (W + kCell - 1) / kCell, ch = (H + kCell - 1) / kCell;
-  cell_parent_.assign(std::size_t(cw) * ch, -1);  // -1: no inlier in the cell (counted in find)
+  const int cw = (cloud.width + kCell - 1) / kCell, ch = (cloud.height + kCell - 1) / kCell;
+  const int region = largest_inlier_region(cw, ch);
+  if (region < 0) return;
+  const RegionBoundary boundary(cloud, mask, height, cell_parent_, cw, region, out.plane, params_.inlier_distance_m);
+  hull_points_.clear();
+  hull_sides_.clear();
+  edge_support_.clear();
+  collect_row_ends(cloud, boundary);
+  collect_column_ends(cloud, boundary, cw, ch, region);
+  out.hull = simplify_convex_polygon(convex_hull(hull_points_), kHullTolerance_m);
+  classify_hull_edges(out);
+}
+
+// Connected inlier regions on a coarse grid of cells (4 x 4 pixels, counted in find), so that a
+// far surface at the same height (another table, a chair) does not stretch the hull. Leaves every
+// cell's region root in cell_parent_ (-1: no inlier) and returns the root holding the most
+// inliers, or -1 when there is none.
+int SupportPlaneFinder::largest_inlier_region(int cw, int ch) {
+  cell_parent_.assign(std::size_t(cw) * ch, -1);
   for (std::size_t c = 0; c < cell_count_.size(); ++c)
     if (cell_count_[c]) cell_parent_[c] = int(c);
   const auto root = [this](int c) {
@@ -193,71 +280,40 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   for (std::size_t c = 0; c < cell_parent_.size(); ++c)
     if (cell_parent_[c] >= 0) count[cell_parent_[c] = root(int(c))] += cell_count_[c];
   const int best = int(std::max_element(count.begin(), count.end()) - count.begin());
-  if (count[best] == 0) return;
-  // Homographies keep convexity, so the hull's vertices are among each row's outermost
-  // horizontal inliers.
-  const int search_px = std::max(8, kBorderSearch_px * W / 640);
-  const auto in_region = [&](int u, int v) {
-    return mask[std::size_t(v) * W + u] == 2 && cell_parent_[std::size_t(v / kCell) * cw + u / kCell] == best;
-  };
-  // From pixel (u, v) along (du, dv), past the pixels on the plane (near the image border their
-  // normals are unknown) and those without depth: the first other pixel, kBorder when the walk
-  // leaves the image first, kNothing when neither comes within search_px.
-  constexpr std::ptrdiff_t kBorder = -1, kNothing = -2;
-  const auto first_beyond = [&](int u, int v, int du, int dv) -> std::ptrdiff_t {
-    for (int step = 1; step <= search_px; ++step) {
-      const int x = u + du * step, y = v + dv * step;
-      if (x < 0 || y < 0 || x >= W || y >= H) return kBorder;
-      const std::size_t i = std::size_t(y) * W + x;
-      if (!mask[i] && cloud.valid(int(i))) return std::ptrdiff_t(i);
-    }
-    return kNothing;
-  };
-  // Which image borders pixel (u, v) is at (bits: left, right, top, bottom).
-  const auto borders = [&](int u, int v) {
-    const auto reaches = [&](int du, int dv) {
-      const int to_border = du < 0 ? u : du > 0 ? W - 1 - u : dv < 0 ? v : H - 1 - v;
-      return to_border < search_px && first_beyond(u, v, du, dv) == kBorder;  // far borders cannot be reached
-    };
-    return std::uint8_t(reaches(-1, 0) | reaches(1, 0) << 1 | reaches(0, -1) << 2 | reaches(0, 1) << 3);
-  };
-  // Whether the surface visibly ends beyond boundary pixel (u, v), looking along (du, dv): the first
-  // pixel past it is below the plane (a table's rim, the floor) or not nearer (a wall behind it);
-  // not when it is above and nearer (an object in front hides the surface), nor at the border.
-  const float threshold = float(params_.inlier_distance_m);
-  const auto ends_beyond = [&](int u, int v, int du, int dv) {
-    const std::ptrdiff_t i = first_beyond(u, v, du, dv);
-    if (i < 0) return i == kNothing;
-    const float depth = cloud.depth_m[std::size_t(v) * W + u];
-    return height[i] < threshold || cloud.depth_m[i] >= depth - std::max(0.02f, 0.03f * depth);
-  };
-  const auto on_plane = [&](int u, int v) -> Vec2d {
-    const Vec3d p = cloud.points[std::size_t(v) * W + u].cast<double>();
-    return (p - out.plane.signed_distance(p) * out.plane.normal).head<2>();
-  };
-  hull_points_.clear();
-  hull_sides_.clear();
-  edge_support_.clear();
+  return count[best] > 0 ? best : -1;
+}
+
+// Homographies keep convexity, so the hull's vertices are among each row's outermost horizontal
+// inliers of the region: they become hull points, with the image borders they are at; those where
+// the surface visibly ends support the hull's edges.
+void SupportPlaneFinder::collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary) {
+  const int W = cloud.width, H = cloud.height;
   for (int v = 0; v < H; ++v) {
     int first = -1, last = -1;
     for (int u = 0; u < W && first < 0; ++u)
-      if (in_region(u, v)) first = u;
+      if (boundary.in_region(u, v)) first = u;
     if (first < 0) continue;
     for (int u = W - 1; u >= first && last < 0; --u)
-      if (in_region(u, v)) last = u;
+      if (boundary.in_region(u, v)) last = u;
     for (int u : {first, last}) {
-      hull_points_.push_back(on_plane(u, v));
-      hull_sides_.push_back(borders(u, v));
-      if (!hull_sides_.back() && ends_beyond(u, v, u == first ? -1 : 1, 0)) edge_support_.push_back(hull_points_.back());
+      hull_points_.push_back(boundary.on_plane(u, v));
+      hull_sides_.push_back(boundary.borders(u, v));
+      if (!hull_sides_.back() && boundary.ends_beyond(u, v, u == first ? -1 : 1, 0))
+        edge_support_.push_back(hull_points_.back());
     }
   }
-  // Each column's outermost horizontal inliers, too, support the edges the surface was seen to end
-  // along (a table's far and near edges run across the image rows).
+}
+
+// Each column's outermost horizontal inliers, too, support the edges the surface was seen to end
+// along (a table's far and near edges run across the image rows).
+void SupportPlaneFinder::collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary, int cw,
+                                             int ch, int region) {
+  const int W = cloud.width, H = cloud.height;
   top_cell_.assign(cw, -1);
   bottom_cell_.assign(cw, -1);
   for (int cy = 0; cy < ch; ++cy)
     for (int cx = 0; cx < cw; ++cx)
-      if (cell_parent_[std::size_t(cy) * cw + cx] == best) {
+      if (cell_parent_[std::size_t(cy) * cw + cx] == region) {
         if (top_cell_[cx] < 0) top_cell_[cx] = cy;
         bottom_cell_[cx] = cy;
       }
@@ -265,18 +321,16 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
     const int cx = u / kCell;
     if (top_cell_[cx] < 0) continue;
     for (int v = top_cell_[cx] * kCell; v < H; ++v)
-      if (in_region(u, v)) {
-        if (!borders(u, v) && ends_beyond(u, v, 0, -1)) edge_support_.push_back(on_plane(u, v));
+      if (boundary.in_region(u, v)) {
+        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, -1)) edge_support_.push_back(boundary.on_plane(u, v));
         break;
       }
     for (int v = std::min(H, (bottom_cell_[cx] + 1) * kCell) - 1; v >= 0; --v)
-      if (in_region(u, v)) {
-        if (!borders(u, v) && ends_beyond(u, v, 0, 1)) edge_support_.push_back(on_plane(u, v));
+      if (boundary.in_region(u, v)) {
+        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, 1)) edge_support_.push_back(boundary.on_plane(u, v));
         break;
       }
   }
-  out.hull = simplify_convex_polygon(convex_hull(hull_points_), kHullTolerance_m);
-  classify_hull_edges(out);
 }
 
 // Open edges: between two vertices at the same image border the edge follows that border's trace
@@ -302,7 +356,7 @@ void SupportPlaneFinder::classify_hull_edges(SupportPlane& out) {
     for (const Vec2d& b : edge_support_) {
       const Vec2d r = b - a;
       const double t = r.dot(direction);
-      if (t > 0.15 * length && t < 0.85 * length && std::abs(direction.x() * r.y() - direction.y() * r.x()) < kEdgeSupport_m) {
+      if (t > kEdgeMiddleStart * length && t < kEdgeMiddleEnd * length && std::abs(direction.x() * r.y() - direction.y() * r.x()) < kEdgeSupport_m) {
         supported = true;
         break;
       }

@@ -13,6 +13,8 @@
 
 namespace tablegrasp::perception {
 
+class RegionBoundary;  // support_plane.cpp: pixel tests of the hull's walks
+
 struct SupportPlaneParams {
   double max_tilt_deg = 20.0;        // horizontal points: normal within this angle of +z (also the plane's)
   double max_height_m = 1.0;         // search space: ignore points higher than this...
@@ -63,8 +65,13 @@ class SupportPlaneFinder {
 
  private:
   bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);
+  // The hull and its open edges: the largest connected inlier region, its rows' and columns' ends.
   void hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
                               const std::vector<float>& height, SupportPlane& out);
+  int largest_inlier_region(int cells_wide, int cells_high);
+  void collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary);
+  void collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary, int cells_wide, int cells_high,
+                           int region);
   void classify_hull_edges(SupportPlane& out);
 
   SupportPlaneParams params_;

@@ -124,13 +124,28 @@ void Tracker::move_tracks(const Pose& T_new_old) {
 
 namespace {
 
+// Points nearer the camera than this are not in its view (depth cameras see nothing that close).
+constexpr double kMinViewDepth_m = 0.1;
+// The image's border margin for "in view", as a share of its width.
+constexpr double kViewMarginShare = 0.02;
+// Association cost: the extent difference is counted in units of this...
+constexpr double kExtentCostUnit_m = 0.05;
+// ...and frames unseen up to this many.
+constexpr int kMaxLostFramesCost = 10;
+// The assignment's cost of a gated (forbidden) pair.
+constexpr double kForbiddenCost = 1e18;
+// Odometry correction: tracks with at least this many hits are landmarks...
+constexpr int kMinLandmarkHits = 3;
+// ...and those within this many sigmas of the first fit take part in the second.
+constexpr double kLandmarkInlierSigmas = 3.0;
+
 // Whether a base-frame point projects into the camera's image (with a small margin).
 bool in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d& p_base) {
   const Vec3d c = T_camera_base * p_base;
-  if (c.z() <= 0.1) return false;
+  if (c.z() <= kMinViewDepth_m) return false;
   const auto& k = camera.intrinsics;
   const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
-  const double margin = 0.02 * k.width;
+  const double margin = kViewMarginShare * k.width;
   return u >= margin && v >= margin && u <= k.width - margin && v <= k.height - margin;
 }
 
@@ -186,10 +201,9 @@ Mat3d innovation_covariance(const TrackerParams& p, const Track& t, const Detect
 // without their own motion this frame: the turn and shift are the robot's, and what is left of
 // the innovations corrects the velocities.
 void Tracker::correct_odometry(const std::vector<Detection>& detections, const std::vector<int>& match, double dt) {
-  constexpr int kMinHits = 3;
   landmarks_.clear();
   for (int a = 0; a < int(tracks_.size()); ++a)
-    if (match[a] >= 0 && !detection_cut_[match[a]] && tracks_[a].hits >= kMinHits) landmarks_.push_back(a);
+    if (match[a] >= 0 && !detection_cut_[match[a]] && tracks_[a].hits >= kMinLandmarkHits) landmarks_.push_back(a);
   const auto still = [&](int a) -> Vec2d { return (tracks_[a].position - tracks_[a].velocity * dt).head<2>(); };
   Pose correction = Pose::Identity();
   for (int pass = 0; pass < 2; ++pass) {
@@ -223,7 +237,8 @@ void Tracker::correct_odometry(const std::vector<Detection>& detections, const s
     if (pass == 0)
       std::erase_if(landmarks_, [&](int a) {
         const double sigma = measurement_sigma(params_, detections[match[a]]);
-        return (correction * Vec3d(still(a).x(), still(a).y(), 0) - detections[match[a]].position).head<2>().norm() > 3 * sigma;
+        return (correction * Vec3d(still(a).x(), still(a).y(), 0) - detections[match[a]].position).head<2>().norm() >
+               kLandmarkInlierSigmas * sigma;
       });
   }
   const double turn_deg = rad_to_deg(std::abs(std::atan2(correction.linear()(1, 0), correction.linear()(0, 0))));
@@ -234,6 +249,22 @@ void Tracker::correct_odometry(const std::vector<Detection>& detections, const s
 const std::vector<Track>& Tracker::update(const std::vector<Detection>& detections,
                                           const std::optional<Pose>& T_prev_curr, double dt_s, const Camera* view) {
   if (view && !view->T_base_camera) view = nullptr;  // no pose: every track counts as in view
+  dt_s = checked_time_step(detections, T_prev_curr, dt_s);
+  predict(T_prev_curr, dt_s);
+  const Pose T_camera_base = view ? Pose(view->T_base_camera->inverse()) : Pose::Identity();
+  mark_cut_detections(detections, view, T_camera_base);
+  association_costs(detections);
+  const std::vector<int> match = solve_assignment(cost_, int(tracks_.size()), int(detections.size()), kForbiddenCost);
+  if (params_.correct_odometry) correct_odometry(detections, match, dt_s);
+  correct_tracks(detections, match, view, T_camera_base);
+  drop_lost_tracks();
+  start_tracks(detections);
+  return tracks_;
+}
+
+// The time step to predict by, after checking the frame's inputs.
+double Tracker::checked_time_step(const std::vector<Detection>& detections, const std::optional<Pose>& T_prev_curr,
+                                  double dt_s) const {
   if (T_prev_curr) check_rigid(*T_prev_curr, "odometry T_prev_curr");
   if (std::isnan(dt_s)) dt_s = params_.frame_period_s;
   if (!std::isfinite(dt_s)) throw InvalidArgument("tracker: time step is infinite");
@@ -241,22 +272,25 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   for (const Detection& d : detections)
     if (!d.position.allFinite() || !d.extent_m.allFinite() || !std::isfinite(d.yaw_rad))
       throw InvalidArgument("tracker: a detection has a non-finite position, extent or heading");
+  return dt_s;
+}
 
-  predict(T_prev_curr, dt_s);
+// Detections cut by the image border (part of the footprint outside it).
+void Tracker::mark_cut_detections(const std::vector<Detection>& detections, const Camera* view,
+                                  const Pose& T_camera_base) {
+  detection_cut_.assign(detections.size(), 0);
+  if (!view) return;
+  for (std::size_t b = 0; b < detections.size(); ++b) {
+    const Detection& d = detections[b];
+    detection_cut_[b] = !wholly_in_view(*view, T_camera_base, d.position, d.extent_m, d.yaw_rad);
+  }
+}
 
-  // Cost of every (track, detection) pair: squared Mahalanobis distance plus extent difference;
-  // gated pairs are forbidden.
+// Cost of every (track, detection) pair: squared Mahalanobis distance plus extent difference plus
+// the frames the track went unseen; gated pairs are forbidden.
+void Tracker::association_costs(const std::vector<Detection>& detections) {
   const int n = int(tracks_.size()), m = int(detections.size());
-  constexpr double kForbidden = 1e18;
-  cost_.assign(std::size_t(n) * m, kForbidden);
-  // Detections cut by the image border (part of the footprint outside it).
-  const Pose T_camera_base = view ? Pose(view->T_base_camera->inverse()) : Pose::Identity();
-  detection_cut_.assign(m, 0);
-  if (view)
-    for (int b = 0; b < m; ++b) {
-      const Detection& d = detections[b];
-      detection_cut_[b] = !wholly_in_view(*view, T_camera_base, d.position, d.extent_m, d.yaw_rad);
-    }
+  cost_.assign(std::size_t(n) * m, kForbiddenCost);
   for (int a = 0; a < n; ++a) {
     const Track& t = tracks_[a];
     for (int b = 0; b < m; ++b) {
@@ -266,16 +300,19 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
       if (y.squaredNorm() > max_distance * max_distance) continue;
       const double d2 = y.dot(innovation_covariance(params_, t, d, detection_cut_[b]).ldlt().solve(y));
       if (!(d2 <= params_.gate_chi2)) continue;
-      cost_[std::size_t(a) * m + b] = d2 + params_.extent_weight * (d.extent_m - t.extent_m).cwiseAbs().sum() / 0.05 +
-                                      params_.lost_frame_cost * std::min(10, t.misses + t.unseen);
+      cost_[std::size_t(a) * m + b] =
+          d2 + params_.extent_weight * (d.extent_m - t.extent_m).cwiseAbs().sum() / kExtentCostUnit_m +
+          params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses + t.unseen);
     }
   }
-  const std::vector<int> match = solve_assignment(cost_, n, m, kForbidden);
-  if (params_.correct_odometry) correct_odometry(detections, match, dt_s);
+}
 
-  // Correct the matched tracks.
-  detection_used_.assign(m, 0);
-  for (int a = 0; a < n; ++a) {
+// The Kalman update of the matched tracks; the unmatched ones coast (a miss when they were in
+// view and not last seen cut, else unseen).
+void Tracker::correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match, const Camera* view,
+                             const Pose& T_camera_base) {
+  detection_used_.assign(detections.size(), 0);
+  for (int a = 0; a < int(tracks_.size()); ++a) {
     Track& t = tracks_[a];
     const int b = match[a];
     if (b < 0) {
@@ -308,33 +345,39 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
     if (t.status == TrackStatus::kCoasting || (t.status == TrackStatus::kTentative && t.hits >= params_.confirm_hits))
       t.status = TrackStatus::kConfirmed;
   }
-  // Drop lost tracks; start tentative ones from the unmatched detections.
+}
+
+void Tracker::drop_lost_tracks() {
   std::erase_if(tracks_, [&](const Track& t) {
     if (t.status == TrackStatus::kTentative) return t.misses + t.unseen > params_.max_tentative_misses;
     return t.misses > params_.max_misses || t.unseen > params_.max_unseen_frames;
   });
-  for (int b = 0; b < m; ++b) {
+}
+
+// A new track per unmatched detection, unless it is a piece of an object a confirmed track follows.
+void Tracker::start_tracks(const std::vector<Detection>& detections) {
+  for (std::size_t b = 0; b < detections.size(); ++b) {
     if (detection_used_[b]) continue;
+    const Detection& d = detections[b];
     const auto split_off = [&](const Track& t) {
-      return t.age > 0 && t.detection >= 0 && t.status == TrackStatus::kConfirmed && piece_of(t, detections[b]);
+      return t.age > 0 && t.detection >= 0 && t.status == TrackStatus::kConfirmed && piece_of(t, d);
     };
     if (std::any_of(tracks_.begin(), tracks_.end(), split_off)) continue;
     Track t;
     t.id = next_id_++;
-    t.position = detections[b].position;
-    t.extent_m = detections[b].extent_m;
-    t.yaw_rad = detections[b].yaw_rad;
+    t.position = d.position;
+    t.extent_m = d.extent_m;
+    t.yaw_rad = d.yaw_rad;
     t.last_seen_cut = detection_cut_[b];
-    const double sigma = measurement_sigma(params_, detections[b]);
+    const double sigma = measurement_sigma(params_, d);
     t.covariance.setZero();
     t.covariance.block<3, 3>(0, 0) = Mat3d::Identity() * sigma * sigma;
     t.covariance.block<3, 3>(3, 3) = Mat3d::Identity() * params_.initial_speed_sigma_m_per_s * params_.initial_speed_sigma_m_per_s;
-    t.detection = b;
+    t.detection = int(b);
     t.hits = 1;
     if (params_.confirm_hits <= 1) t.status = TrackStatus::kConfirmed;
     tracks_.push_back(t);
   }
-  return tracks_;
 }
 
 }  // namespace tablegrasp::tracking

@@ -90,7 +90,16 @@ class Tracker {
   void reset();
 
  private:
+  // The steps of update(), in order.
+  double checked_time_step(const std::vector<Detection>& detections, const std::optional<Pose>& T_prev_curr,
+                           double dt_s) const;
   void predict(const std::optional<Pose>& T_prev_curr, double dt);
+  void mark_cut_detections(const std::vector<Detection>& detections, const Camera* view, const Pose& T_camera_base);
+  void association_costs(const std::vector<Detection>& detections);
+  void correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match, const Camera* view,
+                      const Pose& T_camera_base);
+  void drop_lost_tracks();
+  void start_tracks(const std::vector<Detection>& detections);
   void move_tracks(const Pose& T_new_old);
   void correct_odometry(const std::vector<Detection>& detections, const std::vector<int>& match, double dt);
 

@@ -1,0 +1,85 @@
+// CLEAR-MOT scoring, and segmentation plus tracking over generated sequences scored with it.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <optional>
+#include <set>
+
+#include "tablegrasp/eval/mot_score.hpp"
+#include "tablegrasp/pipeline/pipeline.hpp"
+#include "tablegrasp/sim/render.hpp"
+#include "tablegrasp/sim/sequence.hpp"
+#include "tablegrasp/tracking/detections.hpp"
+#include "tablegrasp/tracking/tracker.hpp"
+
+namespace tablegrasp::tracking {
+namespace {
+
+TEST(MotScore, CountsMissesFalsePositivesAndSwitches) {
+  eval::MotAccumulator mot(0.1);
+  mot.add_frame({{1, Vec3d(0, 0, 0)}, {2, Vec3d(1, 0, 0)}}, {{10, Vec3d(0.01, 0, 0)}, {11, Vec3d(1, 0.02, 0)}});
+  mot.add_frame({{1, Vec3d(0, 0, 0)}, {2, Vec3d(1, 0, 0)}}, {{10, Vec3d(0.0, 0, 0)}, {12, Vec3d(1, 0, 0)}});  // 2: switch
+  mot.add_frame({{1, Vec3d(0, 0, 0)}}, {{10, Vec3d(0.5, 0, 0)}});  // miss + false positive
+  const auto& s = mot.score();
+  EXPECT_EQ(s.truth_count, 5);
+  EXPECT_EQ(s.matches, 4);
+  EXPECT_EQ(s.misses, 1);
+  EXPECT_EQ(s.false_positives, 1);
+  EXPECT_EQ(s.id_switches, 1);
+  EXPECT_EQ(mot.id_switches_of(2), 1);
+  EXPECT_NEAR(s.mota(), 1.0 - 3.0 / 5.0, 1e-12);
+  EXPECT_NEAR(s.motp_m(), (0.01 + 0.02) / 4, 1e-12);
+  // A track on an object barely in view (don't care) is neither a match nor a false positive; a
+  // track elsewhere still is one.
+  mot.add_frame({{1, Vec3d(0, 0, 0)}}, {{10, Vec3d(0, 0, 0)}, {13, Vec3d(2, 0, 0)}}, {Vec3d(2.05, 0, 0)});
+  mot.add_frame({{1, Vec3d(0, 0, 0)}}, {{10, Vec3d(0, 0, 0)}, {13, Vec3d(3, 0, 0)}}, {Vec3d(2.05, 0, 0)});
+  EXPECT_EQ(s.matches, 6);
+  EXPECT_EQ(s.false_positives, 2);
+}
+
+// Segmentation and tracking on short generated sequences (the robot drives and turns, odometry
+// drifts, one object is moved, one frame is blank): objects that stand still keep their ids.
+TEST(Tracker, GeneratedSequencesEndToEnd) {
+  sim::SceneParams scene;
+  scene.image_width_px = 320;
+  scene.image_height_px = 240;
+  sim::SequenceParams sequence;
+  sequence.frames = 40;
+  eval::MotScore total;
+  int static_switches = 0;
+  for (std::uint64_t seed : {11, 12, 13}) {
+    std::vector<sim::SequenceFrame> frames = sim::generate_sequence(seed, scene, sequence);
+    Pipeline pipeline;
+    Tracker tracker;
+    eval::MotAccumulator mot(0.1);
+    std::set<int> moved;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      sim::SequenceFrame& f = frames[k];
+      sim::Rendering r = sim::render(f.scene, sim::SensorParams{}, seed + k);
+      if (f.blank)
+        r.depth = DepthImage::from_uint16(r.depth.width(), r.depth.height(), std::vector<std::uint16_t>(r.depth.size(), 0), 0.001);
+      const SegmentationResult& s = pipeline.segment(r.depth, f.scene.camera);
+      const std::vector<Detection> detections = detections_of(s.objects);
+      const auto& tracks = tracker.update(detections, k ? std::optional<Pose>(f.odometry_T_prev_curr) : std::nullopt,
+                                          sequence.frame_period_s, &f.scene.camera);
+      if (f.moved_label >= 0) moved.insert(f.moved_label);
+      std::map<int, Vec3d> truth, reported;
+      for (const auto& o : f.scene.objects)
+        if (!f.blank && o.num_valid_pixels >= 100) truth[o.label] = o.pose * Vec3d(0, 0, o.dimensions_m.z() / 2);
+      for (const auto& t : tracks)
+        if (t.status == TrackStatus::kConfirmed) reported[t.id] = t.position;
+      mot.add_frame(truth, reported);
+    }
+    const auto& s = mot.score();
+    total += s;
+    for (int label = 0; label < 40; ++label)
+      if (!moved.count(label)) static_switches += mot.id_switches_of(label);
+  }
+  ASSERT_GT(total.truth_count, 200);
+  EXPECT_GE(total.mota(), 0.85);
+  EXPECT_EQ(static_switches, 0);
+  EXPECT_LT(total.motp_m(), 0.015);
+}
+
+}  // namespace
+}  // namespace tablegrasp::tracking
