@@ -19,7 +19,8 @@ struct AppParams {
   void visit(ParamVisitor& v) {
     pipeline.visit(v);
     v.section("tracker", "multi-object tracker (tablegrasp track)", [this](ParamVisitor& s) { tracker.visit(s); });
-    v.section("robot", "the robot grasps are planned for (tablegrasp plan)", [this](ParamVisitor& s) { robot.visit(s); });
+    v.section("robot", "the robot grasps are planned for (tablegrasp plan)",
+              [this](ParamVisitor& s) { robot.visit(s); });
     v.section("grasping", "grasp planner (tablegrasp plan)", [this](ParamVisitor& s) { grasping.visit(s); });
     v.section("synth", "synthetic scenes (tablegrasp synth)", [this](ParamVisitor& s) { synth.visit(s); });
   }

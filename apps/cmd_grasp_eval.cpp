@@ -45,9 +45,10 @@ struct Row {
     plausible += t.check.plausible;
   }
   void print(const std::string& name) const {
-    std::cout << "  " << std::left << std::setw(12) << name << std::right << std::setw(7) << trials << std::setw(9) << detected
-              << std::setw(6) << side << std::setw(6) << top << std::setw(9) << no_grasp << std::setw(11) << plausible
-              << "   " << std::fixed << std::setprecision(3) << (side + top ? double(plausible) / (side + top) : NAN) << "\n";
+    std::cout << "  " << std::left << std::setw(12) << name << std::right << std::setw(7) << trials << std::setw(9)
+              << detected << std::setw(6) << side << std::setw(6) << top << std::setw(9) << no_grasp << std::setw(11)
+              << plausible << "   " << std::fixed << std::setprecision(3)
+              << (side + top ? double(plausible) / (side + top) : NAN) << "\n";
   }
 };
 
@@ -68,7 +69,8 @@ void run_grasp_eval(const GraspEvalOptions& options) {
     std::vector<double> plan_ms;
     for (int index = options.first; index < options.first + count; ++index) {
       sim::Scene scene = sim::generate_scene(family, options.seed, index, params.synth.scene);
-      const sim::Rendering rendering = sim::render(scene, params.synth.sensor, options.seed * 7919 + std::uint64_t(index));
+      const sim::Rendering rendering =
+          sim::render(scene, params.synth.sensor, options.seed * 7919 + std::uint64_t(index));
       const SegmentationResult& seg = pipeline.segment(rendering.depth, scene.camera);
       planner.set_frame(pipeline.grasp_frame());
       const std::vector<grasping::ObjectGrasps> plans = planner.plan_all();
@@ -82,11 +84,15 @@ void run_grasp_eval(const GraspEvalOptions& options) {
         rows[row].add(t);
         all.add(t);
         std::ostringstream what;
-        if (!t.detected) what << "not segmented";
-        else if (!t.has_grasp) what << "no grasp (" << t.no_grasp_reason << ")";
-        else if (!t.check.plausible) what << grasping::grasp_type_name(t.grasp_type) << " grasp implausible: " << t.check.failure;
+        if (!t.detected)
+          what << "not segmented";
+        else if (!t.has_grasp)
+          what << "no grasp (" << t.no_grasp_reason << ")";
+        else if (!t.check.plausible)
+          what << grasping::grasp_type_name(t.grasp_type) << " grasp implausible: " << t.check.failure;
         if (what.str().empty() && options.verbose)
-          what << grasping::grasp_type_name(t.grasp_type) << " grasp, " << grasping::arm_name(t.arm) << " arm, plausible";
+          what << grasping::grasp_type_name(t.grasp_type) << " grasp, " << grasping::arm_name(t.arm)
+               << " arm, plausible";
         if (!what.str().empty()) {
           noteworthy = noteworthy || !t.check.plausible;
           std::cout << family_name << " " << index << " " << t.object_type << ": " << what.str() << "\n";
@@ -100,8 +106,10 @@ void run_grasp_eval(const GraspEvalOptions& options) {
       }
     }
     std::sort(plan_ms.begin(), plan_ms.end());
-    std::cout << "\n" << family_name << ": " << count << " scenes (seed " << options.seed << ", robot " << params.robot.name
-              << "), planning time per frame median " << std::fixed << std::setprecision(3) << plan_ms[plan_ms.size() / 2]
+    std::cout << "\n"
+              << family_name << ": " << count << " scenes (seed " << options.seed << ", robot " << params.robot.name
+              << "), planning time per frame median " << std::fixed << std::setprecision(3)
+              << plan_ms[plan_ms.size() / 2]
               << " ms\n  object       trials detected  side   top no grasp  plausible   rate\n";
     for (const auto& [name, row] : rows) row.print(name);
     all.print("all");

@@ -31,8 +31,8 @@ void run_info(const InfoOptions& options) {
     std::cout << "encoding:      " << (frame.depth->encoding() == DepthEncoding::kUint16 ? "uint16" : "float32")
               << ", depth scale " << std::setprecision(6) << frame.depth->depth_scale_m() << " m/unit\n"
               << std::setprecision(3);
-    std::cout << "valid pixels:  " << stats.num_valid << " of " << stats.num_pixels << " (" << 100.0 * stats.valid_fraction()
-              << " %)\n";
+    std::cout << "valid pixels:  " << stats.num_valid << " of " << stats.num_pixels << " ("
+              << 100.0 * stats.valid_fraction() << " %)\n";
     std::cout << "depth range:   " << stats.min_m << " .. " << stats.max_m << " m, median " << stats.median_m << " m\n";
   } else {
     const OrganizedCloud& cloud = *frame.cloud;

@@ -10,7 +10,8 @@ namespace tablegrasp::app {
 
 std::function<int()> add_params_command(CLI::App& app) {
   auto options = std::make_shared<ParamOptions>();
-  CLI::App* command = app.add_subcommand("params", "print every parameter as a Markdown table: name, unit, value, meaning");
+  CLI::App* command =
+      app.add_subcommand("params", "print every parameter as a Markdown table: name, unit, value, meaning");
   add_param_options(*command, *options);
   return [command, options] {
     if (!command->parsed()) return -1;

@@ -7,11 +7,11 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "report.hpp"
 #include "pictures.hpp"
-#include "tablegrasp/io/result_file.hpp"
+#include "report.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/io/png.hpp"
+#include "tablegrasp/io/result_file.hpp"
 
 namespace tablegrasp::app {
 namespace {
@@ -30,9 +30,9 @@ void run_plan(const PlanOptions& options) {
   if (resolve_params(options.params, params)) return;
   const Frame frame = load_frame(options.input);
   Pipeline pipeline(params.pipeline);
-  const SegmentationResult& seg = frame.depth ? pipeline.segment(*frame.depth, frame.camera)
-                                              : pipeline.segment_cloud(*frame.cloud, frame.camera.T_base_camera,
-                                                                       frame.camera.intrinsics.fx);
+  const SegmentationResult& seg =
+      frame.depth ? pipeline.segment(*frame.depth, frame.camera)
+                  : pipeline.segment_cloud(*frame.cloud, frame.camera.T_base_camera, frame.camera.intrinsics.fx);
   grasping::GraspPlanner planner(params.robot, params.grasping);
   planner.set_frame(pipeline.grasp_frame());
   std::vector<grasping::ObjectGrasps> plans;
@@ -46,8 +46,8 @@ void run_plan(const PlanOptions& options) {
       ids += (ids.empty() ? "" : ", ") + std::to_string(seg.objects[i].id);
     }
     if (index < 0)
-      throw InvalidArgument("--object " + std::to_string(options.object_id) + ": no such object in this frame (objects: " +
-                            (ids.empty() ? "none" : ids) + ")");
+      throw InvalidArgument("--object " + std::to_string(options.object_id) +
+                            ": no such object in this frame (objects: " + (ids.empty() ? "none" : ids) + ")");
     plans.push_back(planner.plan(index));
   }
   print_segmentation_summary(seg, std::cout);
@@ -68,7 +68,8 @@ std::function<int()> add_plan_command(CLI::App& app) {
   auto options = std::make_shared<PlanOptions>();
   CLI::App* command = app.add_subcommand("plan", "segment a frame and plan grasps for its objects");
   add_input_options(*command, options->input);
-  command->add_option("--object", options->object_id, "plan for this object id only (default: all)")->check(CLI::PositiveNumber);
+  command->add_option("--object", options->object_id, "plan for this object id only (default: all)")
+      ->check(CLI::PositiveNumber);
   command->add_option("--robot", options->robot, "robot preset the parameters start from: cosero or single_arm");
   command->add_option("--json", options->json_file, "write the segmentation and the grasps as JSON (base frame)");
   command->add_option("--picture", options->picture_file,

@@ -13,12 +13,12 @@
 #include "common.hpp"
 #include "pictures.hpp"
 #include "report.hpp"
-#include "tablegrasp/io/result_file.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/math.hpp"
 #include "tablegrasp/eval/segmentation_score.hpp"
 #include "tablegrasp/io/camera_file.hpp"
 #include "tablegrasp/io/png.hpp"
+#include "tablegrasp/io/result_file.hpp"
 #include "tablegrasp/io/truth_file.hpp"
 
 namespace tablegrasp::app {
@@ -55,7 +55,7 @@ struct Truth {
   bool has_plane = false;
   double plane_height_m = 0;
   Vec2d plane_centre = Vec2d::Zero();
-  bool expects_no_objects = false;     // empty table, no table
+  bool expects_no_objects = false;  // empty table, no table
 };
 
 // Synthetic truth (NAME_truth.json + NAME_label.png: 1 support, 2.. objects) or an OSD label image
@@ -78,7 +78,8 @@ std::optional<Truth> load_truth(const fs::path& dir, const std::string& name, in
     truth.expects_no_objects = scene.objects.empty();
     for (std::size_t i = 0; i < labels.data.size(); ++i) truth.objects[i] = labels.data[i] >= 2 ? labels.data[i] : 0;
   } else {
-    for (std::size_t i = 0; i < labels.data.size(); ++i) truth.objects[i] = labels.data[i] >= 20 ? labels.data[i] / 10 : 0;
+    for (std::size_t i = 0; i < labels.data.size(); ++i)
+      truth.objects[i] = labels.data[i] >= 20 ? labels.data[i] / 10 : 0;
   }
   return truth;
 }
@@ -103,15 +104,16 @@ struct Tally {
   }
   void print(const std::string& name) const {
     const auto& s = score;
-    std::cout << std::left << std::setw(12) << name << std::right << std::setw(5) << scenes << "  recall " << std::setw(6)
-              << (s.true_objects ? double(s.found_objects) / s.true_objects : NAN) << " (" << s.found_objects << "/"
-              << s.true_objects << ")  precision " << std::setw(6)
+    std::cout << std::left << std::setw(12) << name << std::right << std::setw(5) << scenes << "  recall "
+              << std::setw(6) << (s.true_objects ? double(s.found_objects) / s.true_objects : NAN) << " ("
+              << s.found_objects << "/" << s.true_objects << ")  precision " << std::setw(6)
               << (s.predicted_objects ? double(s.found_objects) / s.predicted_objects : NAN) << "  mean IoU "
               << std::setw(6) << (s.found_objects ? s.iou_sum / s.found_objects : NAN);
     if (planes_expected)
       std::cout << "  plane height err median " << std::setw(5) << median(height_errors_mm) << " mm, normal err median "
                 << median(normal_errors_deg) << " max "
-                << (normal_errors_deg.empty() ? NAN : *std::max_element(normal_errors_deg.begin(), normal_errors_deg.end()))
+                << (normal_errors_deg.empty() ? NAN
+                                              : *std::max_element(normal_errors_deg.begin(), normal_errors_deg.end()))
                 << " deg, missed " << planes_missed;
     if (empty_scenes) std::cout << "  objects in " << empty_scenes << " empty scenes: " << objects_in_empty;
     std::cout << "  time median " << median(times_ms) << " ms\n";
@@ -142,7 +144,8 @@ void run_dir(const SegmentOptions& options, const AppParams& params) {
                     segmentation_picture(pipeline.cloud(), camera.intrinsics, r));
     const auto truth = load_truth(dir, name, depth.width(), depth.height());
     if (!truth) {
-      std::cout << name << ": " << r.objects.size() << " objects, plane " << (r.plane.found ? "found" : "not found") << "\n";
+      std::cout << name << ": " << r.objects.size() << " objects, plane " << (r.plane.found ? "found" : "not found")
+                << "\n";
       continue;
     }
     Tally& tally = tallies[truth->family];
@@ -191,9 +194,9 @@ void run_segment(const SegmentOptions& options) {
   }
   const Frame frame = load_frame(options.input);
   Pipeline pipeline(params.pipeline);
-  const SegmentationResult& result = frame.depth ? pipeline.segment(*frame.depth, frame.camera)
-                                                 : pipeline.segment_cloud(*frame.cloud, frame.camera.T_base_camera,
-                                                                          frame.camera.intrinsics.fx);
+  const SegmentationResult& result =
+      frame.depth ? pipeline.segment(*frame.depth, frame.camera)
+                  : pipeline.segment_cloud(*frame.cloud, frame.camera.T_base_camera, frame.camera.intrinsics.fx);
   print_segmentation_summary(result, std::cout);
   write_outputs(options, pipeline, frame.camera, result);
 }

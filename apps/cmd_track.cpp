@@ -76,13 +76,16 @@ void run_track(const TrackOptions& options) {
     std::vector<Vec3d> barely_in_view;
     for (const auto& o : truth.objects) {
       const Vec3d centre = o.pose * Vec3d(0, 0, o.dimensions_m.z() / 2);
-      if (o.num_valid_pixels >= kMinTruthPixels) truth_positions[o.label] = centre;
-      else if (o.num_valid_pixels > 0) barely_in_view.push_back(centre);
+      if (o.num_valid_pixels >= kMinTruthPixels)
+        truth_positions[o.label] = centre;
+      else if (o.num_valid_pixels > 0)
+        barely_in_view.push_back(centre);
     }
     for (const auto& t : tracks)
       if (t.status == tracking::TrackStatus::kConfirmed) reported[t.id] = t.position;
     std::map<int, std::pair<int, int>> before;  // truth label -> (switches, last track)
-    for (const auto& [label, p] : truth_positions) before[label] = {mot.id_switches_of(label), mot.last_track_of(label)};
+    for (const auto& [label, p] : truth_positions)
+      before[label] = {mot.id_switches_of(label), mot.last_track_of(label)};
     mot.add_frame(truth_positions, reported, barely_in_view);
     for (const auto& [label, b] : before)
       if (mot.id_switches_of(label) > b.first)
@@ -103,15 +106,16 @@ void run_track(const TrackOptions& options) {
   std::cout << std::fixed << std::setprecision(4) << "MOTA " << s.mota() << "\nMOTP_m " << s.motp_m()
             << "\ndetection_error_m " << (detection_matches ? detection_error_sum / detection_matches : NAN)
             << "\nid_switches " << s.id_switches << "\nid_switches_static " << static_switches << "\nfragmentations "
-            << s.fragmentations << "\nmisses " << s.misses << "\nfalse_positives " << s.false_positives
-            << "\nmatches " << s.matches << "\ntruth_objects " << s.truth_count << "\n";
+            << s.fragmentations << "\nmisses " << s.misses << "\nfalse_positives " << s.false_positives << "\nmatches "
+            << s.matches << "\ntruth_objects " << s.truth_count << "\n";
 }
 
 }  // namespace
 
 std::function<int()> add_track_command(CLI::App& app) {
   auto options = std::make_shared<TrackOptions>();
-  CLI::App* command = app.add_subcommand("track", "segment and track objects over a sequence (sequence.json or TUM depth.txt)");
+  CLI::App* command =
+      app.add_subcommand("track", "segment and track objects over a sequence (sequence.json or TUM depth.txt)");
   command->add_option("--dir", options->dir, "the sequence folder")->required();
   command->add_option("--out", options->out_dir, "write OUT/frame_NNN.json with the tracks of every frame");
   add_param_options(*command, options->params);

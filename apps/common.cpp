@@ -41,12 +41,15 @@ bool resolve_params(const ParamOptions& options, AppParams& params) {
 }
 
 void add_input_options(CLI::App& command, InputOptions& options) {
-  command.add_option("--depth", options.depth_file, "depth image: 16-bit PNG, units given by the camera's depth_scale_m");
+  command.add_option("--depth", options.depth_file,
+                     "depth image: 16-bit PNG, units given by the camera's depth_scale_m");
   command.add_option("--camera", options.camera_file,
                      "camera file: JSON (intrinsics, depth_scale_m, optional T_base_camera) or a ROS camera_info YAML");
-  command.add_option("--pcd", options.pcd_file, "organized PCD cloud instead of --depth/--camera (camera at the origin)");
-  command.add_option("--pose", options.pose,
-                     "camera pose T_base_camera: x y z (m) qw qx qy qz; overrides the camera file's")
+  command.add_option("--pcd", options.pcd_file,
+                     "organized PCD cloud instead of --depth/--camera (camera at the origin)");
+  command
+      .add_option("--pose", options.pose,
+                  "camera pose T_base_camera: x y z (m) qw qx qy qz; overrides the camera file's")
       ->expected(7);
 }
 
@@ -68,7 +71,8 @@ Frame load_frame(const InputOptions& options) {
     frame.camera.T_base_camera = pose;
     return frame;
   }
-  if (options.depth_file.empty() || options.camera_file.empty()) throw InvalidArgument("--depth needs --camera, and --camera needs --depth");
+  if (options.depth_file.empty() || options.camera_file.empty())
+    throw InvalidArgument("--depth needs --camera, and --camera needs --depth");
   frame.name = options.depth_file;
   frame.camera = io::read_camera_file(options.camera_file);
   if (pose) frame.camera.T_base_camera = pose;

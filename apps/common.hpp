@@ -33,9 +33,9 @@ void add_input_options(CLI::App& command, InputOptions& options);
 
 struct Frame {
   std::string name;
-  Camera camera;                       // for a PCD: intrinsics estimated from the points, pose identity
-  std::optional<DepthImage> depth;     // absent for a PCD input
-  std::optional<OrganizedCloud> cloud; // present for a PCD input (camera at the origin)
+  Camera camera;                        // for a PCD: intrinsics estimated from the points, pose identity
+  std::optional<DepthImage> depth;      // absent for a PCD input
+  std::optional<OrganizedCloud> cloud;  // present for a PCD input (camera at the origin)
 };
 Frame load_frame(const InputOptions& options);
 

@@ -8,7 +8,8 @@
 
 namespace tablegrasp::app {
 
-Image8 segmentation_picture(const OrganizedCloud& cloud, const CameraIntrinsics& intrinsics, const SegmentationResult& result);
+Image8 segmentation_picture(const OrganizedCloud& cloud, const CameraIntrinsics& intrinsics,
+                            const SegmentationResult& result);
 
 // The segmentation picture with every sampled grasp candidate (feasible ones red, longer the
 // higher their score; rejected ones faint) and each chosen grasp as an RGB frame, and beside it a

@@ -114,7 +114,9 @@ void BM_GraspCollisionTests(benchmark::State& state) {
                 planner.obstacles().polygon_free(r.forearm, exclude) &&
                 planner.obstacles().circle_free(r.shoulder, r.shoulder_radius, exclude);
       } else {
-        auto in_circle = [](const Vec2d& c, double radius) { return [=](const Vec2d& p) { return (p - c).squaredNorm() <= radius * radius; }; };
+        auto in_circle = [](const Vec2d& c, double radius) {
+          return [=](const Vec2d& p) { return (p - c).squaredNorm() <= radius * radius; };
+        };
         auto in_polygon = [&](const Vec2d& p) {
           for (std::size_t i = 0; i < r.forearm.size(); ++i) {
             const Vec2d& a = r.forearm[i];

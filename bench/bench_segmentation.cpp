@@ -7,8 +7,8 @@
 #include <cmath>
 #include <map>
 
-#include "tablegrasp/pipeline/pipeline.hpp"
 #include "tablegrasp/core/math.hpp"
+#include "tablegrasp/pipeline/pipeline.hpp"
 #include "tablegrasp/sim/generator.hpp"
 #include "tablegrasp/sim/render.hpp"
 
@@ -88,7 +88,8 @@ void BM_Stages(benchmark::State& state) {
   std::vector<double> cloud, normals, plane, objects;
   for (auto _ : state) {
     const StageTimings& t = pipeline.segment(f.depth, f.camera).timing;
-    cloud.push_back(t.cloud_ms), normals.push_back(t.normals_ms), plane.push_back(t.plane_ms), objects.push_back(t.objects_ms);
+    cloud.push_back(t.cloud_ms), normals.push_back(t.normals_ms), plane.push_back(t.plane_ms),
+        objects.push_back(t.objects_ms);
   }
   const auto median = [](std::vector<double> v) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -150,7 +151,8 @@ struct PclStages {
     pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
     pcl::ModelCoefficients::Ptr coefficients(new pcl::ModelCoefficients);
     sac.segment(*inliers, *coefficients);
-    pcl::PointCloud<pcl::PointXYZ>::Ptr projected(new pcl::PointCloud<pcl::PointXYZ>), hull(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr projected(new pcl::PointCloud<pcl::PointXYZ>),
+        hull(new pcl::PointCloud<pcl::PointXYZ>);
     pcl::ProjectInliers<pcl::PointXYZ> project;
     project.setModelType(pcl::SACMODEL_PLANE);
     project.setInputCloud(cloud);
@@ -165,7 +167,8 @@ struct PclStages {
     prism.setInputCloud(cloud);
     prism.setInputPlanarHull(hull);
     prism.setHeightLimits(0.006, 0.6);
-    prism.setViewPoint(cloud->sensor_origin_.x(), cloud->sensor_origin_.y(), cloud->sensor_origin_.z());  // "above" faces the camera
+    prism.setViewPoint(cloud->sensor_origin_.x(), cloud->sensor_origin_.y(),
+                       cloud->sensor_origin_.z());  // "above" faces the camera
     pcl::PointIndices::Ptr objects(new pcl::PointIndices);
     prism.segment(*objects);
     return objects;

@@ -33,7 +33,8 @@ void BM_TrackerUpdate(benchmark::State& state) {
     state.PauseTiming();
     T_world_base = T_world_base * step;
     for (int i = 0; i < n; ++i)
-      detections[i] = {T_world_base.inverse() * world[i] + Vec3d(noise(rng), noise(rng), noise(rng)), Vec3d(0.08, 0.06, 0.1)};
+      detections[i] = {T_world_base.inverse() * world[i] + Vec3d(noise(rng), noise(rng), noise(rng)),
+                       Vec3d(0.08, 0.06, 0.1)};
     state.ResumeTiming();
     benchmark::DoNotOptimize(tracker.update(detections, step, 0.1, &camera).data());
   }

@@ -18,8 +18,8 @@ int main(int argc, char** argv) {
     const tablegrasp::SegmentationResult& r = pipeline.segment(depth, camera);
     if (r.plane.found)
       for (const auto& object : r.objects)
-        std::printf("object %d at %.3f %.3f %.3f, %.3f m high\n", object.id, object.centroid.x(),
-                    object.centroid.y(), object.centroid.z(), object.height_m);
+        std::printf("object %d at %.3f %.3f %.3f, %.3f m high\n", object.id, object.centroid.x(), object.centroid.y(),
+                    object.centroid.z(), object.height_m);
     else
       std::printf("no support plane: %s\n", r.plane.reason.c_str());
   } catch (const std::exception& e) {

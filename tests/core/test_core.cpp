@@ -10,7 +10,9 @@
 namespace tablegrasp {
 namespace {
 
-CameraIntrinsics kinect(int w = 640, int h = 480) { return {w, h, 525.0 * w / 640, 525.0 * w / 640, (w - 1) / 2.0, (h - 1) / 2.0}; }
+CameraIntrinsics kinect(int w = 640, int h = 480) {
+  return {w, h, 525.0 * w / 640, 525.0 * w / 640, (w - 1) / 2.0, (h - 1) / 2.0};
+}
 
 Pose looking_down(double height, double pitch) {
   // Optical z forward-down, x right (= -y base), y down.
@@ -59,7 +61,8 @@ TEST(BackProjection, FloatDepthAndTumScale) {
 
 TEST(BackProjection, ReusesBuffers) {
   const CameraIntrinsics k = kinect(160, 120);
-  const DepthImage depth = DepthImage::from_uint16(k.width, k.height, std::vector<std::uint16_t>(k.width * k.height, 1000), 0.001);
+  const DepthImage depth =
+      DepthImage::from_uint16(k.width, k.height, std::vector<std::uint16_t>(k.width * k.height, 1000), 0.001);
   OrganizedCloud cloud;
   back_project(depth, k, Pose::Identity(), cloud);
   const Vec3f* before = cloud.points.data();

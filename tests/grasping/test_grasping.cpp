@@ -33,7 +33,8 @@ TEST(RobotParams, InvalidFieldsAreRefusedByName) {
   EXPECT_NE(error_of([&] { r.validate(); }).find("robot.arm.max_yaw_deg"), std::string::npos);
   GraspParams g;
   g.cone_opening_deg = NAN;
-  EXPECT_NE(error_of([&] { GraspPlanner planner(RobotParams{}, g); }).find("grasping.cone_opening_deg"), std::string::npos);
+  EXPECT_NE(error_of([&] { GraspPlanner planner(RobotParams{}, g); }).find("grasping.cone_opening_deg"),
+            std::string::npos);
   EXPECT_NE(error_of([] { RobotParams::preset("pr2"); }).find("cosero, single_arm"), std::string::npos);
   for (const std::string& name : RobotParams::preset_names()) EXPECT_NO_THROW(RobotParams::preset(name).validate());
 }
@@ -223,8 +224,9 @@ TEST(GraspPlanner, RefusesAFrameThatDoesNotFitTogether) {
   EXPECT_NE(error_of([&] { planner.set_frame(f); }).find("object id 0"), std::string::npos);
   EXPECT_NE(error_of([&] { planner.plan(0); }).find("set_frame"), std::string::npos);  // nothing taken
   perception::ObjectSegment empty;
-  EXPECT_NE(error_of([&] { perception::ObjectExtractor({}).describe(h.cloud, h.plane.plane, empty); }).find("no pixels"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { perception::ObjectExtractor({}).describe(h.cloud, h.plane.plane, empty); }).find("no pixels"),
+      std::string::npos);
 }
 
 }  // namespace

@@ -136,7 +136,9 @@ TEST_F(IoTest, PcdAscii) {
   EXPECT_FLOAT_EQ(c.points[1].x(), 0.5f);
   EXPECT_TRUE(std::isnan(c.points[2].x()));
   EXPECT_EQ(c.labels, (std::vector<std::uint32_t>{1, 2, 0, 3}));
-  write("short.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\nPOINTS 4\nDATA ascii\n0 0 1\n");
+  write("short.pcd",
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\nPOINTS 4\nDATA ascii\n0 0 "
+        "1\n");
   EXPECT_NE(error_of([&] { read_pcd(path("short.pcd")); }).find("ends after"), std::string::npos);
 }
 
@@ -168,7 +170,9 @@ TEST_F(IoTest, PcdBinaryCompressed) {
   std::vector<float> xs{0, 1, 2, 3, 4, 5}, ys{0, 0, 0, 0, 0, 0}, zs{2, 2, 2, 2, 2, 2};
   for (const auto* field : {&xs, &ys, &zs}) raw.append(reinterpret_cast<const char*>(field->data()), n * 4);
   const std::string packed = lzf_encode_for_test(raw);
-  std::string file = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 2\nPOINTS 6\nDATA binary_compressed\n";
+  std::string file =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 2\nPOINTS 6\nDATA "
+      "binary_compressed\n";
   const std::uint32_t sizes[2] = {std::uint32_t(packed.size()), std::uint32_t(raw.size())};
   file.append(reinterpret_cast<const char*>(sizes), 8);
   write("z.pcd", file + packed);
@@ -261,7 +265,8 @@ TEST_F(IoTest, ParamsRoundTripUnknownKeysAndTypes) {
   EXPECT_DOUBLE_EQ(loaded.sensor.dropout_fraction, 0.25);  // untouched keys keep their value
 
   write("typo.yaml", "sensor:\n  dropout_fractoin: 0.1\n");
-  EXPECT_NE(error_of([&] { load_params_file(path("typo.yaml"), visit); }).find("sensor.dropout_fractoin"), std::string::npos);
+  EXPECT_NE(error_of([&] { load_params_file(path("typo.yaml"), visit); }).find("sensor.dropout_fractoin"),
+            std::string::npos);
   write("type.json", R"({"scene": {"max_objects": 2.5}})");
   EXPECT_NE(error_of([&] { load_params_file(path("type.json"), visit); }).find("scene.max_objects"), std::string::npos);
   write("top.json", R"({"bogus": 1})");

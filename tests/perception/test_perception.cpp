@@ -3,10 +3,11 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <map>
-#include "tablegrasp/core/detail/point_kd_tree.hpp"
 #include <numeric>
 #include <set>
+#include "tablegrasp/core/detail/point_kd_tree.hpp"
 
+#include "common/scenes.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/math.hpp"
 #include "tablegrasp/perception/clustering.hpp"
@@ -14,7 +15,6 @@
 #include "tablegrasp/perception/plane.hpp"
 #include "tablegrasp/sim/generator.hpp"
 #include "tablegrasp/sim/render.hpp"
-#include "common/scenes.hpp"
 
 namespace tablegrasp {
 namespace {
@@ -201,7 +201,8 @@ TEST(Clustering, DoesNotSplitWhatKdTreeEuclideanClusteringKeepsWhole) {
     for (int i = 0; i < cloud.size(); ++i)
       if (reference[i] >= 0) ++reference_size[reference[i]];
     for (const auto& [ref, size] : reference_size) {
-      if (size >= 20) EXPECT_EQ(organized_of_reference[ref].size(), 1u) << "seed " << seed << " split a cluster of " << size;
+      if (size >= 20)
+        EXPECT_EQ(organized_of_reference[ref].size(), 1u) << "seed " << seed << " split a cluster of " << size;
     }
   }
 }

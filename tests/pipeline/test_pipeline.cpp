@@ -60,7 +60,8 @@ TEST(Plane, HullEdgesOpenWhereTheTableGoesOnUnseen) {
   }
   EXPECT_GT(open_edges, 0);
   EXPECT_GT(chords, 0);
-  EXPECT_GE(closed_where_it_ends, 0.9 * closed_edges) << open_edges << " open, " << chords << " chords, " << closed_edges << " closed";
+  EXPECT_GE(closed_where_it_ends, 0.9 * closed_edges)
+      << open_edges << " open, " << chords << " chords, " << closed_edges << " closed";
 }
 
 TEST(Pipeline, PlaneWithinAMillimetreAndADegreeWithNoise) {
@@ -94,7 +95,8 @@ TEST(Pipeline, BallCentreFromTheFittedSphere) {
       double nearest = 1e9;
       const perception::ObjectSegment* found = nullptr;
       for (const auto& s : r.objects)
-        if ((s.box_pose.translation() - centre).norm() < nearest) nearest = (s.box_pose.translation() - centre).norm(), found = &s;
+        if ((s.box_pose.translation() - centre).norm() < nearest)
+          nearest = (s.box_pose.translation() - centre).norm(), found = &s;
       ASSERT_NE(found, nullptr);
       error_sum += nearest;
       ++balls;
@@ -178,7 +180,8 @@ TEST(Pipeline, EmptyAndDegenerateFrames) {
   const int w = camera.intrinsics.width, h = camera.intrinsics.height;
   Pipeline pipeline;
   // All invalid: a result that says why, no objects.
-  const auto& empty = pipeline.segment(DepthImage::from_uint16(w, h, std::vector<std::uint16_t>(w * h, 0), 0.001), camera);
+  const auto& empty =
+      pipeline.segment(DepthImage::from_uint16(w, h, std::vector<std::uint16_t>(w * h, 0), 0.001), camera);
   EXPECT_FALSE(empty.plane.found);
   EXPECT_NE(empty.plane.reason.find("no valid depth"), std::string::npos);
   EXPECT_TRUE(empty.objects.empty());

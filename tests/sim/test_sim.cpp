@@ -208,7 +208,8 @@ TEST(Generator, ClutterKeepsItsGaps) {
     for (std::size_t a = 0; a < s.objects.size(); ++a)
       for (std::size_t b = a + 1; b < s.objects.size(); ++b) {
         const double centres = (s.objects[a].pose.translation() - s.objects[b].pose.translation()).norm();
-        const double radii = 0.5 * (s.objects[a].dimensions_m.head<2>().norm() + s.objects[b].dimensions_m.head<2>().norm());
+        const double radii =
+            0.5 * (s.objects[a].dimensions_m.head<2>().norm() + s.objects[b].dimensions_m.head<2>().norm());
         EXPECT_GE(centres - radii, params.clutter_min_gap_m - 1e-9);
       }
   }

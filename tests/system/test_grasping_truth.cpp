@@ -120,7 +120,7 @@ TEST(GraspPlanner, GripperFrameAndWaypointsFollowTheMotionPrimitives) {
     ASSERT_NE(c, nullptr);
     const Mat3d R = c->pose.linear();
     EXPECT_NEAR((R.col(0).cross(R.col(1)) - R.col(2)).norm(), 0.0, 1e-9);  // z = x cross y
-    EXPECT_NEAR(R.col(1).z(), 0.0, 1e-9);                                // closing axis horizontal
+    EXPECT_NEAR(R.col(1).z(), 0.0, 1e-9);                                  // closing axis horizontal
     const double pitch = rad_to_deg(std::asin(-R.col(0).z()));
     EXPECT_NEAR(pitch, c->type == GraspType::kTop ? 45.0 : 0.0, 1e-6);
     const Vec3d x = R.col(0);
@@ -156,8 +156,8 @@ TEST(GraspPlanner, GripperFrameAndWaypointsFollowTheMotionPrimitives) {
       EXPECT_GT(back.dot(x), run->planner.params().pre_grasp_distance_m - 1e-9);
       EXPECT_NEAR(back.normalized().dot(x), 1.0, 1e-9);
     } else {
-      EXPECT_NEAR(c->pre_grasp.translation().z() - c->pose.translation().z(), run->planner.params().pre_grasp_distance_m,
-                  run->planner.params().top_grasp_depth_m + 0.02);
+      EXPECT_NEAR(c->pre_grasp.translation().z() - c->pose.translation().z(),
+                  run->planner.params().pre_grasp_distance_m, run->planner.params().top_grasp_depth_m + 0.02);
     }
   }
 }
@@ -191,7 +191,8 @@ TEST(GraspCheck, RejectsGraspsOffTheObjectOrCuttingIntoIt) {
   const Vec3d minor = box.pose.linear().col(1);
   const double yaw = std::atan2(minor.y(), minor.x());
   across.pose.linear() = Eigen::AngleAxisd(yaw, Vec3d::UnitZ()).toRotationMatrix();
-  across.pose.translation() = box.pose.translation() + Vec3d(0, 0, chosen.pose.translation().z() - box.pose.translation().z());
+  across.pose.translation() =
+      box.pose.translation() + Vec3d(0, 0, chosen.pose.translation().z() - box.pose.translation().z());
   across.pre_grasp = across.pose;
   across.pre_grasp.translation() -= 0.15 * across.pose.linear().col(0);
   const eval::GraspCheck check = eval::check_grasp(run->scene, t.truth_index, across, run->planner.robot());
@@ -239,7 +240,9 @@ TEST(GraspPlanner, NoGraspSaysWhy) {
     const ObjectGrasps& p = *std::find_if(run->plans.begin(), run->plans.end(),
                                           [&](const ObjectGrasps& g) { return g.object_id == t.segment_id; });
     EXPECT_EQ(p.chosen(), nullptr) << "boxed-in object got a grasp";
-    EXPECT_GT(p.rejections[std::size_t(Rejection::kGripperCollision)] + p.rejections[std::size_t(Rejection::kForearmCollision)], 0);
+    EXPECT_GT(p.rejections[std::size_t(Rejection::kGripperCollision)] +
+                  p.rejections[std::size_t(Rejection::kForearmCollision)],
+              0);
   }
   // Empty scenes: nothing to plan, no crash; asking for an object that is not there is an error.
   for (sim::Family family : {sim::Family::kEmptyTable, sim::Family::kNoTable}) {

@@ -18,7 +18,8 @@ namespace {
 TEST(MotScore, CountsMissesFalsePositivesAndSwitches) {
   eval::MotAccumulator mot(0.1);
   mot.add_frame({{1, Vec3d(0, 0, 0)}, {2, Vec3d(1, 0, 0)}}, {{10, Vec3d(0.01, 0, 0)}, {11, Vec3d(1, 0.02, 0)}});
-  mot.add_frame({{1, Vec3d(0, 0, 0)}, {2, Vec3d(1, 0, 0)}}, {{10, Vec3d(0.0, 0, 0)}, {12, Vec3d(1, 0, 0)}});  // 2: switch
+  mot.add_frame({{1, Vec3d(0, 0, 0)}, {2, Vec3d(1, 0, 0)}},
+                {{10, Vec3d(0.0, 0, 0)}, {12, Vec3d(1, 0, 0)}});   // 2: switch
   mot.add_frame({{1, Vec3d(0, 0, 0)}}, {{10, Vec3d(0.5, 0, 0)}});  // miss + false positive
   const auto& s = mot.score();
   EXPECT_EQ(s.truth_count, 5);
@@ -57,7 +58,8 @@ TEST(Tracker, GeneratedSequencesEndToEnd) {
       sim::SequenceFrame& f = frames[k];
       sim::Rendering r = sim::render(f.scene, sim::SensorParams{}, seed + k);
       if (f.blank)
-        r.depth = DepthImage::from_uint16(r.depth.width(), r.depth.height(), std::vector<std::uint16_t>(r.depth.size(), 0), 0.001);
+        r.depth = DepthImage::from_uint16(r.depth.width(), r.depth.height(),
+                                          std::vector<std::uint16_t>(r.depth.size(), 0), 0.001);
       const SegmentationResult& s = pipeline.segment(r.depth, f.scene.camera);
       const std::vector<Detection> detections = detections_of(s.objects);
       const auto& tracks = tracker.update(detections, k ? std::optional<Pose>(f.odometry_T_prev_curr) : std::nullopt,

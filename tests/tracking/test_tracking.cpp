@@ -2,17 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <functional>
 #include <map>
-#include <set>
+#include <numeric>
 #include <random>
+#include <set>
 
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/math.hpp"
-#include "tablegrasp/tracking/hungarian.hpp"
 #include "tablegrasp/sim/render.hpp"
 #include "tablegrasp/sim/sequence.hpp"
+#include "tablegrasp/tracking/hungarian.hpp"
 #include "tablegrasp/tracking/tracker.hpp"
 
 namespace tablegrasp::tracking {
@@ -83,7 +83,8 @@ TEST(Tracker, StaticObjectSeenFromAMovingRobotStaysPutInTheWorld) {
     const Pose step = planar(0.01, 0.005, 0.01);
     if (k > 0) T_world_base = T_world_base * step;
     const Vec3d seen = T_world_base.inverse() * world_object + Vec3d(noise(rng), noise(rng), noise(rng));
-    const auto& tracks = tracker.update({{seen, Vec3d(0.08, 0.08, 0.1)}}, k > 0 ? std::optional<Pose>(step) : std::nullopt, 0.1);
+    const auto& tracks =
+        tracker.update({{seen, Vec3d(0.08, 0.08, 0.1)}}, k > 0 ? std::optional<Pose>(step) : std::nullopt, 0.1);
     ASSERT_EQ(tracks.size(), 1u);
     if (k >= 2) {
       EXPECT_EQ(tracks[0].status, TrackStatus::kConfirmed);  // confirmed from the first hit by default
@@ -115,7 +116,8 @@ TEST(Tracker, StaticObjectsCorrectTheOdometry) {
       if (k == 30) objects[3] += Vec3d(0.0, 0.12, 0.0);
       std::vector<Detection> detections;
       for (const Vec3d& o : objects)
-        detections.push_back({T_world_base.inverse() * o + Vec3d(noise(rng), noise(rng), noise(rng)), Vec3d(0.08, 0.08, 0.1)});
+        detections.push_back(
+            {T_world_base.inverse() * o + Vec3d(noise(rng), noise(rng), noise(rng)), Vec3d(0.08, 0.08, 0.1)});
       const auto& tracks = tracker.update(detections, k > 0 ? std::optional<Pose>(measured) : std::nullopt, 0.1);
       if (k < 40) continue;
       for (int i = 0; i < 3; ++i) {  // the ones nobody moved
@@ -231,7 +233,7 @@ TEST(Tracker, ObjectCutByTheImageBorder) {
   EXPECT_EQ(t.id, id);
   EXPECT_EQ(t.detection, 0);
   EXPECT_LT((t.position - moved).norm(), 0.025);  // a loose update stays nearer the prediction
-  EXPECT_NEAR(t.extent_m.x(), 0.1, 1e-9);          // the cut box did not shrink it
+  EXPECT_NEAR(t.extent_m.x(), 0.1, 1e-9);         // the cut box did not shrink it
   for (int k = 0; k < 10; ++k) tracker.update({}, std::nullopt, 0.1, &camera);
   ASSERT_EQ(tracker.tracks().size(), 1u);
   EXPECT_EQ(tracker.tracks()[0].misses, 0);
@@ -289,12 +291,15 @@ TEST(Sequence, MovedObjectLandsClearOfTheOthers) {
     for (const auto& o : after.objects) {
       if (o.label != frames[2].moved_label) continue;
       const Vec3d from = frames[2].T_world_base.inverse() * frames[1].T_world_base *
-                         std::find_if(before.objects.begin(), before.objects.end(), [&](const auto& b) { return b.label == o.label; })->pose.translation();
+                         std::find_if(before.objects.begin(), before.objects.end(), [&](const auto& b) {
+                           return b.label == o.label;
+                         })->pose.translation();
       EXPECT_NEAR((o.pose.translation() - from).head<2>().norm(), sequence.moved_object_shift_m, 1e-6);
       bool crowded = false;  // no free spot at all: the roomiest one is taken, which may be tight
       for (const auto& other : after.objects)
         if (other.label != o.label)
-          crowded |= (other.pose.translation() - o.pose.translation()).head<2>().norm() < o.footprint_radius() + other.footprint_radius() + 0.03;
+          crowded |= (other.pose.translation() - o.pose.translation()).head<2>().norm() <
+                     o.footprint_radius() + other.footprint_radius() + 0.03;
       moved_checked += !crowded;
     }
   }

@@ -10,8 +10,7 @@ namespace tablegrasp {
 
 void CameraIntrinsics::validate() const {
   if (width <= 0 || height <= 0)
-    throw InvalidArgument("camera size " + std::to_string(width) + "x" + std::to_string(height) +
-                          " must be positive");
+    throw InvalidArgument("camera size " + std::to_string(width) + "x" + std::to_string(height) + " must be positive");
   check::positive("camera.fx", fx);
   check::positive("camera.fy", fy);
   check::finite("camera.cx", cx);

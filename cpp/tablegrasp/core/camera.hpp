@@ -7,8 +7,8 @@
 namespace tablegrasp {
 
 struct CameraIntrinsics {
-  int width = 0;   // pixels
-  int height = 0;  // pixels
+  int width = 0;              // pixels
+  int height = 0;             // pixels
   double fx = 0.0, fy = 0.0;  // focal lengths, pixels
   double cx = 0.0, cy = 0.0;  // principal point, pixels
 

@@ -12,8 +12,8 @@ namespace tablegrasp {
 
 struct OrganizedCloud {
   int width = 0, height = 0;
-  std::vector<Vec3f> points;   // base frame, metres; NaN when invalid
-  std::vector<float> depth_m;  // depth along the optical axis, metres; NaN when invalid
+  std::vector<Vec3f> points;        // base frame, metres; NaN when invalid
+  std::vector<float> depth_m;       // depth along the optical axis, metres; NaN when invalid
   Vec3d viewpoint = Vec3d::Zero();  // camera centre in the base frame
   int num_valid = 0;
 

@@ -17,8 +17,7 @@ class ParamVisitor {
  public:
   virtual ~ParamVisitor() = default;
   // A nested struct: `body` visits its fields.
-  virtual void section(std::string_view name, std::string_view doc,
-                       const std::function<void(ParamVisitor&)>& body) = 0;
+  virtual void section(std::string_view name, std::string_view doc, const std::function<void(ParamVisitor&)>& body) = 0;
   virtual void field(std::string_view name, double& value, std::string_view doc) = 0;
   virtual void field(std::string_view name, int& value, std::string_view doc) = 0;
   virtual void field(std::string_view name, bool& value, std::string_view doc) = 0;

@@ -93,14 +93,16 @@ GraspCheck check_grasp(const sim::Scene& scene, int target, const grasping::Gras
   const Vec3d x = T.linear().col(0), y = T.linear().col(1), z = T.linear().col(2);
   const Vec3d wrist = T.translation() - g.finger_length_m * x;
   for (double s = 0; s <= robot.arm.forearm_length_m; s += 0.02)
-    for (const Vec3d& offset : {Vec3d::Zero().eval(), (0.03 * y).eval(), (-0.03 * y).eval(), (0.03 * z).eval(), (-0.03 * z).eval()})
+    for (const Vec3d& offset :
+         {Vec3d::Zero().eval(), (0.03 * y).eval(), (-0.03 * y).eval(), (0.03 * z).eval(), (-0.03 * z).eval()})
       if (inside_any(others, wrist - s * x + offset)) return fail("the forearm hits the surroundings");
 
   result.plausible = true;
   return result;
 }
 
-int true_object_of(const sim::Scene& scene, const std::vector<std::uint16_t>& truth_labels, const std::vector<int>& pixels) {
+int true_object_of(const sim::Scene& scene, const std::vector<std::uint16_t>& truth_labels,
+                   const std::vector<int>& pixels) {
   std::map<std::uint16_t, int> votes;
   for (int p : pixels)
     if (p >= 0 && p < int(truth_labels.size()) && truth_labels[p] >= sim::kFirstObjectLabel) ++votes[truth_labels[p]];
@@ -121,7 +123,8 @@ std::vector<GraspTrial> grasp_trials(const sim::Scene& scene, const std::vector<
   std::vector<int> segment_of(scene.objects.size(), -1);
   for (int s = 0; s < int(segmentation.objects.size()); ++s) {
     const int t = true_object_of(scene, truth_labels, segmentation.objects[s].pixels);
-    if (t >= 0 && (segment_of[t] < 0 || segmentation.objects[s].pixels.size() > segmentation.objects[segment_of[t]].pixels.size()))
+    if (t >= 0 && (segment_of[t] < 0 ||
+                   segmentation.objects[s].pixels.size() > segmentation.objects[segment_of[t]].pixels.size()))
       segment_of[t] = s;
   }
   std::vector<GraspTrial> trials;

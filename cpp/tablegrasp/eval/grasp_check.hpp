@@ -29,18 +29,19 @@ GraspCheck check_grasp(const sim::Scene& scene, int target, const grasping::Gras
 
 // The true object a segment belongs to: the most frequent true object label among its pixels
 // (`truth_labels`: the rendering's labels), as an index into scene.objects, or -1.
-int true_object_of(const sim::Scene& scene, const std::vector<std::uint16_t>& truth_labels, const std::vector<int>& pixels);
+int true_object_of(const sim::Scene& scene, const std::vector<std::uint16_t>& truth_labels,
+                   const std::vector<int>& pixels);
 
 // One true object's grasp trial: was it segmented, did it get a grasp, is the chosen grasp plausible.
 struct GraspTrial {
   int truth_index = -1;
   std::string object_type;
-  bool detected = false;      // some segment belongs to it (the largest such is used)
-  int segment_id = 0;         // ... its id
+  bool detected = false;  // some segment belongs to it (the largest such is used)
+  int segment_id = 0;     // ... its id
   bool has_grasp = false;
   grasping::GraspType grasp_type = grasping::GraspType::kSide;
   grasping::Arm arm = grasping::Arm::kRight;
-  GraspCheck check;           // of the chosen grasp
+  GraspCheck check;  // of the chosen grasp
   std::string no_grasp_reason;
 };
 

@@ -33,7 +33,8 @@ void MotAccumulator::add_frame(const std::map<int, Vec3d>& truth, const std::map
       const double d = (truth.at(truth_ids[a]) - tracks.at(track_ids[b])).norm();
       cost[a * track_ids.size() + b] = d <= match_distance_m_ ? d : kForbidden;
     }
-  const std::vector<int> assigned = tracking::solve_assignment(cost, int(truth_ids.size()), int(track_ids.size()), kForbidden);
+  const std::vector<int> assigned =
+      tracking::solve_assignment(cost, int(truth_ids.size()), int(track_ids.size()), kForbidden);
   for (std::size_t a = 0; a < truth_ids.size(); ++a)
     if (assigned[a] >= 0) {
       match[truth_ids[a]] = track_ids[assigned[a]];

@@ -5,7 +5,8 @@
 
 namespace tablegrasp::eval {
 
-SegmentationScore score_segmentation(const std::vector<std::uint32_t>& truth, const std::vector<std::uint16_t>& predicted,
+SegmentationScore score_segmentation(const std::vector<std::uint32_t>& truth,
+                                     const std::vector<std::uint16_t>& predicted,
                                      const std::vector<std::uint8_t>& valid, int min_valid_pixels) {
   std::map<std::uint32_t, int> truth_size;
   std::map<std::uint16_t, int> predicted_size;
@@ -27,8 +28,8 @@ SegmentationScore score_segmentation(const std::vector<std::uint32_t>& truth, co
   }
   for (const auto& [id, size] : predicted_size) {
     const auto it = best_truth.find(id);
-    const bool on_small_object = it != best_truth.end() && 2 * it->second.second > size &&
-                                 truth_size[it->second.first] < min_valid_pixels;
+    const bool on_small_object =
+        it != best_truth.end() && 2 * it->second.second > size && truth_size[it->second.first] < min_valid_pixels;
     score.predicted_objects += !on_small_object;
   }
   // IoU > 0.5 pairs are unique on both sides, since segments are disjoint.

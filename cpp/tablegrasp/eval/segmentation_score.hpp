@@ -21,7 +21,8 @@ struct SegmentationScore {
 
 // `truth[i]`: object id of pixel i (0 = no object); `predicted[i]`: segment id (0 = none);
 // `valid[i]` != 0 where the depth is valid. Ids may be sparse.
-SegmentationScore score_segmentation(const std::vector<std::uint32_t>& truth, const std::vector<std::uint16_t>& predicted,
+SegmentationScore score_segmentation(const std::vector<std::uint32_t>& truth,
+                                     const std::vector<std::uint16_t>& predicted,
                                      const std::vector<std::uint8_t>& valid, int min_valid_pixels = 30);
 
 }  // namespace tablegrasp::eval

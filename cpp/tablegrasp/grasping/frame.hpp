@@ -14,12 +14,12 @@
 namespace tablegrasp::grasping {
 
 struct Frame {
-  int width = 0, height = 0;                       // image size; the views below are width x height
-  View<Vec3f> points;                              // base frame, row-major, metres; NaN where no depth
-  View<std::uint16_t> labels;                      // per pixel: 0 none, else the id of an object below
-  View<float> heights;                             // per pixel: signed distance to the plane (empty: computed)
-  perception::SupportPlane plane;                  // base frame, normal up; not found: no obstacles (a copy: small)
-  View<perception::ObjectSegment> objects;         // ids 1..65535, pixels row-major indices into points
+  int width = 0, height = 0;                // image size; the views below are width x height
+  View<Vec3f> points;                       // base frame, row-major, metres; NaN where no depth
+  View<std::uint16_t> labels;               // per pixel: 0 none, else the id of an object below
+  View<float> heights;                      // per pixel: signed distance to the plane (empty: computed)
+  perception::SupportPlane plane;           // base frame, normal up; not found: no obstacles (a copy: small)
+  View<perception::ObjectSegment> objects;  // ids 1..65535, pixels row-major indices into points
 };
 
 }  // namespace tablegrasp::grasping

@@ -70,7 +70,8 @@ Vec2d projected_span(const std::vector<Vec2d>& points, const Vec2d& direction) {
 // them (deterministic). A dense grid over the points' bounds that stays zeroed between calls
 // (only touched cells are visited and cleared); `cells` and `cell_of` are reused scratch.
 void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double voxel_z_m,
-                     std::vector<Eigen::Vector4f>& cells, std::vector<std::uint32_t>& cell_of, std::vector<Vec3f>& out) {
+                     std::vector<Eigen::Vector4f>& cells, std::vector<std::uint32_t>& cell_of,
+                     std::vector<Vec3f>& out) {
   out.clear();
   if (points.empty()) return;
   Eigen::AlignedBox3f box;
@@ -114,7 +115,8 @@ void hull_candidates(const std::vector<Vec2d>& points, double column_m, std::vec
   }
   Eigen::AlignedBox2d box;
   for (const Vec2d& p : points) box.extend(p);
-  const int nx = int((box.max().x() - box.min().x()) / column_m) + 1, ny = int((box.max().y() - box.min().y()) / column_m) + 1;
+  const int nx = int((box.max().x() - box.min().x()) / column_m) + 1,
+            ny = int((box.max().y() - box.min().y()) / column_m) + 1;
   if (nx > kMaxHullColumns || ny > kMaxHullColumns) {
     out = points;
     return;
@@ -156,17 +158,23 @@ Vec2d principal_direction(const std::vector<Vec3f>& points, const detail::KdMatc
 // ---- parameters ------------------------------------------------------------------------------
 
 void GraspParams::visit(ParamVisitor& v) {
-  v.field("num_side_samples", num_side_samples, "side grasps: pre-grasp poses on the ellipse around the object, equal angular steps");
-  v.field("pre_grasp_distance_m", pre_grasp_distance_m, "side: pre-grasp this far outside the object along the approach; top: this far above the sample");
-  v.field("side_height_padding_m", side_height_padding_m, "side grasp height above the surface: half the gripper height plus this");
-  v.field("side_min_height_above_grasp_m", side_min_height_above_grasp_m, "side grasps need the object's top this far above the grasp height");
+  v.field("num_side_samples", num_side_samples,
+          "side grasps: pre-grasp poses on the ellipse around the object, equal angular steps");
+  v.field("pre_grasp_distance_m", pre_grasp_distance_m,
+          "side: pre-grasp this far outside the object along the approach; top: this far above the sample");
+  v.field("side_height_padding_m", side_height_padding_m,
+          "side grasp height above the surface: half the gripper height plus this");
+  v.field("side_min_height_above_grasp_m", side_min_height_above_grasp_m,
+          "side grasps need the object's top this far above the grasp height");
   v.field("top_band_m", top_band_m, "top samples: object points within this below its highest point...");
   v.field("top_voxel_m", top_voxel_m, "...one sample per voxel of this size");
-  v.field("top_grasp_depth_m", top_grasp_depth_m, "top grasps close the finger tips this far below the sample (at most half its height)");
+  v.field("top_grasp_depth_m", top_grasp_depth_m,
+          "top grasps close the finger tips this far below the sample (at most half its height)");
   v.field("top_pitch_deg", top_pitch_deg, "top grasps: the gripper pitched down by this");
   v.field("object_voxel_m", object_voxel_m, "the object's points are thinned to this grid for the kd-tree");
   v.field("cone_opening_deg", cone_opening_deg, "alpha: opening angle of the forearm collision cone");
-  v.field("obstacle_min_height_m", obstacle_min_height_m, "points this high above the plane or higher are obstacles (objects always are)...");
+  v.field("obstacle_min_height_m", obstacle_min_height_m,
+          "points this high above the plane or higher are obstacles (objects always are)...");
   v.field("obstacle_max_height_m", obstacle_max_height_m, "...up to this height");
   v.field("target_margin_m", target_margin_m, "unlabelled points this close to the target's box count as the target's");
   v.field("collision_cell_m", collision_cell_m, "cell size of the 2D obstacle grid");
@@ -174,9 +182,11 @@ void GraspParams::visit(ParamVisitor& v) {
   v.field("reach_waypoints", reach_waypoints, "intermediate waypoints on the line from the rest pose to the pre-grasp");
   v.field("weight_centre", weight_centre, "ranking weight: distance of the grasp to the object centre");
   v.field("weight_width", weight_width, "ranking weight: object width against the gripper's preferred width");
-  v.field("weight_orientation", weight_orientation, "ranking weight: angle between the approach and the line from the shoulder");
+  v.field("weight_orientation", weight_orientation,
+          "ranking weight: angle between the approach and the line from the shoulder");
   v.field("weight_distance", weight_distance, "ranking weight: distance from the shoulder");
-  v.field("side_bias", side_bias, "side grasp scores are scaled by this in the side/top choice (side grasps are faster)");
+  v.field("side_bias", side_bias,
+          "side grasp scores are scaled by this in the side/top choice (side grasps are faster)");
 }
 
 void GraspParams::validate() const {
@@ -192,14 +202,18 @@ void GraspParams::validate() const {
   check::in_range("grasping.object_voxel_m", object_voxel_m, 0.001, 0.1);
   check::in_range("grasping.cone_opening_deg", cone_opening_deg, 0.0, 170.0);
   check::in_range("grasping.obstacle_min_height_m", obstacle_min_height_m, 0.0, 1.0);
-  check::less("grasping.obstacle_min_height_m", obstacle_min_height_m, "grasping.obstacle_max_height_m", obstacle_max_height_m);
+  check::less("grasping.obstacle_min_height_m", obstacle_min_height_m, "grasping.obstacle_max_height_m",
+              obstacle_max_height_m);
   check::in_range("grasping.obstacle_max_height_m", obstacle_max_height_m, 0.0, 5.0);
   check::in_range("grasping.target_margin_m", target_margin_m, 0.0, 0.2);
   check::in_range("grasping.collision_cell_m", collision_cell_m, 0.002, 0.2);
   check::in_range("grasping.lift_m", lift_m, 0.0, 1.0);
-  if (reach_waypoints < 0 || reach_waypoints > 100) check::fail("grasping.reach_waypoints", reach_waypoints, "must be in [0, 100]");
-  for (auto [name, w] : {std::pair{"grasping.weight_centre", weight_centre}, {"grasping.weight_width", weight_width},
-                         {"grasping.weight_orientation", weight_orientation}, {"grasping.weight_distance", weight_distance}})
+  if (reach_waypoints < 0 || reach_waypoints > 100)
+    check::fail("grasping.reach_waypoints", reach_waypoints, "must be in [0, 100]");
+  for (auto [name, w] : {std::pair{"grasping.weight_centre", weight_centre},
+                         {"grasping.weight_width", weight_width},
+                         {"grasping.weight_orientation", weight_orientation},
+                         {"grasping.weight_distance", weight_distance}})
     check::in_range(name, w, 0.0, 100.0);
   if (weight_centre + weight_width + weight_orientation + weight_distance <= 0)
     throw InvalidArgument("grasping: the four ranking weights must not all be 0");
@@ -226,14 +240,14 @@ const char* rejection_name(Rejection r) {
 // ---- planner ---------------------------------------------------------------------------------
 
 struct GraspPlanner::Work {
-  std::vector<Vec3f> points;        // the target's points
-  std::vector<Vec3f> thinned;       // ... on the object voxel grid (kd-tree input)
-  std::vector<Vec3f> top_band;      // points near the top
-  std::vector<Vec3f> top_samples;   // ... one per top voxel
-  std::vector<Vec2d> band_xy;       // points at the side grasp's finger height (x-y)
-  std::vector<Vec2d> hull_xy;       // ... their convex hull
-  std::vector<Vec3f> upper;         // ... those high enough to be between top-grasp fingers
-  std::vector<Vec3f> coarse;        // the target's points on the top voxel grid (kd-tree for the ridge)
+  std::vector<Vec3f> points;           // the target's points
+  std::vector<Vec3f> thinned;          // ... on the object voxel grid (kd-tree input)
+  std::vector<Vec3f> top_band;         // points near the top
+  std::vector<Vec3f> top_samples;      // ... one per top voxel
+  std::vector<Vec2d> band_xy;          // points at the side grasp's finger height (x-y)
+  std::vector<Vec2d> hull_xy;          // ... their convex hull
+  std::vector<Vec3f> upper;            // ... those high enough to be between top-grasp fingers
+  std::vector<Vec3f> coarse;           // the target's points on the top voxel grid (kd-tree for the ridge)
   std::vector<Eigen::Vector4f> cells;  // voxel grid scratch, all zero between uses
   std::vector<std::uint32_t> cell_of;
   std::vector<Vec2d> extremes;
@@ -243,12 +257,12 @@ struct GraspPlanner::Work {
 // What the sampling, filtering and scoring steps share about the object being planned for.
 struct GraspPlanner::Target {
   const perception::ObjectSegment& object;
-  Vec2d centre_xy = Vec2d::Zero();  // box centre, base x-y
-  double surface_z = 0.0;           // the plane's height under it
-  float top_z = -HUGE_VALF;         // its highest point
-  double extent = 0.0;              // its larger horizontal extent
-  double max_width = 0.0;           // widest object the open fingers close around
-  TargetExclusion exclude;          // points that are no obstacles for it
+  Vec2d centre_xy = Vec2d::Zero();            // box centre, base x-y
+  double surface_z = 0.0;                     // the plane's height under it
+  float top_z = -HUGE_VALF;                   // its highest point
+  double extent = 0.0;                        // its larger horizontal extent
+  double max_width = 0.0;                     // widest object the open fingers close around
+  TargetExclusion exclude;                    // points that are no obstacles for it
   std::array<int, 2> shoulder_state{-1, -1};  // per arm: -1 untested, 0 blocked, 1 free
 };
 
@@ -279,8 +293,8 @@ void GraspPlanner::set_frame(const Frame& frame) {
       throw InvalidArgument("grasp planner: object id " + std::to_string(o.id) + " must be in [1, 65535]");
     for (int pixel : o.pixels)
       if (pixel < 0 || std::size_t(pixel) >= size)
-        throw InvalidArgument("grasp planner: object " + std::to_string(o.id) + " has pixel " +
-                              std::to_string(pixel) + " outside the image");
+        throw InvalidArgument("grasp planner: object " + std::to_string(o.id) + " has pixel " + std::to_string(pixel) +
+                              " outside the image");
   }
   // Keep copies of what plan() reads, so the frame's owner may reuse its buffers.
   plane_ = frame.plane;
@@ -315,7 +329,8 @@ Vec2d GraspPlanner::workspace_centre() const { return {robot_.centre_x_m, robot_
 double GraspPlanner::workspace_radius() const {
   const auto& a = robot_.arm;
   const Vec2d centre = workspace_centre();
-  const double shoulder_distance = Vec2d(a.shoulder_forward_m - centre.x(), a.shoulder_lateral_m + std::abs(centre.y())).norm();
+  const double shoulder_distance =
+      Vec2d(a.shoulder_forward_m - centre.x(), a.shoulder_lateral_m + std::abs(centre.y())).norm();
   return shoulder_distance + a.upper_arm_length_m + a.forearm_length_m + robot_.gripper.finger_length_m +
          robot_.gripper.open_gripper_diameter_m + kWorkspaceMargin_m;
 }
@@ -427,9 +442,12 @@ void GraspPlanner::sample_side_grasps(Target& t, ObjectGrasps& out) {
       c.pre_grasp = make_gripper_pose(Vec3d(pre.x(), pre.y(), grasp_z), yaw, 0.0);
       c.width_m = across.y() - across.x();
       const Vec2d range = robot_.yaw_range_rad(arm);
-      if (c.width_m > t.max_width) c.rejected = Rejection::kWidth;
-      else if (!tall_enough) c.rejected = Rejection::kHeight;
-      else if (yaw < range.x() - kYawTolerance_rad || yaw > range.y() + kYawTolerance_rad) c.rejected = Rejection::kYawRange;
+      if (c.width_m > t.max_width)
+        c.rejected = Rejection::kWidth;
+      else if (!tall_enough)
+        c.rejected = Rejection::kHeight;
+      else if (yaw < range.x() - kYawTolerance_rad || yaw > range.y() + kYawTolerance_rad)
+        c.rejected = Rejection::kYawRange;
       filter_and_score(t, c);
       out.candidates.push_back(c);
     }
@@ -577,9 +595,11 @@ void GraspPlanner::score(const Target& t, GraspCandidate& c) const {
   const double cost_width = std::min(1.0, std::abs(c.width_m - gripper.preferred_width_m) / gripper.max_opening_m);
   const double cost_orientation = std::acos(std::clamp(approach.dot(from_shoulder), -1.0, 1.0)) / kPi;
   const double cost_distance = std::min(1.0, (c.pose.translation() - shoulder).norm() / robot_.arm.max_reach_m);
-  const double weights = params_.weight_centre + params_.weight_width + params_.weight_orientation + params_.weight_distance;
+  const double weights =
+      params_.weight_centre + params_.weight_width + params_.weight_orientation + params_.weight_distance;
   c.score = 1.0 - (params_.weight_centre * cost_centre + params_.weight_width * cost_width +
-                   params_.weight_orientation * cost_orientation + params_.weight_distance * cost_distance) / weights;
+                   params_.weight_orientation * cost_orientation + params_.weight_distance * cost_distance) /
+                      weights;
   const double height = t.object.height_m;
   const double tall = height / std::max(1e-6, height + t.extent);
   c.choice_value = c.type == GraspType::kSide ? c.score * params_.side_bias * tall : c.score * (1.0 - tall);
@@ -592,9 +612,8 @@ void GraspPlanner::rank(ObjectGrasps& out) {
     ++out.rejections[std::size_t(out.candidates[i].rejected)];
     if (out.candidates[i].rejected == Rejection::kNone) out.ranked.push_back(i);
   }
-  std::stable_sort(out.ranked.begin(), out.ranked.end(), [&](int a, int b) {
-    return out.candidates[a].choice_value > out.candidates[b].choice_value;
-  });
+  std::stable_sort(out.ranked.begin(), out.ranked.end(),
+                   [&](int a, int b) { return out.candidates[a].choice_value > out.candidates[b].choice_value; });
   out.rejections[0] = 0;
   if (!out.ranked.empty()) return;
   int worst = 1;

@@ -19,27 +19,27 @@
 namespace tablegrasp::grasping {
 
 struct GraspParams {
-  int num_side_samples = 36;                   // pre-grasp poses on the ellipse, equal angular steps
-  double pre_grasp_distance_m = 0.1;           // side: pre-grasp this far outside the object; top: above the sample
-  double side_height_padding_m = 0.03;         // side grasp height: half the gripper height plus this above the surface
-  double side_min_height_above_grasp_m = 0.01; // side grasps need the object's top this far above the grasp height
-  double top_band_m = 0.02;                    // top samples: points within this below the object's highest point...
-  double top_voxel_m = 0.01;                   // ...one per voxel of this size
-  double top_grasp_depth_m = 0.02;             // the finger tips close this far below a top sample (at most half its height)
-  double top_pitch_deg = 45.0;                 // top grasps: the gripper pitched down by this
-  double object_voxel_m = 0.005;               // the object's points are thinned to this grid for the kd-tree
-  double cone_opening_deg = 30.0;              // alpha: opening angle of the forearm collision cone
-  double obstacle_min_height_m = 0.02;         // points between these heights above the plane are obstacles
-  double obstacle_max_height_m = 0.6;          // (objects always are), the target's own excepted
-  double target_margin_m = 0.03;               // unlabelled points this close to the target's box belong to it
-  double collision_cell_m = 0.01;              // cell size of the 2D obstacle grid
-  double lift_m = 0.1;                         // waypoint: lift the grasped object this far
-  int reach_waypoints = 3;                     // intermediate waypoints from the rest pose to the pre-grasp
-  double weight_centre = 1.0;                  // ranking: distance of the grasp to the object centre
-  double weight_width = 1.0;                   // ranking: width against the preferred width
-  double weight_orientation = 1.0;             // ranking: angle between the approach and the line from the shoulder
-  double weight_distance = 1.0;                // ranking: distance from the shoulder
-  double side_bias = 1.2;                      // side grasp scores are scaled up by this (they are faster)
+  int num_side_samples = 36;            // pre-grasp poses on the ellipse, equal angular steps
+  double pre_grasp_distance_m = 0.1;    // side: pre-grasp this far outside the object; top: above the sample
+  double side_height_padding_m = 0.03;  // side grasp height: half the gripper height plus this above the surface
+  double side_min_height_above_grasp_m = 0.01;  // side grasps need the object's top this far above the grasp height
+  double top_band_m = 0.02;                     // top samples: points within this below the object's highest point...
+  double top_voxel_m = 0.01;                    // ...one per voxel of this size
+  double top_grasp_depth_m = 0.02;      // the finger tips close this far below a top sample (at most half its height)
+  double top_pitch_deg = 45.0;          // top grasps: the gripper pitched down by this
+  double object_voxel_m = 0.005;        // the object's points are thinned to this grid for the kd-tree
+  double cone_opening_deg = 30.0;       // alpha: opening angle of the forearm collision cone
+  double obstacle_min_height_m = 0.02;  // points between these heights above the plane are obstacles
+  double obstacle_max_height_m = 0.6;   // (objects always are), the target's own excepted
+  double target_margin_m = 0.03;        // unlabelled points this close to the target's box belong to it
+  double collision_cell_m = 0.01;       // cell size of the 2D obstacle grid
+  double lift_m = 0.1;                  // waypoint: lift the grasped object this far
+  int reach_waypoints = 3;              // intermediate waypoints from the rest pose to the pre-grasp
+  double weight_centre = 1.0;           // ranking: distance of the grasp to the object centre
+  double weight_width = 1.0;            // ranking: width against the preferred width
+  double weight_orientation = 1.0;      // ranking: angle between the approach and the line from the shoulder
+  double weight_distance = 1.0;         // ranking: distance from the shoulder
+  double side_bias = 1.2;               // side grasp scores are scaled up by this (they are faster)
 
   void visit(ParamVisitor& v);
   void validate() const;
@@ -76,18 +76,18 @@ struct GraspCandidate {
 };
 
 struct Waypoint {
-  std::string name;           // start, reach, pre_grasp, pre_grasp_pitched, grasp, close, lift, retreat
+  std::string name;  // start, reach, pre_grasp, pre_grasp_pitched, grasp, close, lift, retreat
   Pose pose = Pose::Identity();
-  double opening_m = 0.0;     // gripper opening at this waypoint
+  double opening_m = 0.0;  // gripper opening at this waypoint
 };
 
 struct ObjectGrasps {
   int object_id = 0;
-  std::vector<GraspCandidate> candidates;  // every sampled candidate, rejected ones included
-  std::vector<int> ranked;                 // feasible candidates, best first (indices into candidates)
+  std::vector<GraspCandidate> candidates;        // every sampled candidate, rejected ones included
+  std::vector<int> ranked;                       // feasible candidates, best first (indices into candidates)
   std::array<int, kNumRejections> rejections{};  // count per Rejection (index 0 unused)
-  std::vector<Waypoint> waypoints;         // of the chosen grasp (see GraspPlanner::waypoints)
-  std::string reason;                      // when there is no grasp: why
+  std::vector<Waypoint> waypoints;               // of the chosen grasp (see GraspPlanner::waypoints)
+  std::string reason;                            // when there is no grasp: why
   const GraspCandidate* chosen() const { return ranked.empty() ? nullptr : &candidates[ranked.front()]; }
 };
 
@@ -159,11 +159,11 @@ class GraspPlanner {
   ObstacleMap obstacles_;
   PlanTimings timings_;
   bool has_frame_ = false;
-  perception::SupportPlane plane_;                  // copies of the frame's
+  perception::SupportPlane plane_;  // copies of the frame's
   std::vector<perception::ObjectSegment> objects_;
-  std::vector<Vec3f> object_points_;                // every object's points, object after object...
-  std::vector<std::size_t> object_start_;           // ...object i's from object_start_[i]
-  std::vector<float> heights_;                      // heights computed when the frame has none
+  std::vector<Vec3f> object_points_;       // every object's points, object after object...
+  std::vector<std::size_t> object_start_;  // ...object i's from object_start_[i]
+  std::vector<float> heights_;             // heights computed when the frame has none
   double surface_height_ = 0.0;
   std::unique_ptr<Work> work_;  // per-object buffers (kd-tree input, samples), reused
 };

@@ -53,7 +53,8 @@ void ObstacleMap::build(View<Vec3f> cloud, View<float> height, View<std::uint16_
   row_prefix_.assign(std::size_t(rows_) * (cols_ + 1), 0);
   for (int r = 0; r < rows_; ++r) {
     int* prefix = &row_prefix_[std::size_t(r) * (cols_ + 1)];
-    for (int c = 0; c < cols_; ++c) prefix[c + 1] = prefix[c] + cell_start_[r * cols_ + c + 1] - cell_start_[r * cols_ + c];
+    for (int c = 0; c < cols_; ++c)
+      prefix[c + 1] = prefix[c] + cell_start_[r * cols_ + c + 1] - cell_start_[r * cols_ + c];
   }
 }
 

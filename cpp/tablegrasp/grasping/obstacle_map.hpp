@@ -14,9 +14,9 @@ namespace tablegrasp::grasping {
 // Points that never count as obstacles for one query: the target's own (its label) and any
 // unlabelled point inside its footprint box grown by a margin (fringe pixels of the target).
 struct TargetExclusion {
-  std::uint16_t label = 0;       // 0: exclude no label
-  Vec2d centre = Vec2d::Zero();  // footprint box, base x-y
-  Vec2d axis = Vec2d::UnitX();   // unit major axis
+  std::uint16_t label = 0;            // 0: exclude no label
+  Vec2d centre = Vec2d::Zero();       // footprint box, base x-y
+  Vec2d axis = Vec2d::UnitX();        // unit major axis
   Vec2d half_extent = Vec2d::Zero();  // along major, minor; 0: no box
   bool excludes(float x, float y, std::uint16_t point_label) const {
     if (label != 0 && point_label == label) return true;
@@ -56,11 +56,11 @@ class ObstacleMap {
   double cell_ = 0.01;
   Vec2d origin_ = Vec2d::Zero();  // lower corner of cell (0, 0)
   int cols_ = 0, rows_ = 0;
-  std::vector<int> cell_start_;          // CSR: the points of cell c are points_[cell_start_[c] .. cell_start_[c + 1])
-  std::vector<int> row_prefix_;          // per row, cols_ + 1 running counts of points
+  std::vector<int> cell_start_;  // CSR: the points of cell c are points_[cell_start_[c] .. cell_start_[c + 1])
+  std::vector<int> row_prefix_;  // per row, cols_ + 1 running counts of points
   std::vector<std::uint16_t> sole_label_;  // the one label all of a cell's points share, or kMixed
   std::vector<Point> points_;
-  std::vector<int> cell_of_, fill_;      // scratch while building (kept: no allocation per frame)
+  std::vector<int> cell_of_, fill_;  // scratch while building (kept: no allocation per frame)
   std::vector<Point> sorted_;
 };
 

@@ -5,8 +5,7 @@
 
 namespace tablegrasp::grasping {
 
-namespace {
-}
+namespace {}
 
 const char* arm_name(Arm arm) { return arm == Arm::kRight ? "right" : "left"; }
 
@@ -17,15 +16,18 @@ void GripperParams::visit(ParamVisitor& v) {
   v.field("gripper_height_m", gripper_height_m, "vertical size of the fingers in a side grasp");
   v.field("finger_length_m", finger_length_m, "from the palm (wrist) to the finger tips");
   v.field("finger_thickness_m", finger_thickness_m, "of one finger, along the closing axis");
-  v.field("open_gripper_diameter_m", open_gripper_diameter_m, "the open gripper's footprint: the collision circle at the grasp");
+  v.field("open_gripper_diameter_m", open_gripper_diameter_m,
+          "the open gripper's footprint: the collision circle at the grasp");
 }
 
 void GripperParams::validate() const {
   check::in_range("robot.gripper.max_opening_m", max_opening_m, 0.005, 0.5);
   check::positive("robot.gripper.preferred_width_m", preferred_width_m);
-  check::less("robot.gripper.preferred_width_m", preferred_width_m, "robot.gripper.max_opening_m", max_opening_m + 1e-12);
+  check::less("robot.gripper.preferred_width_m", preferred_width_m, "robot.gripper.max_opening_m",
+              max_opening_m + 1e-12);
   check::non_negative("robot.gripper.finger_clearance_m", finger_clearance_m);
-  check::less("2 * robot.gripper.finger_clearance_m", 2 * finger_clearance_m, "robot.gripper.max_opening_m", max_opening_m);
+  check::less("2 * robot.gripper.finger_clearance_m", 2 * finger_clearance_m, "robot.gripper.max_opening_m",
+              max_opening_m);
   check::in_range("robot.gripper.gripper_height_m", gripper_height_m, 0.001, 0.5);
   check::in_range("robot.gripper.finger_length_m", finger_length_m, 0.005, 0.5);
   check::in_range("robot.gripper.finger_thickness_m", finger_thickness_m, 0.001, 0.1);
@@ -34,8 +36,10 @@ void GripperParams::validate() const {
 
 void ArmParams::visit(ParamVisitor& v) {
   v.field("shoulder_forward_m", shoulder_forward_m, "shoulder x in the base frame");
-  v.field("shoulder_lateral_m", shoulder_lateral_m, "the shoulders' distance from the centre line: the right at -y, the left at +y");
-  v.field("shoulder_above_surface_m", shoulder_above_surface_m, "the torso lifts the shoulders this far above the support surface...");
+  v.field("shoulder_lateral_m", shoulder_lateral_m,
+          "the shoulders' distance from the centre line: the right at -y, the left at +y");
+  v.field("shoulder_above_surface_m", shoulder_above_surface_m,
+          "the torso lifts the shoulders this far above the support surface...");
   v.field("min_shoulder_height_m", min_shoulder_height_m, "...within its lift range (base z)");
   v.field("max_shoulder_height_m", max_shoulder_height_m, "upper end of the lift range (base z)");
   v.field("upper_arm_length_m", upper_arm_length_m, "r_u: no obstacle within this of the shoulder");
@@ -69,7 +73,8 @@ void ArmParams::validate() const {
   if (max_yaw_deg < min_yaw_deg) check::fail("robot.arm.max_yaw_deg", max_yaw_deg, "must be >= robot.arm.min_yaw_deg");
   check::finite("robot.arm.rest_forward_m", rest_forward_m);
   check::finite("robot.arm.rest_below_shoulder_m", rest_below_shoulder_m);
-  if (!right_arm && !left_arm) throw InvalidArgument("robot.arm: right_arm and left_arm are both false: no arm to grasp with");
+  if (!right_arm && !left_arm)
+    throw InvalidArgument("robot.arm: right_arm and left_arm are both false: no arm to grasp with");
 }
 
 void RobotParams::visit(ParamVisitor& v) {
@@ -134,8 +139,8 @@ std::vector<Arm> RobotParams::arms() const {
 }
 
 Vec3d RobotParams::shoulder(Arm which, double surface_height_m) const {
-  const double z = std::clamp(surface_height_m + arm.shoulder_above_surface_m, arm.min_shoulder_height_m,
-                              arm.max_shoulder_height_m);
+  const double z =
+      std::clamp(surface_height_m + arm.shoulder_above_surface_m, arm.min_shoulder_height_m, arm.max_shoulder_height_m);
   const double side = which == Arm::kRight ? -1.0 : 1.0;
   return {arm.shoulder_forward_m, side * arm.shoulder_lateral_m, z};
 }

@@ -29,20 +29,20 @@ struct GripperParams {
 
 // The right arm; the left one is its mirror image in the base's x-z plane.
 struct ArmParams {
-  double shoulder_forward_m = 0.05;         // shoulder x in the base frame
-  double shoulder_lateral_m = 0.2;          // |shoulder y|: the right shoulder at -y, the left at +y
-  double shoulder_above_surface_m = 0.3;    // the torso lifts the shoulders this far above the support surface...
-  double min_shoulder_height_m = 0.6;       // ...within its lift range
+  double shoulder_forward_m = 0.05;       // shoulder x in the base frame
+  double shoulder_lateral_m = 0.2;        // |shoulder y|: the right shoulder at -y, the left at +y
+  double shoulder_above_surface_m = 0.3;  // the torso lifts the shoulders this far above the support surface...
+  double min_shoulder_height_m = 0.6;     // ...within its lift range
   double max_shoulder_height_m = 1.3;
-  double upper_arm_length_m = 0.3;          // r_u, the collision circle around the shoulder
-  double forearm_length_m = 0.3;            // r_f, the collision cone behind the grasp
-  double min_reach_m = 0.15;                // shoulder-to-wrist distance limits
+  double upper_arm_length_m = 0.3;  // r_u, the collision circle around the shoulder
+  double forearm_length_m = 0.3;    // r_f, the collision cone behind the grasp
+  double min_reach_m = 0.15;        // shoulder-to-wrist distance limits
   double max_reach_m = 0.58;
-  double min_yaw_deg = 0.0;                 // yaw range of the gripper's approach axis (right arm;
-  double max_yaw_deg = 90.0;                // the left arm's is [-max, -min])
-  double rest_forward_m = 0.2;              // start and end pose of the gripper: ahead of the shoulder...
-  double rest_below_shoulder_m = 0.3;       // ...and below it, pointing forward
-  bool right_arm = true;                    // which arms may grasp
+  double min_yaw_deg = 0.0;            // yaw range of the gripper's approach axis (right arm;
+  double max_yaw_deg = 90.0;           // the left arm's is [-max, -min])
+  double rest_forward_m = 0.2;         // start and end pose of the gripper: ahead of the shoulder...
+  double rest_below_shoulder_m = 0.3;  // ...and below it, pointing forward
+  bool right_arm = true;               // which arms may grasp
   bool left_arm = true;
 
   void visit(ParamVisitor& v);
@@ -53,14 +53,14 @@ struct RobotParams {
   std::string name = "cosero";  // informative; set by the presets
   ArmParams arm;
   GripperParams gripper;
-  double centre_x_m = 0.0;      // the robot's centre: the forearm cone extends to it (swept reach)
+  double centre_x_m = 0.0;  // the robot's centre: the forearm cone extends to it (swept reach)
   double centre_y_m = 0.0;
 
   void visit(ParamVisitor& v);
   void validate() const;
 
-  static RobotParams cosero();      // the defaults above
-  static RobotParams single_arm();  // one centred arm, wide yaw range, a smaller parallel gripper
+  static RobotParams cosero();                         // the defaults above
+  static RobotParams single_arm();                     // one centred arm, wide yaw range, a smaller parallel gripper
   static RobotParams preset(const std::string& name);  // "cosero" or "single_arm"; throws naming the choices
   static const std::vector<std::string>& preset_names();
 

@@ -16,7 +16,8 @@ namespace {
 int get_size(const json& object, const char* key, const std::string& where) {
   const double value = get_number(object, key, where);
   if (value != std::floor(value) || value < 1 || value > 65535)
-    throw IoError(where + ": \"" + key + "\" = " + std::to_string(value) + " must be a positive whole number of pixels");
+    throw IoError(where + ": \"" + key + "\" = " + std::to_string(value) +
+                  " must be a positive whole number of pixels");
   return int(value);
 }
 
@@ -46,8 +47,13 @@ Camera read_camera_json(const std::string& path) { return camera_from_json(detai
 
 std::string camera_to_json_string(const Camera& camera) {
   const auto& k = camera.intrinsics;
-  json root = {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx},
-               {"cy", k.cy},       {"depth_scale_m", camera.depth_scale_m}};
+  json root = {{"width", k.width},
+               {"height", k.height},
+               {"fx", k.fx},
+               {"fy", k.fy},
+               {"cx", k.cx},
+               {"cy", k.cy},
+               {"depth_scale_m", camera.depth_scale_m}};
   if (camera.T_base_camera) root["T_base_camera"] = detail::pose_to_json(*camera.T_base_camera);
   return root.dump(2) + "\n";
 }

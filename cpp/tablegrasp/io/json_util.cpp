@@ -27,8 +27,7 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 json yaml_to_json(const YAML::Node& node) {
   switch (node.Type()) {
     case YAML::NodeType::Null:
-    case YAML::NodeType::Undefined:
-      return nullptr;
+    case YAML::NodeType::Undefined: return nullptr;
     case YAML::NodeType::Sequence: {
       json array = json::array();
       for (const auto& item : node) array.push_back(yaml_to_json(item));
@@ -126,7 +125,8 @@ json to_json(const Vec3f& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 json pose_to_json(const Pose& T) {
   const Quatd q(T.linear());
-  return {{"position", to_json(Vec3d(T.translation()))}, {"orientation_wxyz", json::array({q.w(), q.x(), q.y(), q.z()})}};
+  return {{"position", to_json(Vec3d(T.translation()))},
+          {"orientation_wxyz", json::array({q.w(), q.x(), q.y(), q.z()})}};
 }
 
 Pose pose_from_json(const json& object, const std::string& where) {

@@ -90,7 +90,9 @@ class JsonWriter final : public ParamVisitor {
   }
   void field(std::string_view name, double& value, std::string_view) override { object_[std::string(name)] = value; }
   void field(std::string_view name, int& value, std::string_view) override { object_[std::string(name)] = value; }
-  void field(std::string_view name, std::uint64_t& value, std::string_view) override { object_[std::string(name)] = value; }
+  void field(std::string_view name, std::uint64_t& value, std::string_view) override {
+    object_[std::string(name)] = value;
+  }
   void field(std::string_view name, bool& value, std::string_view) override { object_[std::string(name)] = value; }
 
  private:
@@ -98,7 +100,8 @@ class JsonWriter final : public ParamVisitor {
 };
 
 constexpr std::pair<const char*, const char*> kUnitSuffixes[] = {
-    {"_per_m2", "1/m"}, {"_per_px", "per px"}, {"_per_m", "1/m"}, {"_m", "m"}, {"_deg", "deg"}, {"_px", "px"}, {"_s", "s"}, {"_fraction", "0..1"}};
+    {"_per_m2", "1/m"}, {"_per_px", "per px"}, {"_per_m", "1/m"}, {"_m", "m"},
+    {"_deg", "deg"},    {"_px", "px"},         {"_s", "s"},       {"_fraction", "0..1"}};
 
 std::string unit_of(std::string_view name) {
   for (const auto& [suffix, unit] : kUnitSuffixes) {
@@ -117,7 +120,9 @@ class MarkdownWriter final : public ParamVisitor {
   }
   void field(std::string_view name, double& value, std::string_view doc) override { row(name, json(value), doc); }
   void field(std::string_view name, int& value, std::string_view doc) override { row(name, json(value), doc); }
-  void field(std::string_view name, std::uint64_t& value, std::string_view doc) override { row(name, json(value), doc); }
+  void field(std::string_view name, std::uint64_t& value, std::string_view doc) override {
+    row(name, json(value), doc);
+  }
   void field(std::string_view name, bool& value, std::string_view doc) override { row(name, json(value), doc); }
 
  private:

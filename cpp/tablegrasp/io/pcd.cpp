@@ -110,22 +110,54 @@ const Field* find_field(const Header& header, const char* name) {
 double read_value(const unsigned char* bytes, const Field& f) {
   switch (f.type) {
     case 'F': {
-      if (f.size == 4) { float v; std::memcpy(&v, bytes, 4); return v; }
-      if (f.size == 8) { double v; std::memcpy(&v, bytes, 8); return v; }
+      if (f.size == 4) {
+        float v;
+        std::memcpy(&v, bytes, 4);
+        return v;
+      }
+      if (f.size == 8) {
+        double v;
+        std::memcpy(&v, bytes, 8);
+        return v;
+      }
       break;
     }
     case 'U': {
       if (f.size == 1) return bytes[0];
-      if (f.size == 2) { std::uint16_t v; std::memcpy(&v, bytes, 2); return v; }
-      if (f.size == 4) { std::uint32_t v; std::memcpy(&v, bytes, 4); return v; }
-      if (f.size == 8) { std::uint64_t v; std::memcpy(&v, bytes, 8); return double(v); }
+      if (f.size == 2) {
+        std::uint16_t v;
+        std::memcpy(&v, bytes, 2);
+        return v;
+      }
+      if (f.size == 4) {
+        std::uint32_t v;
+        std::memcpy(&v, bytes, 4);
+        return v;
+      }
+      if (f.size == 8) {
+        std::uint64_t v;
+        std::memcpy(&v, bytes, 8);
+        return double(v);
+      }
       break;
     }
     case 'I': {
       if (f.size == 1) return static_cast<signed char>(bytes[0]);
-      if (f.size == 2) { std::int16_t v; std::memcpy(&v, bytes, 2); return v; }
-      if (f.size == 4) { std::int32_t v; std::memcpy(&v, bytes, 4); return v; }
-      if (f.size == 8) { std::int64_t v; std::memcpy(&v, bytes, 8); return double(v); }
+      if (f.size == 2) {
+        std::int16_t v;
+        std::memcpy(&v, bytes, 2);
+        return v;
+      }
+      if (f.size == 4) {
+        std::int32_t v;
+        std::memcpy(&v, bytes, 4);
+        return v;
+      }
+      if (f.size == 8) {
+        std::int64_t v;
+        std::memcpy(&v, bytes, 8);
+        return double(v);
+      }
       break;
     }
   }
@@ -195,8 +227,10 @@ PcdCloud read_pcd(const std::string& path) {
     std::string word;
     for (std::size_t i = 0; i < n; ++i) {
       for (int t = 0; t < header.tokens_per_point; ++t) {
-        if (!(in >> word)) fail(path, "PCD ascii data ends after " + std::to_string(i) + " of " + std::to_string(n) + " points");
-        tokens[t] = (word == "nan" || word == "NaN") ? std::numeric_limits<double>::quiet_NaN() : std::strtod(word.c_str(), nullptr);
+        if (!(in >> word))
+          fail(path, "PCD ascii data ends after " + std::to_string(i) + " of " + std::to_string(n) + " points");
+        tokens[t] = (word == "nan" || word == "NaN") ? std::numeric_limits<double>::quiet_NaN()
+                                                     : std::strtod(word.c_str(), nullptr);
       }
       cloud.points[i] = Vec3f(float(tokens[fx->offset]), float(tokens[fy->offset]), float(tokens[fz->offset]));
       if (frgb) {
@@ -221,12 +255,14 @@ PcdCloud read_pcd(const std::string& path) {
   if (header.data == "binary") {
     in.read(reinterpret_cast<char*>(raw.data()), std::streamsize(total));
     if (std::size_t(in.gcount()) != total)
-      fail(path, "PCD binary data truncated (" + std::to_string(in.gcount()) + " of " + std::to_string(total) + " bytes)");
+      fail(path,
+           "PCD binary data truncated (" + std::to_string(in.gcount()) + " of " + std::to_string(total) + " bytes)");
   } else {
     std::uint32_t sizes[2] = {0, 0};
     in.read(reinterpret_cast<char*>(sizes), 8);
     if (in.gcount() != 8) fail(path, "PCD compressed data truncated (no size header)");
-    if (sizes[1] != total) fail(path, "PCD compressed data holds " + std::to_string(sizes[1]) + " bytes, expected " + std::to_string(total));
+    if (sizes[1] != total)
+      fail(path, "PCD compressed data holds " + std::to_string(sizes[1]) + " bytes, expected " + std::to_string(total));
     std::vector<unsigned char> compressed(sizes[0]);
     in.read(reinterpret_cast<char*>(compressed.data()), sizes[0]);
     if (std::size_t(in.gcount()) != sizes[0]) fail(path, "PCD compressed data truncated");
@@ -250,8 +286,8 @@ PcdCloud read_pcd(const std::string& path) {
 
 void write_pcd(const std::string& path, const PcdCloud& cloud) {
   const std::size_t n = std::size_t(cloud.width) * cloud.height;
-  if (cloud.width <= 0 || cloud.height <= 0 || cloud.points.size() != n || (!cloud.rgba.empty() && cloud.rgba.size() != n) ||
-      (!cloud.labels.empty() && cloud.labels.size() != n))
+  if (cloud.width <= 0 || cloud.height <= 0 || cloud.points.size() != n ||
+      (!cloud.rgba.empty() && cloud.rgba.size() != n) || (!cloud.labels.empty() && cloud.labels.size() != n))
     throw InvalidArgument(path + ": cloud buffers disagree with width x height");
   std::ofstream out(path, std::ios::binary);
   if (!out) fail(path, std::string("cannot open for writing (") + std::strerror(errno) + ")");
@@ -277,7 +313,8 @@ void write_pcd(const std::string& path, const PcdCloud& cloud) {
 }
 
 OrganizedCloud to_organized_cloud(const PcdCloud& pcd) {
-  if (pcd.height <= 1) throw InvalidArgument("the PCD cloud is not organized (height " + std::to_string(pcd.height) + ")");
+  if (pcd.height <= 1)
+    throw InvalidArgument("the PCD cloud is not organized (height " + std::to_string(pcd.height) + ")");
   OrganizedCloud cloud;
   cloud.width = pcd.width;
   cloud.height = pcd.height;
@@ -310,7 +347,8 @@ CameraIntrinsics estimate_intrinsics(const PcdCloud& pcd) {
       b_v += a_v * v;
       ++used;
     }
-  if (used < 100) throw InvalidArgument("cannot estimate camera intrinsics: only " + std::to_string(used) + " valid points");
+  if (used < 100)
+    throw InvalidArgument("cannot estimate camera intrinsics: only " + std::to_string(used) + " valid points");
   const Vec2d fu = A_u.ldlt().solve(b_u), fv = A_v.ldlt().solve(b_v);
   CameraIntrinsics k;
   k.width = pcd.width;

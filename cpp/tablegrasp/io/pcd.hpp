@@ -12,9 +12,9 @@ namespace tablegrasp::io {
 
 struct PcdCloud {
   int width = 0, height = 0;
-  std::vector<Vec3f> points;           // sensor frame as stored; NaN when invalid
-  std::vector<std::uint32_t> rgba;     // packed 0xAARRGGBB as PCL stores it; empty when absent
-  std::vector<std::uint32_t> labels;   // empty when absent
+  std::vector<Vec3f> points;            // sensor frame as stored; NaN when invalid
+  std::vector<std::uint32_t> rgba;      // packed 0xAARRGGBB as PCL stores it; empty when absent
+  std::vector<std::uint32_t> labels;    // empty when absent
   Pose sensor_pose = Pose::Identity();  // the VIEWPOINT line
 };
 

@@ -77,13 +77,19 @@ Image<T> read_png(const std::string& path, Want want) {
   const char* problem = nullptr;
   int channels = 1;
   if (want == Want::kGray16) {
-    if (!gray) problem = "expected a single-channel (grayscale) PNG";
-    else if (header.bit_depth != 16) problem = "expected 16 bits per pixel";
-    else png_set_swap(png);  // PNG is big-endian
+    if (!gray)
+      problem = "expected a single-channel (grayscale) PNG";
+    else if (header.bit_depth != 16)
+      problem = "expected 16 bits per pixel";
+    else
+      png_set_swap(png);  // PNG is big-endian
   } else if (want == Want::kGrayAny) {
-    if (!gray) problem = "expected a single-channel (grayscale) PNG";
-    else if (header.bit_depth == 16) png_set_swap(png);
-    else if (header.bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+    if (!gray)
+      problem = "expected a single-channel (grayscale) PNG";
+    else if (header.bit_depth == 16)
+      png_set_swap(png);
+    else if (header.bit_depth < 8)
+      png_set_expand_gray_1_2_4_to_8(png);
   } else {
     channels = 3;
     if (header.bit_depth == 16) png_set_strip_16(png);

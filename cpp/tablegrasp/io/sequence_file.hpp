@@ -12,11 +12,11 @@
 namespace tablegrasp::io {
 
 struct SequenceEntry {
-  std::string depth, camera, truth;      // file paths (truth may be empty)
-  double time_s = NAN;                   // NaN: the frame carries no time
-  std::optional<Pose> odometry;          // T_prev_curr: the base's motion since the previous frame
-  std::optional<Pose> true_T_world_base; // generated sequences: the true base pose
-  int moved_label = -1;                  // generated sequences: the object a hand moves, or -1
+  std::string depth, camera, truth;       // file paths (truth may be empty)
+  double time_s = NAN;                    // NaN: the frame carries no time
+  std::optional<Pose> odometry;           // T_prev_curr: the base's motion since the previous frame
+  std::optional<Pose> true_T_world_base;  // generated sequences: the true base pose
+  int moved_label = -1;                   // generated sequences: the object a hand moves, or -1
 };
 
 // Reads `dir`/sequence.json or `dir`/depth.txt; the paths come back joined to `dir`. Throws IoError

@@ -20,7 +20,8 @@ json shape_to_json(const sim::Shape& s) {
 }
 
 sim::Shape shape_from_json(const json& j, const std::string& where, std::uint16_t label) {
-  if (!j.is_object() || !j.contains("shape") || !j["shape"].is_string()) throw IoError(where + ": part without \"shape\"");
+  if (!j.is_object() || !j.contains("shape") || !j["shape"].is_string())
+    throw IoError(where + ": part without \"shape\"");
   sim::Shape s;
   s.kind = sim::shape_kind_from_name(j["shape"].get<std::string>().c_str());
   s.T_world_shape = detail::pose_from_json(j, where);
@@ -36,12 +37,8 @@ std::string truth_to_json_string(const sim::Scene& scene) {
   json outline = json::array();
   for (const auto& p : support.outline) outline.push_back({p.x(), p.y(), support.height_m});
   json root = {{"family", scene.family}, {"seed", scene.seed}, {"index", scene.index}};
-  root["plane"] = {{"present", support.present},
-                   {"kind", support.kind},
-                   {"normal", {0.0, 0.0, 1.0}},
-                   {"offset", -support.height_m},
-                   {"height_m", support.height_m},
-                   {"outline", outline}};
+  root["plane"] = {{"present", support.present},  {"kind", support.kind},         {"normal", {0.0, 0.0, 1.0}},
+                   {"offset", -support.height_m}, {"height_m", support.height_m}, {"outline", outline}};
   json objects = json::array();
   for (const auto& o : scene.objects) {
     json j = detail::pose_to_json(o.pose);
@@ -75,7 +72,8 @@ sim::Scene read_truth_json(const std::string& path) {
     scene.support.present = plane.at("present").get<bool>();
     scene.support.kind = plane.value("kind", "");
     scene.support.height_m = plane.at("height_m").get<double>();
-    for (const auto& p : plane.at("outline")) scene.support.outline.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+    for (const auto& p : plane.at("outline"))
+      scene.support.outline.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
     for (const auto& j : root.at("objects")) {
       sim::ObjectTruth o;
       o.label = j.at("label").get<std::uint16_t>();

@@ -20,8 +20,10 @@ void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector
   // Union by smaller index: a cluster's root is its first pixel in row order.
   const auto join = [&](int a, int b) {
     a = root(a), b = root(b);
-    if (a < b) parent_[b] = a;
-    else if (b < a) parent_[a] = b;
+    if (a < b)
+      parent_[b] = a;
+    else if (b < a)
+      parent_[a] = b;
   };
   members_.clear();
   for (int i = 0; i < n; ++i) {

@@ -13,9 +13,9 @@ namespace tablegrasp::perception {
 class OrganizedClustering {
  public:
   struct Tolerance {
-    double base_m = 0.01;      // fixed part
-    double per_m2 = 0.0;       // times depth squared: sensor noise and disparity steps
-    double per_pixel = 0.0;    // times the pixel footprint (depth / focal length) and the pixel distance
+    double base_m = 0.01;    // fixed part
+    double per_m2 = 0.0;     // times depth squared: sensor noise and disparity steps
+    double per_pixel = 0.0;  // times the pixel footprint (depth / focal length) and the pixel distance
     double focal_px = 525.0;
   };
   // `mask[i]` != 0 marks candidates. Two neighbours join when their distance is at most the

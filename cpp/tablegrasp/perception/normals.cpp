@@ -12,7 +12,9 @@ void NormalParams::visit(ParamVisitor& v) {
           "neighbours whose depth differs by more than this times the depth end a window (no normal across)");
   v.field("depth_dependent_window", depth_dependent_window, "use a window of constant metric size");
   v.field("smoothing_radius_m", smoothing_radius_m, "half size of the depth-dependent window");
-  v.field("stride_px", stride_px, "normals on every stride-th pixel of every stride-th row, each serving its block (1: all; 0: 2 from 320 px wide, else 1)");
+  v.field("stride_px", stride_px,
+          "normals on every stride-th pixel of every stride-th row, each serving its block (1: all; 0: 2 from 320 px "
+          "wide, else 1)");
 }
 
 void NormalParams::validate() const {
@@ -115,7 +117,8 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
       const Cell* top = ring_row(gv - r);
       const Cell* bottom = ring_row(gv + r);
       for (int gu = r; gu + r < GW; ++gu)
-        if (cloud.valid(int(pixel(gu, gv)))) normal_at(gu, gv, top[gu - r], top[gu + r], bottom[gu - r], bottom[gu + r]);
+        if (cloud.valid(int(pixel(gu, gv))))
+          normal_at(gu, gv, top[gu - r], top[gu + r], bottom[gu - r], bottom[gu + r]);
       continue;
     }
     // Depth-dependent window: the ring rows of every radius this grid row may use, looked up once.

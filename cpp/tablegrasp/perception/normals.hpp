@@ -49,7 +49,7 @@ class NormalEstimator {
   // (width + 1) x (height + 1) image. Reused across frames.
   std::vector<Cell, Eigen::aligned_allocator<Cell>> ring_;
   std::vector<Cell, Eigen::aligned_allocator<Cell>> tangents_;  // one row of tangents
-  std::vector<const Cell*> window_top_, window_bottom_;          // ring rows per window radius
+  std::vector<const Cell*> window_top_, window_bottom_;         // ring rows per window radius
 };
 
 }  // namespace tablegrasp::perception

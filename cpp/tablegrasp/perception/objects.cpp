@@ -16,13 +16,16 @@ constexpr std::uint8_t kCore = 1, kFringe = 2, kOpen = 3;
 void ObjectParams::visit(ParamVisitor& v) {
   v.field("min_height_m", min_height_m, "least height above the plane (3 x 3 smoothed) of an object point");
   v.field("max_height_m", max_height_m, "most height above the plane of an object point");
-  v.field("hull_margin_m", hull_margin_m, "shrink the plane's convex hull by this before the inside test (shelf walls)");
+  v.field("hull_margin_m", hull_margin_m,
+          "shrink the plane's convex hull by this before the inside test (shelf walls)");
   v.field("hull_extension_m", hull_extension_m,
           "points this far beyond the shrunk hull join objects that are partly inside it (occluded table corners)");
   v.field("min_inside_fraction", min_inside_fraction,
-          "an object has at least this share of its points inside the shrunk hull or beyond its open edges (image border, hidden corner)");
+          "an object has at least this share of its points inside the shrunk hull or beyond its open edges (image "
+          "border, hidden corner)");
   v.field("cluster_tolerance_m", cluster_tolerance_m, "points closer than this (plus the depth term) are one object");
-  v.field("cluster_tolerance_per_m2", cluster_tolerance_per_m2, "depth term of the tolerance: this times depth squared");
+  v.field("cluster_tolerance_per_m2", cluster_tolerance_per_m2,
+          "depth term of the tolerance: this times depth squared");
   v.field("cluster_tolerance_per_px", cluster_tolerance_per_px,
           "resolution term of the tolerance: this times the pixel footprint (depth / focal) per pixel apart");
   v.field("cluster_window_px", cluster_window_px, "image neighbours up to this many pixels away are compared");
@@ -95,9 +98,12 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
       const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
       const Vec2d xy = foot.head<2>();
-      if (core_region.contains(xy)) mask_[i] = kCore;
-      else if (outer_region.contains(xy)) mask_[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
-      else continue;
+      if (core_region.contains(xy))
+        mask_[i] = kCore;
+      else if (outer_region.contains(xy))
+        mask_[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
+      else
+        continue;
       ++num_candidates;
     }
 
@@ -153,8 +159,8 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
           cluster_of_[i - W] == int(c) && cluster_of_[i + W] == int(c))
         continue;
       const float z = cloud.depth_m[i];
-      const float limit = float(params_.fragment_merge_factor *
-                                (tolerance.base_m + tolerance.per_m2 * z * z + tolerance.per_pixel * z / tolerance.focal_px));
+      const float limit = float(params_.fragment_merge_factor * (tolerance.base_m + tolerance.per_m2 * z * z +
+                                                                 tolerance.per_pixel * z / tolerance.focal_px));
       const int reach = std::clamp(int(std::ceil(kReach_m * tolerance.focal_px / z)), kMinReach, kMaxReach);
       for (int dv = std::max(-reach, -v); dv <= reach && v + dv < H && target < 0; ++dv)
         for (int du = std::max(-reach, -u); du <= reach && u + du < W; ++du) {
@@ -238,10 +244,11 @@ void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, 
 // object is one: about as wide as high, the points within a few millimetres of the sphere, and
 // the sphere resting on the plane. Centre and radius, or nothing.
 std::optional<Eigen::Vector4d> ObjectExtractor::fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
-                                                                    const ObjectSegment& object) {
+                                                                   const ObjectSegment& object) {
   const Vec3d& e = object.extent_m;
   const double width = std::max(e.x(), e.y());
-  if (object.pixels.size() < 30 || e.z() < 0.7 * width || e.z() > 1.3 * width || e.y() < 0.6 * e.x()) return std::nullopt;
+  if (object.pixels.size() < 30 || e.z() < 0.7 * width || e.z() > 1.3 * width || e.y() < 0.6 * e.x())
+    return std::nullopt;
   Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
   Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
   for (int i : object.pixels) {
@@ -263,7 +270,8 @@ std::optional<Eigen::Vector4d> ObjectExtractor::fit_resting_sphere(const Organiz
   const double rms = std::sqrt(residual2 / double(object.pixels.size()));
   const Vec3d c = object.centroid + centre;
   const bool resting = std::abs(plane.signed_distance(c) - radius) < 0.25 * radius;
-  if (rms > std::max(0.003, 0.08 * radius) || !resting || radius < 0.35 * width || radius > 0.8 * width) return std::nullopt;
+  if (rms > std::max(0.003, 0.08 * radius) || !resting || radius < 0.35 * width || radius > 0.8 * width)
+    return std::nullopt;
   Eigen::Vector4d ball;
   ball << c, radius;
   return ball;

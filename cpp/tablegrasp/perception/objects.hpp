@@ -13,11 +13,12 @@
 namespace tablegrasp::perception {
 
 struct ObjectParams {
-  double min_height_m = 0.006;         // least height above the plane (after 3 x 3 smoothing) of an object point
-  double max_height_m = 0.6;           // most height above the plane of an object point
-  double hull_margin_m = 0.01;         // shrink the plane's hull by this (clears shelf walls)
-  double hull_extension_m = 0.06;      // beyond the shrunk hull, points may still join objects...
-  double min_inside_fraction = 0.25;   // ...that have at least this share of their points inside it (or beyond open edges)
+  double min_height_m = 0.006;     // least height above the plane (after 3 x 3 smoothing) of an object point
+  double max_height_m = 0.6;       // most height above the plane of an object point
+  double hull_margin_m = 0.01;     // shrink the plane's hull by this (clears shelf walls)
+  double hull_extension_m = 0.06;  // beyond the shrunk hull, points may still join objects...
+  double min_inside_fraction =
+      0.25;  // ...that have at least this share of their points inside it (or beyond open edges)
   double cluster_tolerance_m = 0.006;       // points closer than this, plus...
   double cluster_tolerance_per_m2 = 0.003;  // ...this times depth squared, plus...
   double cluster_tolerance_per_px = 1.5;    // ...this many pixel footprints per pixel apart, are one object
@@ -31,14 +32,14 @@ struct ObjectParams {
 };
 
 struct ObjectSegment {
-  int id = 0;                                 // 1..N, its value in the label image
-  std::vector<int> pixels;                    // row-major pixel indices
-  Vec3d centroid = Vec3d::Zero();             // mean of the points, base frame
-  double height_m = 0.0;                      // top of the object above the plane
-  Vec3d major_axis = Vec3d::UnitX();          // principal axes of the points projected on the plane
+  int id = 0;                         // 1..N, its value in the label image
+  std::vector<int> pixels;            // row-major pixel indices
+  Vec3d centroid = Vec3d::Zero();     // mean of the points, base frame
+  double height_m = 0.0;              // top of the object above the plane
+  Vec3d major_axis = Vec3d::UnitX();  // principal axes of the points projected on the plane
   Vec3d minor_axis = Vec3d::UnitY();
-  Vec3d extent_m = Vec3d::Zero();             // box size along major, minor, up
-  Pose box_pose = Pose::Identity();           // box centre; x major, y minor, z the plane normal
+  Vec3d extent_m = Vec3d::Zero();    // box size along major, minor, up
+  Pose box_pose = Pose::Identity();  // box centre; x major, y minor, z the plane normal
 };
 
 class ObjectExtractor {

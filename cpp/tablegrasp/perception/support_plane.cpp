@@ -7,7 +7,7 @@
 namespace tablegrasp::perception {
 
 namespace {
-constexpr int kCell = 4;                  // pixels per side of the cells of the hull's region search
+constexpr int kCell = 4;                    // pixels per side of the cells of the hull's region search
 constexpr double kHullTolerance_m = 0.004;  // hull vertices this close to their neighbours' line go
 constexpr int kBorderSearch_px = 40;        // how far from a boundary pixel (at 640 wide) the image border and
                                             // the surface's end are looked for
@@ -27,8 +27,14 @@ class RegionBoundary {
   RegionBoundary(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const std::vector<float>& height,
                  const std::vector<int>& cell_region, int cells_wide, int region, const Plane& plane,
                  double inlier_distance_m)
-      : cloud_(cloud), mask_(mask), height_(height), cell_region_(cell_region), cells_wide_(cells_wide),
-        region_(region), plane_(plane), threshold_(float(inlier_distance_m)),
+      : cloud_(cloud),
+        mask_(mask),
+        height_(height),
+        cell_region_(cell_region),
+        cells_wide_(cells_wide),
+        region_(region),
+        plane_(plane),
+        threshold_(float(inlier_distance_m)),
         search_px_(std::max(kMinBorderSearch_px, kBorderSearch_px * cloud.width / 640)) {}
 
   // A horizontal inlier (mask 2) of the region.
@@ -90,10 +96,13 @@ class RegionBoundary {
 };
 
 void SupportPlaneParams::visit(ParamVisitor& v) {
-  v.field("max_tilt_deg", max_tilt_deg, "horizontal points: normal within this angle of +z; also bounds the plane's tilt");
+  v.field("max_tilt_deg", max_tilt_deg,
+          "horizontal points: normal within this angle of +z; also bounds the plane's tilt");
   v.field("max_height_m", max_height_m, "search space: ignore points higher than this");
-  v.field("min_height_m", min_height_m, "search space: ignore points lower than this (the floor; only with a known camera pose)");
-  v.field("max_distance_m", max_distance_m, "search space: ignore points farther than this horizontally from the robot");
+  v.field("min_height_m", min_height_m,
+          "search space: ignore points lower than this (the floor; only with a known camera pose)");
+  v.field("max_distance_m", max_distance_m,
+          "search space: ignore points farther than this horizontally from the robot");
   v.field("inlier_distance_m", inlier_distance_m, "points within this distance of the plane are on it");
   v.field("max_iterations", max_iterations, "RANSAC hypotheses");
   v.field("score_sample_points", score_sample_points, "horizontal points each hypothesis is scored on");
@@ -322,12 +331,14 @@ void SupportPlaneFinder::collect_column_ends(const OrganizedCloud& cloud, const 
     if (top_cell_[cx] < 0) continue;
     for (int v = top_cell_[cx] * kCell; v < H; ++v)
       if (boundary.in_region(u, v)) {
-        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, -1)) edge_support_.push_back(boundary.on_plane(u, v));
+        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, -1))
+          edge_support_.push_back(boundary.on_plane(u, v));
         break;
       }
     for (int v = std::min(H, (bottom_cell_[cx] + 1) * kCell) - 1; v >= 0; --v)
       if (boundary.in_region(u, v)) {
-        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, 1)) edge_support_.push_back(boundary.on_plane(u, v));
+        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, 1))
+          edge_support_.push_back(boundary.on_plane(u, v));
         break;
       }
   }
@@ -356,7 +367,8 @@ void SupportPlaneFinder::classify_hull_edges(SupportPlane& out) {
     for (const Vec2d& b : edge_support_) {
       const Vec2d r = b - a;
       const double t = r.dot(direction);
-      if (t > kEdgeMiddleStart * length && t < kEdgeMiddleEnd * length && std::abs(direction.x() * r.y() - direction.y() * r.x()) < kEdgeSupport_m) {
+      if (t > kEdgeMiddleStart * length && t < kEdgeMiddleEnd * length &&
+          std::abs(direction.x() * r.y() - direction.y() * r.x()) < kEdgeSupport_m) {
         supported = true;
         break;
       }

@@ -32,17 +32,17 @@ struct SupportPlaneParams {
 
 struct SupportPlane {
   bool found = false;
-  std::string reason;                // why not found
-  Plane plane;                       // base frame, normal up
-  double height_m = 0.0;             // height of the plane under the plane's inlier centroid
-  std::vector<Vec2d> hull;           // convex hull in base x/y (counter-clockwise)
+  std::string reason;       // why not found
+  Plane plane;              // base frame, normal up
+  double height_m = 0.0;    // height of the plane under the plane's inlier centroid
+  std::vector<Vec2d> hull;  // convex hull in base x/y (counter-clockwise)
   // Per hull edge (hull[i] to hull[i + 1]): 1 where the surface was not seen to end: the image
   // border cuts it, or the edge is a chord across a part hidden behind an object. It may go on
   // beyond such an edge, unseen.
   std::vector<std::uint8_t> hull_edge_open;
-  int num_inliers = 0;               // all points within inlier distance
-  int num_horizontal = 0;            // horizontal points in the search space (RANSAC candidates)
-  int ransac_inliers = 0;            // horizontal points on the best hypothesis
+  int num_inliers = 0;     // all points within inlier distance
+  int num_horizontal = 0;  // horizontal points in the search space (RANSAC candidates)
+  int ransac_inliers = 0;  // horizontal points on the best hypothesis
 };
 
 class SupportPlaneFinder {
@@ -75,12 +75,12 @@ class SupportPlaneFinder {
   void classify_hull_edges(SupportPlane& out);
 
   SupportPlaneParams params_;
-  std::vector<int> candidates_, sample_;      // reused per frame
+  std::vector<int> candidates_, sample_;                      // reused per frame
   std::vector<int> cell_parent_, cell_count_, region_count_;  // union-find over the coarse inlier grid
   std::vector<Vec2d> hull_points_;
   std::vector<std::uint8_t> hull_sides_, vertex_sides_;  // image borders a hull point's pixel is at
-  std::vector<Vec2d> edge_support_;                    // region boundary points away from the image border
-  std::vector<int> top_cell_, bottom_cell_;            // per cell column: first and last cell row of the region
+  std::vector<Vec2d> edge_support_;                      // region boundary points away from the image border
+  std::vector<int> top_cell_, bottom_cell_;              // per cell column: first and last cell row of the region
 };
 
 // Camera pose estimated from a plane seen in the camera frame: base z along the plane normal,

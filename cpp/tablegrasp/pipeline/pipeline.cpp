@@ -10,7 +10,8 @@ namespace tablegrasp {
 
 void PipelineParams::visit(ParamVisitor& v) {
   v.section("normals", "integral-image normals", [this](ParamVisitor& s) { normals.visit(s); });
-  v.section("support_plane", "search space and RANSAC support plane", [this](ParamVisitor& s) { support_plane.visit(s); });
+  v.section("support_plane", "search space and RANSAC support plane",
+            [this](ParamVisitor& s) { support_plane.visit(s); });
   v.section("objects", "object candidates, clustering and shape", [this](ParamVisitor& s) { objects.visit(s); });
   v.field("max_up_angle_deg", max_up_angle_deg,
           "unknown camera pose: the support plane's normal is within this angle of the image's up direction");
@@ -148,7 +149,8 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
   r.timing.plane_ms = stage.elapsed_ms();
 
   stage.restart();
-  object_extractor_.extract(cloud_, r.plane, height_, params_.support_plane.max_distance_m, focal_px, r.objects, r.labels, r.num_candidates);
+  object_extractor_.extract(cloud_, r.plane, height_, params_.support_plane.max_distance_m, focal_px, r.objects,
+                            r.labels, r.num_candidates);
   r.timing.objects_ms = stage.elapsed_ms();
   r.timing.total_ms = total.elapsed_ms();
 }

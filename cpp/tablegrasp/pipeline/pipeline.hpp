@@ -35,14 +35,14 @@ struct StageTimings {
 struct SegmentationResult {
   perception::SupportPlane plane;
   std::vector<perception::ObjectSegment> objects;
-  std::vector<std::uint16_t> labels;        // per pixel: 0 none, i object i
-  std::vector<std::uint8_t> plane_mask;     // per pixel: 1 on the support plane
-  Pose T_base_camera = Pose::Identity();    // as given, or estimated
-  bool pose_estimated = false;              // true when the camera pose was estimated from the scene
-  std::string pose_reason;                  // why the pose could not be estimated, when it could not
+  std::vector<std::uint16_t> labels;      // per pixel: 0 none, i object i
+  std::vector<std::uint8_t> plane_mask;   // per pixel: 1 on the support plane
+  Pose T_base_camera = Pose::Identity();  // as given, or estimated
+  bool pose_estimated = false;            // true when the camera pose was estimated from the scene
+  std::string pose_reason;                // why the pose could not be estimated, when it could not
   int width = 0, height = 0;
-  int num_valid = 0;                        // valid depth pixels
-  int num_candidates = 0;                   // object candidate points before clustering
+  int num_valid = 0;       // valid depth pixels
+  int num_candidates = 0;  // object candidate points before clustering
   StageTimings timing;
 };
 
@@ -55,8 +55,8 @@ class Pipeline {
   // off (median beyond 0.1 .. 20 m) that the depth scale must be wrong.
   const SegmentationResult& segment(const DepthImage& depth, const Camera& camera);
   // Segments an organized cloud given in the camera frame (a PCD), with a pose or without one.
-  const SegmentationResult& segment_cloud(const OrganizedCloud& cloud_in_camera, const std::optional<Pose>& T_base_camera,
-                                          double focal_px);
+  const SegmentationResult& segment_cloud(const OrganizedCloud& cloud_in_camera,
+                                          const std::optional<Pose>& T_base_camera, double focal_px);
 
   const OrganizedCloud& cloud() const { return cloud_; }  // the last frame's cloud, base frame
   const std::vector<Vec3f>& normals() const { return normals_; }

@@ -24,7 +24,8 @@ void SceneParams::visit(ParamVisitor& v) {
   v.field("min_gap_m", min_gap_m, "tabletop family: least gap between object footprints");
   v.field("clutter_min_gap_m", clutter_min_gap_m, "clutter family: least gap between neighbours");
   v.field("clutter_max_gap_m", clutter_max_gap_m, "clutter family: largest gap between neighbours");
-  v.field("robot_at_table", robot_at_table, "table families: the robot stands at the table (head 0.6-0.8 m above it), objects within arm's reach");
+  v.field("robot_at_table", robot_at_table,
+          "table families: the robot stands at the table (head 0.6-0.8 m above it), objects within arm's reach");
 }
 
 void SceneParams::validate() const {
@@ -48,14 +49,13 @@ void SceneParams::validate() const {
 
 namespace {
 
-const std::vector<std::string> kFamilyNames = {"single", "tabletop", "clutter", "shelf",
+const std::vector<std::string> kFamilyNames = {"single",    "tabletop",    "clutter",  "shelf",
                                                "far_table", "empty_table", "no_table", "article"};
 const std::vector<std::string> kArticleObjects = {"banana", "filter_box", "tea_box", "cup",
-                                                  "glue", "bowl", "cloth", "pen"};
+                                                  "glue",   "bowl",       "cloth",   "pen"};
 const std::vector<std::string> kRandomObjects = {"box", "cylinder", "sphere", "banana", "filter_box", "tea_box",
-                                                 "cup", "glue", "bowl", "cloth", "pen"};
+                                                 "cup", "glue",     "bowl",   "cloth",  "pen"};
 const std::vector<std::string> kShelfObjects = {"tea_box", "cup", "bowl", "pen"};
-
 
 }  // namespace
 
@@ -178,8 +178,8 @@ class Generator {
   void add_floor() { scene_.environment.push_back(Shape::box(translation(0, 0, -0.01), Vec3d(30, 30, 0.01), 0)); }
 
   void add_wall(double distance, double yaw) {
-    scene_.environment.push_back(
-        Shape::box(planar_pose(distance * std::cos(yaw), distance * std::sin(yaw), 1.0, yaw), Vec3d(0.02, 4.0, 1.0), 0));
+    scene_.environment.push_back(Shape::box(planar_pose(distance * std::cos(yaw), distance * std::sin(yaw), 1.0, yaw),
+                                            Vec3d(0.02, 4.0, 1.0), 0));
   }
 
   // A board as a box of some thickness, its top face labelled as support surface.
@@ -206,13 +206,15 @@ class Generator {
     const bool at_table = !far && (article || params_.robot_at_table);
     const double close_edge = article ? uniform(0.25, 0.35) : uniform(0.15, 0.3);
     if (at_table) camera_height = height + uniform(0.6, 0.8);
-    const double pitch = far        ? deg_to_rad(params_.min_pitch_deg)
-                         : at_table ? look_at_pitch(camera_height - height, close_edge + (article ? 0.2 : uniform(0.2, 0.3)))
-                                    : pitch_for(camera_height - height);
+    const double pitch = far ? deg_to_rad(params_.min_pitch_deg)
+                         : at_table
+                             ? look_at_pitch(camera_height - height, close_edge + (article ? 0.2 : uniform(0.2, 0.3)))
+                             : pitch_for(camera_height - height);
     place_camera(camera_height, pitch);
-    const double near_edge = far        ? uniform(2.3, 2.6)
-                             : at_table ? close_edge
-                                        : std::max(0.3, (camera_height - height) / std::tan(pitch) - depth * uniform(0.3, 0.6));
+    const double near_edge =
+        far        ? uniform(2.3, 2.6)
+        : at_table ? close_edge
+                   : std::max(0.3, (camera_height - height) / std::tan(pitch) - depth * uniform(0.3, 0.6));
     const double yaw = uniform(-0.17, 0.17);
     const Vec2d centre = Eigen::Rotation2Dd(camera_yaw_) * Vec2d(near_edge + depth / 2, uniform(-0.15, 0.15));
     table_.T_base_surface = planar_pose(centre.x(), centre.y(), height, camera_yaw_ + yaw);
@@ -250,8 +252,9 @@ class Generator {
     // Side walls and the back wall, 0.4 m tall, standing on the board's edges.
     const double wall_h = 0.4, t = 0.01;
     for (int side : {-1, 1})
-      scene_.environment.push_back(Shape::box(table_.T_base_surface * translation(0, side * (width / 2 + t), wall_h / 2 - 0.02),
-                                              Vec3d(depth / 2, t, wall_h / 2 + 0.02), 0));
+      scene_.environment.push_back(
+          Shape::box(table_.T_base_surface * translation(0, side * (width / 2 + t), wall_h / 2 - 0.02),
+                     Vec3d(depth / 2, t, wall_h / 2 + 0.02), 0));
     scene_.environment.push_back(Shape::box(table_.T_base_surface * translation(depth / 2 + t, 0, wall_h / 2 - 0.02),
                                             Vec3d(t, width / 2 + 2 * t, wall_h / 2 + 0.02), 0));
     // Legs down to the floor under the board.
@@ -395,8 +398,7 @@ class Generator {
 
   void populate_table() {
     switch (family_) {
-      case Family::kEmptyTable:
-        return;
+      case Family::kEmptyTable: return;
       case Family::kArticle: {
         const std::string& type = kArticleObjects[(scene_.index / 12) % kArticleObjects.size()];
         const double yaw = deg_to_rad(30.0 * (scene_.index % 12));
@@ -404,8 +406,10 @@ class Generator {
         // In front of the robot, a little to the right (the right arm's side), 0.2 m into the table.
         const Vec3d nominal = table_.T_base_surface * Vec3d(-table_.depth_m / 2 + 0.2, 0, 0);
         const Vec2d xy(nominal.x(), std::clamp(-0.1, -table_.width_m / 2 + 0.15, table_.width_m / 2 - 0.15));
-        if (fits(o, xy, 0.0)) place(o, xy.x(), xy.y(), yaw);
-        else place_randomly(o, 0.0, yaw);
+        if (fits(o, xy, 0.0))
+          place(o, xy.x(), xy.y(), yaw);
+        else
+          place_randomly(o, 0.0, yaw);
         return;
       }
       case Family::kClutter: {

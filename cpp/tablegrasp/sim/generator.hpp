@@ -32,17 +32,17 @@ const std::vector<std::string>& article_object_types();
 struct SceneParams {
   int image_width_px = 640;
   int image_height_px = 480;
-  double focal_px_at_640 = 525;      // fx = fy, scaled with the image width
+  double focal_px_at_640 = 525;  // fx = fy, scaled with the image width
   double min_camera_height_m = 1.2;
   double max_camera_height_m = 1.6;
-  double min_pitch_deg = 30;         // camera pitched down
+  double min_pitch_deg = 30;  // camera pitched down
   double max_pitch_deg = 60;
-  int max_objects = 10;              // tabletop family: 1..max_objects
-  double min_gap_m = 0.05;           // tabletop family: gap between object footprints
+  int max_objects = 10;     // tabletop family: 1..max_objects
+  double min_gap_m = 0.05;  // tabletop family: gap between object footprints
   double clutter_min_gap_m = 0.02;
   double clutter_max_gap_m = 0.05;
-  bool robot_at_table = false;       // table families: the robot stands at the table, its head 0.6-0.8 m
-                                     // above it, the objects within arm's reach (article and shelf always)
+  bool robot_at_table = false;  // table families: the robot stands at the table, its head 0.6-0.8 m
+                                // above it, the objects within arm's reach (article and shelf always)
 
   void visit(ParamVisitor& v);
   void validate() const;

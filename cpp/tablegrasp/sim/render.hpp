@@ -10,18 +10,18 @@
 namespace tablegrasp::sim {
 
 struct SensorParams {
-  bool noise_free = false;           // exact geometry: no noise, quantization, dropouts, shadows, grazing loss
-  double min_range_m = 0.5;          // nearer depth is invalid
-  double max_range_m = 4.5;          // farther depth is invalid
-  double noise_base_m = 0.0012;      // axial sigma(z) = base + quadratic (z - noise_offset)^2 (Nguyen et al. 2012)
+  bool noise_free = false;       // exact geometry: no noise, quantization, dropouts, shadows, grazing loss
+  double min_range_m = 0.5;      // nearer depth is invalid
+  double max_range_m = 4.5;      // farther depth is invalid
+  double noise_base_m = 0.0012;  // axial sigma(z) = base + quadratic (z - noise_offset)^2 (Nguyen et al. 2012)
   double noise_quadratic_per_m = 0.0019;
   double noise_offset_m = 0.4;
-  double baseline_m = 0.075;         // projector to IR camera, along the camera x axis
-  double disparity_focal_px = 525;   // focal length at which disparity is quantized (native resolution)
-  int disparity_subpixel = 8;        // disparity steps per pixel
-  double dropout_fraction = 0.005;   // share of pixels lost at random
-  double grazing_start_deg = 80;     // incidence angle where pixels start to drop out...
-  double grazing_end_deg = 88;       // ...and where all are lost
+  double baseline_m = 0.075;        // projector to IR camera, along the camera x axis
+  double disparity_focal_px = 525;  // focal length at which disparity is quantized (native resolution)
+  int disparity_subpixel = 8;       // disparity steps per pixel
+  double dropout_fraction = 0.005;  // share of pixels lost at random
+  double grazing_start_deg = 80;    // incidence angle where pixels start to drop out...
+  double grazing_end_deg = 88;      // ...and where all are lost
 
   void visit(ParamVisitor& v);
   void validate() const;

@@ -28,18 +28,18 @@ struct ObjectTruth {
 };
 
 struct SupportTruth {
-  bool present = false;             // false: no horizontal support surface at all besides the floor
-  std::string kind;                 // "table", "shelf", "floor"
-  double height_m = 0.0;            // plane z = height_m in the base frame (normal +z)
-  std::vector<Vec2d> outline;       // the surface polygon in base x/y, counter-clockwise
+  bool present = false;        // false: no horizontal support surface at all besides the floor
+  std::string kind;            // "table", "shelf", "floor"
+  double height_m = 0.0;       // plane z = height_m in the base frame (normal +z)
+  std::vector<Vec2d> outline;  // the surface polygon in base x/y, counter-clockwise
 };
 
 struct Scene {
   std::string family;
   std::uint64_t seed = 0;
   int index = 0;
-  Camera camera;                    // with T_base_camera
-  std::vector<Shape> environment;   // floor, walls, table, shelf (labels 0 or 1)
+  Camera camera;                   // with T_base_camera
+  std::vector<Shape> environment;  // floor, walls, table, shelf (labels 0 or 1)
   std::vector<ObjectTruth> objects;
   SupportTruth support;
 };

@@ -74,7 +74,8 @@ Vec2d hand_move_step(const Scene& world, const ObjectTruth& moved, double shift_
     }
     for (const ObjectTruth& other : world.objects)
       if (other.label != moved.label)
-        least = std::min(least, (other.pose.translation().head<2>() - xy).norm() - r - other.footprint_radius() - kMinGap);
+        least =
+            std::min(least, (other.pose.translation().head<2>() - xy).norm() - r - other.footprint_radius() - kMinGap);
     return least;
   };
   const Vec2d towards = centre - from;
@@ -115,16 +116,16 @@ std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const ScenePara
     f.time_s = k * params.frame_period_s;
     const double phase = 2 * kPi * f.time_s / period;
     // A smooth loop: back and forth, sideways, turning left and right (objects leave the view).
-    f.T_world_base = planar(-params.drive_amplitude_m * (1 - std::cos(phase)), params.sidestep_amplitude_m * std::sin(phase),
-                            turn * std::sin(2 * phase));
+    f.T_world_base = planar(-params.drive_amplitude_m * (1 - std::cos(phase)),
+                            params.sidestep_amplitude_m * std::sin(phase), turn * std::sin(2 * phase));
     if (k > 0) {
       const Pose true_step = previous_true.inverse() * f.T_world_base;
       const Vec3d t = true_step.translation() * (1 + params.odometry_scale_error);
-      const double yaw = std::atan2(true_step.linear()(1, 0), true_step.linear()(0, 0)) * (1 + params.odometry_scale_error);
+      const double yaw =
+          std::atan2(true_step.linear()(1, 0), true_step.linear()(0, 0)) * (1 + params.odometry_scale_error);
       const double noise_deg = params.odometry_noise_deg * gaussian(rng);
       f.odometry_T_prev_curr = planar(t.x() + params.odometry_noise_m * gaussian(rng),
-                                      t.y() + params.odometry_noise_m * gaussian(rng),
-                                      yaw + deg_to_rad(noise_deg));
+                                      t.y() + params.odometry_noise_m * gaussian(rng), yaw + deg_to_rad(noise_deg));
     } else {
       f.odometry_T_prev_curr = Pose::Identity();
     }

@@ -13,26 +13,26 @@ namespace tablegrasp::sim {
 struct SequenceParams {
   int frames = 100;
   double frame_period_s = 0.1;
-  double drive_amplitude_m = 0.15;      // back and forth along x
-  double sidestep_amplitude_m = 0.15;   // along y
-  double turn_amplitude_deg = 20;       // yaw swing
-  double odometry_noise_m = 0.002;      // per frame, each axis
-  double odometry_noise_deg = 0.2;      // per frame, heading
-  double odometry_scale_error = 0.01;   // drift: odometry overestimates travel by this fraction
-  double moved_object_shift_m = 0.12;   // one object is moved this far by hand mid-sequence (0: none)
-  bool blank_frame = true;              // one frame without any depth
+  double drive_amplitude_m = 0.15;     // back and forth along x
+  double sidestep_amplitude_m = 0.15;  // along y
+  double turn_amplitude_deg = 20;      // yaw swing
+  double odometry_noise_m = 0.002;     // per frame, each axis
+  double odometry_noise_deg = 0.2;     // per frame, heading
+  double odometry_scale_error = 0.01;  // drift: odometry overestimates travel by this fraction
+  double moved_object_shift_m = 0.12;  // one object is moved this far by hand mid-sequence (0: none)
+  bool blank_frame = true;             // one frame without any depth
 
   void visit(ParamVisitor& v);
   void validate() const;
 };
 
 struct SequenceFrame {
-  Scene scene;                   // in this frame's base frame; objects keep their label across frames
-  Pose T_world_base;             // true robot pose (world = the base frame of frame 0)
-  Pose odometry_T_prev_curr;     // measured base motion since the previous frame (identity at 0)
+  Scene scene;                // in this frame's base frame; objects keep their label across frames
+  Pose T_world_base;          // true robot pose (world = the base frame of frame 0)
+  Pose odometry_T_prev_curr;  // measured base motion since the previous frame (identity at 0)
   double time_s = 0;
-  bool blank = false;            // the sensor returned nothing
-  int moved_label = -1;          // label of the object moved by hand before this frame, or -1
+  bool blank = false;    // the sensor returned nothing
+  int moved_label = -1;  // label of the object moved by hand before this frame, or -1
 };
 
 // Everything `tablegrasp synth` reads from its parameters.
@@ -44,6 +44,7 @@ struct SynthParams {
   void validate() const;
 };
 
-std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const SceneParams& scene, const SequenceParams& params);
+std::vector<SequenceFrame> generate_sequence(std::uint64_t seed, const SceneParams& scene,
+                                             const SequenceParams& params);
 
 }  // namespace tablegrasp::sim

@@ -143,17 +143,13 @@ bool Shape::intersect(const Vec3d& origin, const Vec3d& direction, double t_min,
   Crossing c{t_min, t_max};
   const Vec3d& s = size;
   switch (kind) {
-    case ShapeKind::kBox:
-      box_crossing(o, d, s, c);
-      break;
+    case ShapeKind::kBox: box_crossing(o, d, s, c); break;
     case ShapeKind::kCylinder:
       cylinder_side(o, d, s.x(), s.z(), c);
       for (double z0 : {-s.z(), s.z()})
         z_plane(o, d, z0, c, [&](const Vec3d& p) { return p.x() * p.x() + p.y() * p.y() <= s.x() * s.x(); });
       break;
-    case ShapeKind::kSphere:
-      sphere_roots(o, d, s.x(), c, [](const Vec3d&) { return true; });
-      break;
+    case ShapeKind::kSphere: sphere_roots(o, d, s.x(), c, [](const Vec3d&) { return true; }); break;
     case ShapeKind::kCapsule:
       cylinder_side(o, d, s.x(), s.z(), c);
       for (double z0 : {-s.z(), s.z()}) {

@@ -47,8 +47,10 @@ std::vector<int> solve_assignment(const std::vector<double>& cost, int rows, int
         if (min_to[j] < delta) delta = min_to[j], j1 = j;
       }
       for (int j = 0; j <= n; ++j) {
-        if (used[j]) u[match[j]] += delta, v[j] -= delta;
-        else min_to[j] -= delta;
+        if (used[j])
+          u[match[j]] += delta, v[j] -= delta;
+        else
+          min_to[j] -= delta;
       }
       j0 = j1;
     } while (match[j0] != 0);

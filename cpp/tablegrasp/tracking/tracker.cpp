@@ -14,21 +14,26 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 void TrackerParams::visit(ParamVisitor& v) {
   v.field("acceleration_noise_m_per_s2", acceleration_noise_m_per_s2, "white-noise acceleration of the objects");
   v.field("measurement_noise_m", measurement_noise_m, "position noise of a detection");
-  v.field("measurement_noise_per_extent", measurement_noise_per_extent, "extra position noise per metre of the detection's largest extent");
+  v.field("measurement_noise_per_extent", measurement_noise_per_extent,
+          "extra position noise per metre of the detection's largest extent");
   v.field("initial_speed_sigma_m_per_s", initial_speed_sigma_m_per_s, "velocity uncertainty of a new track");
   v.field("odometry_translation_noise_m", odometry_translation_noise_m, "odometry position noise per frame");
   v.field("odometry_rotation_noise_deg", odometry_rotation_noise_deg, "odometry heading noise per frame");
   v.field("gate_chi2", gate_chi2, "squared Mahalanobis distance beyond which a detection never joins a track");
-  v.field("max_association_distance_m", max_association_distance_m, "distance beyond which a detection never joins a track");
+  v.field("max_association_distance_m", max_association_distance_m,
+          "distance beyond which a detection never joins a track");
   v.field("extent_weight", extent_weight, "association cost per 5 cm of extent difference");
   v.field("lost_frame_cost", lost_frame_cost, "association cost per frame (up to 10) a track went without a detection");
   v.field("extent_smoothing", extent_smoothing, "weight of a new extent in the track's smoothed extent");
-  v.field("coasting_velocity_decay", coasting_velocity_decay, "a coasting track's velocity shrinks by this factor per frame (objects on tables stop)");
-  v.field("correct_odometry", correct_odometry, "align the established tracks to their detections each frame (static objects as landmarks)");
+  v.field("coasting_velocity_decay", coasting_velocity_decay,
+          "a coasting track's velocity shrinks by this factor per frame (objects on tables stop)");
+  v.field("correct_odometry", correct_odometry,
+          "align the established tracks to their detections each frame (static objects as landmarks)");
   v.field("max_correction_m", max_correction_m, "largest shift of that alignment");
   v.field("max_correction_deg", max_correction_deg, "largest turn of that alignment");
   v.field("confirm_hits", confirm_hits, "hits that confirm a tentative track");
-  v.field("max_tentative_misses", max_tentative_misses, "misses after which a tentative track is dropped (more than this)");
+  v.field("max_tentative_misses", max_tentative_misses,
+          "misses after which a tentative track is dropped (more than this)");
   v.field("max_misses", max_misses, "frames in view a confirmed track coasts without detections before it is dropped");
   v.field("max_unseen_frames", max_unseen_frames, "frames out of the camera's view a track is kept");
   v.field("frame_period_s", frame_period_s, "time step when frames carry no time");
@@ -104,7 +109,8 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
     // Odometry error: a translation error plus a heading error swinging the track around the robot.
     const double lever = rot_noise * t.position.head<2>().norm();
     t.covariance.block<3, 3>(0, 0) +=
-        Mat3d::Identity() * (params_.odometry_translation_noise_m * params_.odometry_translation_noise_m + lever * lever);
+        Mat3d::Identity() *
+        (params_.odometry_translation_noise_m * params_.odometry_translation_noise_m + lever * lever);
   }
 }
 
@@ -150,12 +156,13 @@ bool in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d& p_bas
 }
 
 // The whole box in the image: its centre and its eight corners (x along the major axis, at `yaw`).
-bool wholly_in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d& centre, const Vec3d& extent, double yaw) {
+bool wholly_in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d& centre, const Vec3d& extent,
+                    double yaw) {
   if (!in_view(camera, T_camera_base, centre)) return false;
   const Vec3d major(std::cos(yaw), std::sin(yaw), 0), minor(-major.y(), major.x(), 0);
   for (int c = 0; c < 8; ++c) {
-    const Vec3d corner = centre + (c & 1 ? 0.5 : -0.5) * extent.x() * major + (c & 2 ? 0.5 : -0.5) * extent.y() * minor +
-                         Vec3d(0, 0, (c & 4 ? 0.5 : -0.5) * extent.z());
+    const Vec3d corner = centre + (c & 1 ? 0.5 : -0.5) * extent.x() * major +
+                         (c & 2 ? 0.5 : -0.5) * extent.y() * minor + Vec3d(0, 0, (c & 4 ? 0.5 : -0.5) * extent.z());
     if (!in_view(camera, T_camera_base, corner)) return false;
   }
   return true;
@@ -168,14 +175,13 @@ bool piece_of(const Track& t, const Detection& d) {
   const double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
   const double along = c * offset.x() + s * offset.y(), across = -s * offset.x() + c * offset.y();
   const double turn = d.yaw_rad - t.yaw_rad;
-  const double half_length = 0.5 * (std::abs(std::cos(turn)) * d.extent_m.x() + std::abs(std::sin(turn)) * d.extent_m.y());
+  const double half_length =
+      0.5 * (std::abs(std::cos(turn)) * d.extent_m.x() + std::abs(std::sin(turn)) * d.extent_m.y());
   return std::abs(across) <= t.extent_m.y() / 2 && std::abs(along) <= t.extent_m.x() / 2 + half_length;
 }
 
 // The major axis is a line: the heading difference folded into [-pi/2, pi/2).
-double axis_difference(double to, double from) {
-  return std::remainder(to - from, kPi);
-}
+double axis_difference(double to, double from) { return std::remainder(to - from, kPi); }
 
 // Position noise of a detection: larger for larger objects, whose visible part shifts with the view.
 double measurement_sigma(const TrackerParams& p, const Detection& d) {
@@ -309,15 +315,17 @@ void Tracker::association_costs(const std::vector<Detection>& detections) {
 
 // The Kalman update of the matched tracks; the unmatched ones coast (a miss when they were in
 // view and not last seen cut, else unseen).
-void Tracker::correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match, const Camera* view,
-                             const Pose& T_camera_base) {
+void Tracker::correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match,
+                             const Camera* view, const Pose& T_camera_base) {
   detection_used_.assign(detections.size(), 0);
   for (int a = 0; a < int(tracks_.size()); ++a) {
     Track& t = tracks_[a];
     const int b = match[a];
     if (b < 0) {
-      if (view && (t.last_seen_cut || !wholly_in_view(*view, T_camera_base, t.position, t.extent_m, t.yaw_rad))) ++t.unseen;
-      else ++t.misses;
+      if (view && (t.last_seen_cut || !wholly_in_view(*view, T_camera_base, t.position, t.extent_m, t.yaw_rad)))
+        ++t.unseen;
+      else
+        ++t.misses;
       if (t.status == TrackStatus::kConfirmed) t.status = TrackStatus::kCoasting;
       t.velocity *= params_.coasting_velocity_decay;
       continue;
@@ -327,7 +335,8 @@ void Tracker::correct_tracks(const std::vector<Detection>& detections, const std
     const Detection& d = detections[b];
     // H = [I 0]: P H^T is P's first three columns, H P its first three rows.
     const bool cut = t.last_seen_cut = detection_cut_[b];
-    const Eigen::Matrix<double, 6, 3> K = t.covariance.block<6, 3>(0, 0) * innovation_covariance(params_, t, d, cut).inverse();
+    const Eigen::Matrix<double, 6, 3> K =
+        t.covariance.block<6, 3>(0, 0) * innovation_covariance(params_, t, d, cut).inverse();
     Eigen::Matrix<double, 6, 1> x;
     x << t.position, t.velocity;
     x += K * (d.position - t.position);
@@ -372,7 +381,8 @@ void Tracker::start_tracks(const std::vector<Detection>& detections) {
     const double sigma = measurement_sigma(params_, d);
     t.covariance.setZero();
     t.covariance.block<3, 3>(0, 0) = Mat3d::Identity() * sigma * sigma;
-    t.covariance.block<3, 3>(3, 3) = Mat3d::Identity() * params_.initial_speed_sigma_m_per_s * params_.initial_speed_sigma_m_per_s;
+    t.covariance.block<3, 3>(3, 3) =
+        Mat3d::Identity() * params_.initial_speed_sigma_m_per_s * params_.initial_speed_sigma_m_per_s;
     t.detection = int(b);
     t.hits = 1;
     if (params_.confirm_hits <= 1) t.status = TrackStatus::kConfirmed;

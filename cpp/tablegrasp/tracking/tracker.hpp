@@ -14,26 +14,26 @@
 namespace tablegrasp::tracking {
 
 struct TrackerParams {
-  double acceleration_noise_m_per_s2 = 0.2;  // white-noise acceleration of objects (they are pushed, moved by hand)
-  double measurement_noise_m = 0.01;         // position noise of a detection...
-  double measurement_noise_per_extent = 0.1; // ...plus this times its largest extent (the visible part shifts)
-  double initial_speed_sigma_m_per_s = 0.1;  // velocity uncertainty of a new track
+  double acceleration_noise_m_per_s2 = 0.2;     // white-noise acceleration of objects (they are pushed, moved by hand)
+  double measurement_noise_m = 0.01;            // position noise of a detection...
+  double measurement_noise_per_extent = 0.1;    // ...plus this times its largest extent (the visible part shifts)
+  double initial_speed_sigma_m_per_s = 0.1;     // velocity uncertainty of a new track
   double odometry_translation_noise_m = 0.005;  // per frame, added to every track's position
   double odometry_rotation_noise_deg = 0.3;     // per frame, times the track's distance from the robot
-  double gate_chi2 = 16.0;                   // squared Mahalanobis distance beyond which a pair is never made
-  double max_association_distance_m = 0.15;  // ...nor beyond this distance
-  double extent_weight = 0.3;                // cost per 5 cm of extent difference (summed over the axes)
-  double lost_frame_cost = 1.0;              // cost per frame a track went unseen (up to 10): seen tracks come first
-  double extent_smoothing = 0.3;             // weight of a new extent in the smoothed one
-  double coasting_velocity_decay = 0.5;      // a coasting track's velocity shrinks by this factor per frame
-  bool correct_odometry = true;              // align the established tracks to their detections each frame
-  double max_correction_m = 0.05;            // ...by at most this shift...
-  double max_correction_deg = 3.0;           // ...and this turn (larger: the odometry is trusted)
-  int confirm_hits = 1;                      // a new track is confirmed after this many hits (1: at once)
-  int max_tentative_misses = 0;              // a tentative track is dropped after more misses than this
-  int max_misses = 10;                       // a confirmed track coasts up to this many missed frames in view
-  int max_unseen_frames = 600;               // ...and up to this many out of the camera's view
-  double frame_period_s = 0.1;               // time step when the frames carry no time
+  double gate_chi2 = 16.0;                      // squared Mahalanobis distance beyond which a pair is never made
+  double max_association_distance_m = 0.15;     // ...nor beyond this distance
+  double extent_weight = 0.3;                   // cost per 5 cm of extent difference (summed over the axes)
+  double lost_frame_cost = 1.0;                 // cost per frame a track went unseen (up to 10): seen tracks come first
+  double extent_smoothing = 0.3;                // weight of a new extent in the smoothed one
+  double coasting_velocity_decay = 0.5;         // a coasting track's velocity shrinks by this factor per frame
+  bool correct_odometry = true;                 // align the established tracks to their detections each frame
+  double max_correction_m = 0.05;               // ...by at most this shift...
+  double max_correction_deg = 3.0;              // ...and this turn (larger: the odometry is trusted)
+  int confirm_hits = 1;                         // a new track is confirmed after this many hits (1: at once)
+  int max_tentative_misses = 0;                 // a tentative track is dropped after more misses than this
+  int max_misses = 10;                          // a confirmed track coasts up to this many missed frames in view
+  int max_unseen_frames = 600;                  // ...and up to this many out of the camera's view
+  double frame_period_s = 0.1;                  // time step when the frames carry no time
 
   void visit(ParamVisitor& v);
   void validate() const;
@@ -52,7 +52,7 @@ struct Detection {
 Detection detection_of_box(const Pose& box_pose, const Vec3d& extent_m);
 
 struct Track {
-  int id = 0;                      // stable, 1, 2, ... in order of creation
+  int id = 0;  // stable, 1, 2, ... in order of creation
   TrackStatus status = TrackStatus::kTentative;
   Vec3d position = Vec3d::Zero();  // current base frame
   Vec3d velocity = Vec3d::Zero();  // m/s, in the current base frame's axes

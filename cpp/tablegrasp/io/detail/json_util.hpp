@@ -21,7 +21,7 @@ Eigen::Vector4d get_vec4(const json& object, const char* key, const std::string&
 
 json to_json(const Vec3d& v);
 json to_json(const Vec3f& v);
-json pose_to_json(const Pose& T);                  // {"position": [...], "orientation_wxyz": [...]}
+json pose_to_json(const Pose& T);  // {"position": [...], "orientation_wxyz": [...]}
 Pose pose_from_json(const json& object, const std::string& where);
 
 }  // namespace tablegrasp::io::detail
