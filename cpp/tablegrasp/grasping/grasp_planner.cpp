@@ -277,6 +277,7 @@ GraspPlanner& GraspPlanner::operator=(GraspPlanner&&) noexcept = default;
 
 void GraspPlanner::set_frame(const Frame& frame) {
   const Stopwatch clock;
+  has_frame_ = false;  // a frame that fails its checks leaves none
   const std::size_t size = std::size_t(std::max(0, frame.width)) * std::size_t(std::max(0, frame.height));
   if (frame.width < 0 || frame.height < 0 || frame.points.size() != size)
     throw InvalidArgument("grasp planner: the frame's points (" + std::to_string(frame.points.size()) +
@@ -288,23 +289,32 @@ void GraspPlanner::set_frame(const Frame& frame) {
   if (!frame.heights.empty() && frame.heights.size() != size)
     throw InvalidArgument("grasp planner: the frame's heights (" + std::to_string(frame.heights.size()) +
                           ") must be empty or one per point (" + std::to_string(size) + ")");
-  for (const perception::ObjectSegment& o : frame.objects) {
+  // Keep copies of what plan() reads (the objects' shapes and points, the plane), so the frame's
+  // owner may reuse its buffers; checked on the way.
+  objects_.resize(frame.objects.size());
+  object_points_.clear();
+  object_start_.assign(1, 0);
+  for (std::size_t k = 0; k < frame.objects.size(); ++k) {
+    const perception::ObjectSegment& o = frame.objects[k];
     if (o.id < 1 || o.id > 0xFFFF)
       throw InvalidArgument("grasp planner: object id " + std::to_string(o.id) + " must be in [1, 65535]");
-    for (int pixel : o.pixels)
+    for (int pixel : o.pixels) {
       if (pixel < 0 || std::size_t(pixel) >= size)
         throw InvalidArgument("grasp planner: object " + std::to_string(o.id) + " has pixel " + std::to_string(pixel) +
                               " outside the image");
-  }
-  // Keep copies of what plan() reads, so the frame's owner may reuse its buffers.
-  plane_ = frame.plane;
-  objects_.assign(frame.objects.begin(), frame.objects.end());
-  object_points_.clear();
-  object_start_.assign(1, 0);
-  for (const perception::ObjectSegment& o : objects_) {
-    for (int pixel : o.pixels) object_points_.push_back(frame.points[std::size_t(pixel)]);
+      object_points_.push_back(frame.points[std::size_t(pixel)]);
+    }
     object_start_.push_back(object_points_.size());
+    perception::ObjectSegment& shape = objects_[k];  // all but the pixels: their points are kept instead
+    shape.id = o.id;
+    shape.centroid = o.centroid;
+    shape.height_m = o.height_m;
+    shape.major_axis = o.major_axis;
+    shape.minor_axis = o.minor_axis;
+    shape.extent_m = o.extent_m;
+    shape.box_pose = o.box_pose;
   }
+  plane_ = frame.plane;
   surface_height_ = plane_.found ? plane_.height_m : 0.0;
   if (plane_.found)
     obstacles_.build(frame.points, frame_heights(frame), frame.labels, params_.obstacle_min_height_m,

@@ -112,8 +112,6 @@ class GraspPlanner {
   ObjectGrasps plan(int index);
   // Plans for every object.
   std::vector<ObjectGrasps> plan_all();
-  // The objects of the frame given to set_frame().
-  const std::vector<perception::ObjectSegment>& objects() const { return objects_; }
 
   const RobotParams& robot() const { return robot_; }
   const GraspParams& params() const { return params_; }
@@ -160,7 +158,7 @@ class GraspPlanner {
   PlanTimings timings_;
   bool has_frame_ = false;
   perception::SupportPlane plane_;  // copies of the frame's
-  std::vector<perception::ObjectSegment> objects_;
+  std::vector<perception::ObjectSegment> objects_;  // their shapes (pixels left empty)
   std::vector<Vec3f> object_points_;       // every object's points, object after object...
   std::vector<std::size_t> object_start_;  // ...object i's from object_start_[i]
   std::vector<float> heights_;             // heights computed when the frame has none
