@@ -39,16 +39,7 @@ void run_plan(const PlanOptions& options) {
   if (options.object_id == 0) {
     plans = planner.plan_all();
   } else {
-    int index = -1;
-    std::string ids;
-    for (int i = 0; i < int(seg.objects.size()); ++i) {
-      if (seg.objects[i].id == options.object_id) index = i;
-      ids += (ids.empty() ? "" : ", ") + std::to_string(seg.objects[i].id);
-    }
-    if (index < 0)
-      throw InvalidArgument("--object " + std::to_string(options.object_id) +
-                            ": no such object in this frame (objects: " + (ids.empty() ? "none" : ids) + ")");
-    plans.push_back(planner.plan(index));
+    plans.push_back(planner.plan_object(options.object_id));
   }
   print_segmentation_summary(seg, std::cout);
   print_grasp_summary(plans, std::cout);

@@ -123,7 +123,7 @@ done
 [[ -s "$tmp/g/plan.png" ]] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: no plan picture"; }
 expect 0 "object 1:" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" --camera "$tmp/g/article_0036_camera.json" \
   --object 1 --robot single_arm
-expect 2 "--object 7: no such object in this frame \(objects: 1\)" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \
+expect 2 "object 7: no such object in this frame \(objects: 1\)" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \
   --camera "$tmp/g/article_0036_camera.json" --object 7
 expect 2 "unknown robot preset 'pr2' \(choices: cosero, single_arm\)" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \
   --camera "$tmp/g/article_0036_camera.json" --robot pr2

@@ -191,7 +191,7 @@ TEST(Pipeline, EmptyAndDegenerateFrames) {
   EXPECT_FALSE(r.plane.found);
   EXPECT_TRUE(r.objects.empty());
   // Depth in the wrong unit: metres read as millimetres.
-  std::vector<std::uint16_t> raw = f.rendering.depth.uint16_data();
+  std::vector<std::uint16_t> raw(f.rendering.depth.uint16_data().begin(), f.rendering.depth.uint16_data().end());
   EXPECT_THROW(pipeline.segment(DepthImage::from_uint16(w, h, raw, 1.0), camera), InvalidArgument);
   // A camera that does not match the image, a NaN pose.
   Camera small = camera;

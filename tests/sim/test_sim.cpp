@@ -156,12 +156,16 @@ TEST(Generator, SameSeedSameScene) {
     Scene a = generate_scene(family_from_name(name), 5, 3, params);
     Scene b = generate_scene(family_from_name(name), 5, 3, params);
     const Rendering ra = render(a, sensor, 9), rb = render(b, sensor, 9);
-    EXPECT_EQ(ra.depth.uint16_data(), rb.depth.uint16_data()) << name;
+    EXPECT_TRUE(
+        std::equal(ra.depth.uint16_data().begin(), ra.depth.uint16_data().end(), rb.depth.uint16_data().begin()))
+        << name;
     EXPECT_EQ(ra.labels, rb.labels) << name;
   }
   Scene c = generate_scene(Family::kTabletop, 6, 3, params);
   Scene d = generate_scene(Family::kTabletop, 5, 3, params);
-  EXPECT_NE(render(c, sensor, 9).depth.uint16_data(), render(d, sensor, 9).depth.uint16_data());
+  const auto rc = render(c, sensor, 9), rd = render(d, sensor, 9);
+  EXPECT_FALSE(
+      std::equal(rc.depth.uint16_data().begin(), rc.depth.uint16_data().end(), rd.depth.uint16_data().begin()));
 }
 
 TEST(Generator, FamiliesHaveWhatTheySay) {

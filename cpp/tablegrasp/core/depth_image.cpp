@@ -44,6 +44,28 @@ DepthImage DepthImage::from_float(int width, int height, std::vector<float> data
   return image;
 }
 
+DepthImage DepthImage::view_uint16(int width, int height, View<std::uint16_t> data, double depth_scale_m) {
+  check_size(width, height, data.size());
+  check::positive("depth_scale_m", depth_scale_m);
+  DepthImage image;
+  image.width_ = width;
+  image.height_ = height;
+  image.encoding_ = DepthEncoding::kUint16;
+  image.depth_scale_m_ = depth_scale_m;
+  image.u16_view_ = data.data();
+  return image;
+}
+
+DepthImage DepthImage::view_float(int width, int height, View<float> data_m) {
+  check_size(width, height, data_m.size());
+  DepthImage image;
+  image.width_ = width;
+  image.height_ = height;
+  image.encoding_ = DepthEncoding::kFloat32;
+  image.f32_view_ = data_m.data();
+  return image;
+}
+
 DepthStats depth_stats(const DepthImage& depth) {
   DepthStats stats;
   stats.num_pixels = depth.size();

@@ -19,6 +19,16 @@ void check_rigid(const Pose& T, const char* what) {
     throw InvalidArgument(std::string(what) + " is not a rigid transform (last row is not 0 0 0 1)");
 }
 
+Pose pose_from_matrix(const Eigen::Matrix4d& matrix, const char* what) {
+  if (!matrix.allFinite()) throw InvalidArgument(std::string(what) + " contains NaN or infinite values");
+  if ((matrix.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
+    throw InvalidArgument(std::string(what) + " is not a rigid transform: its bottom row must be 0 0 0 1");
+  Pose T = Pose::Identity();
+  T.matrix() = matrix;
+  check_rigid(T, what);
+  return T;
+}
+
 Pose make_pose(const Vec3d& position, const Eigen::Vector4d& orientation_wxyz, const char* what) {
   if (!position.allFinite() || !orientation_wxyz.allFinite())
     throw InvalidArgument(std::string(what) + " contains NaN or infinite values");

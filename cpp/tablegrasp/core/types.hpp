@@ -21,6 +21,10 @@ void check_rigid(const Pose& T, const char* what);
 // norm within 1e-3 (it is then normalized exactly); otherwise InvalidArgument naming `what`.
 Pose make_pose(const Vec3d& position, const Eigen::Vector4d& orientation_wxyz, const char* what);
 
+// Pose from a 4x4 homogeneous matrix: finite, a proper rotation, bottom row (0, 0, 0, 1);
+// otherwise InvalidArgument naming `what`.
+Pose pose_from_matrix(const Eigen::Matrix4d& matrix, const char* what);
+
 // A pose in the horizontal plane: translation (x, y, z) and a rotation by `yaw_rad` about z.
 Pose planar_pose(double x, double y, double z, double yaw_rad);
 

@@ -392,6 +392,17 @@ ObjectGrasps GraspPlanner::plan(int index) {
   return out;
 }
 
+ObjectGrasps GraspPlanner::plan_object(int object_id) {
+  if (!has_frame_) throw InvalidArgument("grasp planner: set_frame() must come before plan()");
+  std::string ids;
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    if (objects_[i].id == object_id) return plan(int(i));
+    ids += (ids.empty() ? "" : ", ") + std::to_string(objects_[i].id);
+  }
+  throw InvalidArgument("object " + std::to_string(object_id) +
+                        ": no such object in this frame (objects: " + (ids.empty() ? "none" : ids) + ")");
+}
+
 // The object's points, and the plane's height under its centre.
 GraspPlanner::Target GraspPlanner::make_target(int index) {
   const perception::ObjectSegment& object = objects_[std::size_t(index)];

@@ -110,6 +110,8 @@ class GraspPlanner {
   void set_frame(const Frame& frame);
   // Plans for the object at `index` in the frame's objects.
   ObjectGrasps plan(int index);
+  // Plans for the object with id `object_id`; InvalidArgument naming the frame's ids when none has it.
+  ObjectGrasps plan_object(int object_id);
   // Plans for every object.
   std::vector<ObjectGrasps> plan_all();
 
@@ -157,11 +159,11 @@ class GraspPlanner {
   ObstacleMap obstacles_;
   PlanTimings timings_;
   bool has_frame_ = false;
-  perception::SupportPlane plane_;  // copies of the frame's
+  perception::SupportPlane plane_;                  // copies of the frame's
   std::vector<perception::ObjectSegment> objects_;  // their shapes (pixels left empty)
-  std::vector<Vec3f> object_points_;       // every object's points, object after object...
-  std::vector<std::size_t> object_start_;  // ...object i's from object_start_[i]
-  std::vector<float> heights_;             // heights computed when the frame has none
+  std::vector<Vec3f> object_points_;                // every object's points, object after object...
+  std::vector<std::size_t> object_start_;           // ...object i's from object_start_[i]
+  std::vector<float> heights_;                      // heights computed when the frame has none
   double surface_height_ = 0.0;
   std::unique_ptr<Work> work_;  // per-object buffers (kd-tree input, samples), reused
 };

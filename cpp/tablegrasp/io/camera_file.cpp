@@ -107,7 +107,7 @@ void write_depth_png(const std::string& path, const DepthImage& depth) {
   png.width = depth.width();
   png.height = depth.height();
   if (depth.encoding() == DepthEncoding::kUint16) {
-    png.data = depth.uint16_data();
+    png.data.assign(depth.uint16_data().begin(), depth.uint16_data().end());
   } else {
     png.data.resize(depth.size());
     for (int i = 0; i < depth.size(); ++i) {

@@ -1,0 +1,118 @@
+# Type stubs of the tablegrasp module (python/src/*.cpp). Arrays are numpy arrays.
+from typing import Any, Optional, Union
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class Error(RuntimeError): ...
+class InvalidArgument(ValueError): ...
+class IoError(OSError): ...
+
+class Camera:
+    def __init__(self, width: int, height: int, fx: float, fy: float, cx: float, cy: float,
+                 depth_scale_m: float = 0.001, T_base_camera: Optional[npt.ArrayLike] = None) -> None: ...
+    @staticmethod
+    def from_file(path: str) -> Camera: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def fx(self) -> float: ...
+    @property
+    def fy(self) -> float: ...
+    @property
+    def cx(self) -> float: ...
+    @property
+    def cy(self) -> float: ...
+    @property
+    def depth_scale_m(self) -> float: ...
+    @property
+    def T_base_camera(self) -> Optional[np.ndarray]: ...
+
+def read_depth_png(path: str) -> np.ndarray: ...
+def default_params() -> dict[str, Any]: ...
+
+class SupportPlane:
+    found: bool
+    reason: str
+    normal: np.ndarray
+    offset: float
+    height_m: float
+    hull: np.ndarray
+    hull_edge_open: list[bool]
+    num_inliers: int
+
+class ObjectSegment:
+    id: int
+    centroid: np.ndarray
+    box_pose: np.ndarray
+    extent_m: np.ndarray
+    height_m: float
+    major_axis: np.ndarray
+    minor_axis: np.ndarray
+    num_points: int
+    pixel_indices: list[int]
+
+class SegmentationResult:
+    plane: SupportPlane
+    objects: list[ObjectSegment]
+    labels: np.ndarray
+    T_base_camera: np.ndarray
+    pose_estimated: bool
+    pose_reason: str
+    width: int
+    height: int
+    num_valid: int
+    timing_ms: dict[str, float]
+    def pixels(self, object_id: int) -> np.ndarray: ...
+
+class Pipeline:
+    def __init__(self, params: Optional[dict[str, Any]] = None) -> None: ...
+    def segment(self, depth: np.ndarray, camera: Camera) -> SegmentationResult: ...
+    def cloud(self) -> np.ndarray: ...
+    def params(self) -> dict[str, Any]: ...
+
+class Grasp:
+    position: np.ndarray
+    orientation_wxyz: np.ndarray
+    pose: np.ndarray
+    pre_grasp_position: np.ndarray
+    pre_grasp_orientation_wxyz: np.ndarray
+    width_m: float
+    score: float
+    type: str
+    arm: str
+    waypoints: list[tuple[str, np.ndarray]]
+    waypoint_openings_m: list[float]
+
+class ObjectGrasps:
+    object_id: int
+    chosen: Optional[Grasp]
+    ranked: list[Grasp]
+    reason: str
+    rejected: dict[str, int]
+
+class GraspPlanner:
+    def __init__(self, robot: Union[str, dict[str, Any]] = "cosero", params: Optional[dict[str, Any]] = None) -> None: ...
+    def plan(self, result: SegmentationResult, object_id: Optional[int] = None) -> list[ObjectGrasps]: ...
+    @property
+    def robot(self) -> str: ...
+    def params(self) -> dict[str, Any]: ...
+
+class Track:
+    id: int
+    status: str
+    position: np.ndarray
+    velocity: np.ndarray
+    extent_m: np.ndarray
+    yaw_rad: float
+    covariance: np.ndarray
+    object: int
+
+class Tracker:
+    def __init__(self, params: Optional[dict[str, Any]] = None) -> None: ...
+    def update(self, result: SegmentationResult, T_prev_curr: Optional[npt.ArrayLike] = None,
+               dt_s: Optional[float] = None, camera: Optional[Camera] = None) -> list[Track]: ...
+    def reset(self) -> None: ...
