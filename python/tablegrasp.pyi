@@ -66,6 +66,7 @@ class SegmentationResult:
     height: int
     num_valid: int
     timing_ms: dict[str, float]
+    depth_address: int
     def pixels(self, object_id: int) -> np.ndarray: ...
 
 class Pipeline:

@@ -133,6 +133,8 @@ void bind_pipeline(py::module_& m) {
           "pose_estimated", [](const PySegmentation& s) { return s.result.pose_estimated; },
           "True when the camera pose was estimated from the scene")
       .def_property_readonly("pose_reason", [](const PySegmentation& s) { return s.result.pose_reason; })
+      .def_readonly("depth_address", &PySegmentation::depth_address,
+                    "address of the depth pixels segment() read: the input array's own (depth.ctypes.data), not a copy")
       .def_property_readonly("width", [](const PySegmentation& s) { return s.result.width; })
       .def_property_readonly("height", [](const PySegmentation& s) { return s.result.height; })
       .def_property_readonly(
@@ -170,6 +172,8 @@ void bind_pipeline(py::module_& m) {
               out->result = self->pipeline.segment(image, camera);
             }
             out->pipeline = self;
+            out->depth_address = image.encoding() == DepthEncoding::kUint16 ? std::uintptr_t(image.uint16_data().data())
+                                                                            : std::uintptr_t(image.float_data().data());
             out->frame = ++self->frames;
             return out;
           },

@@ -19,6 +19,7 @@ struct PySegmentation {
   SegmentationResult result;             // a copy: the pipeline reuses its own
   std::shared_ptr<PyPipeline> pipeline;  // the pipeline that segmented it...
   std::uint64_t frame = 0;               // ...as its frame-th call
+  std::uintptr_t depth_address = 0;      // where the depth pixels it read were (the caller's array)
   // The pipeline's frame this result came from, for the grasp planner; InvalidArgument once the
   // pipeline has segmented another frame.
   grasping::Frame grasp_frame() const;

@@ -59,4 +59,10 @@ export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 g++ -std=c++17 -O1 "$source/examples/segment_frame.cpp" -o "$work/segment_frame_pc" $(pkg-config --cflags --libs tablegrasp)
 "$work/segment_frame_pc" "${frame}_depth.png" "${frame}_camera.json" | grep -q "object 1 at" ||
   fail "the README example built with pkg-config printed no object"
+# The Python module, when built: installed where the prefix's python3 imports from.
+module_dir=$(find "$prefix" -name 'tablegrasp.cpython-*.so' -printf '%h\n' | head -1)
+if [[ -n "$module_dir" ]]; then
+  PYTHONPATH="$module_dir" /usr/bin/python3 -c 'import tablegrasp, sys; assert tablegrasp.Pipeline; print("package_test: python module", tablegrasp.__file__)' ||
+    fail "the installed Python module does not import"
+fi
 echo "package_test: passed"

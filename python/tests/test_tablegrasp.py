@@ -1,0 +1,227 @@
+# The Python module against the CLI and the core's contracts: same results as `tablegrasp plan`,
+# no copy of the input, both depth encodings, every bad input a typed error, the GIL released,
+# parameters round-tripping.
+import json
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from conftest import CLI, SAMPLES, SAMPLE_NAMES, sample
+
+
+def cli_plan(name, tmp_path):
+    out = tmp_path / f"{name}.json"
+    subprocess.run([CLI, "plan", "--depth", str(SAMPLES / f"{name}_depth.png"), "--camera",
+                    str(SAMPLES / f"{name}_camera.json"), "--json", str(out)], check=True, capture_output=True)
+    return json.loads(out.read_text())
+
+
+@pytest.mark.parametrize("name", SAMPLE_NAMES)
+def test_results_equal_the_cli(tg, name, tmp_path):
+    expected = cli_plan(name, tmp_path)
+    camera, depth = sample(tg, name)
+    r = tg.Pipeline().segment(depth, camera)
+    plane = expected["plane"]
+    assert r.plane.found == plane["found"]
+    if r.plane.found:
+        np.testing.assert_array_equal(r.plane.normal, plane["normal"])
+        assert r.plane.offset == plane["offset"]
+        assert r.plane.height_m == plane["height_m"]
+        np.testing.assert_array_equal(r.plane.hull, np.array(plane["hull"]))
+        assert r.plane.hull_edge_open == plane["hull_edge_open"]
+    assert [o.id for o in r.objects] == [o["id"] for o in expected["objects"]]
+    for o, e in zip(r.objects, expected["objects"]):
+        assert o.num_points == e["num_points"]
+        np.testing.assert_array_equal(o.centroid, e["centroid"])
+        np.testing.assert_array_equal(o.extent_m, e["extent_m"])
+        np.testing.assert_array_equal(o.box_pose[:3, 3], e["box"]["position"])
+    assert r.pose_estimated == expected["camera"]["pose_estimated"]
+    np.testing.assert_array_equal(r.T_base_camera[:3, 3], expected["camera"]["T_base_camera"]["position"])
+    assert r.labels.shape == (camera.height, camera.width)
+    for o in r.objects:
+        assert (r.labels == o.id).sum() == o.num_points
+
+    plans = tg.GraspPlanner().plan(r)
+    grasps = [g for g in expected["grasps"]]
+    assert [p.object_id for p in plans] == [e["object"] for e in expected["grasp_planning"]]
+    for p, e in zip(plans, expected["grasp_planning"]):
+        assert len(p.ranked) == e["num_feasible"]
+        assert p.rejected == e["rejected"]
+        mine = [g for g in grasps if g["object"] == p.object_id]
+        for rank, (g, want) in enumerate(zip(p.ranked, mine)):
+            assert want["rank"] == rank
+            np.testing.assert_array_equal(g.position, want["position"])
+            np.testing.assert_array_equal(g.orientation_wxyz, want["orientation"])
+            np.testing.assert_array_equal(g.pre_grasp_position, want["pre_grasp_position"])
+            assert g.width_m == want["width"] and g.score == want["score"]
+            assert g.type == want["type"] and g.arm == want["arm"]
+            assert [w[0] for w in g.waypoints] == [w["name"] for w in want["waypoints"]]
+            np.testing.assert_array_equal(g.waypoints[-2][1][:3, 3], want["waypoints"][-2]["position"])
+        if p.chosen is None:
+            assert p.reason == e["reason"]
+
+
+def test_the_input_array_is_read_in_place(tg):
+    camera, depth = sample(tg, "tabletop_0000")
+    r = tg.Pipeline().segment(depth, camera)
+    assert r.depth_address == depth.ctypes.data
+    metres = (depth * camera.depth_scale_m).astype(np.float32)
+    metres.setflags(write=False)  # read-only arrays are fine: nothing is written
+    r = tg.Pipeline().segment(metres, camera)
+    assert r.depth_address == metres.ctypes.data
+
+
+def test_float32_and_uint16_agree(tg):
+    camera, depth = sample(tg, "clutter_0003")
+    a = tg.Pipeline().segment(depth, camera)
+    metres = (depth.astype(np.float64) * camera.depth_scale_m).astype(np.float32)
+    metres[depth == 0] = np.nan
+    b = tg.Pipeline().segment(metres, camera)
+    # The uint16 path scales in float (as back-projection does), numpy here in double: the same depths
+    # to a float's last bits.
+    np.testing.assert_allclose(a.plane.normal, b.plane.normal, atol=1e-6)
+    assert abs(a.plane.height_m - b.plane.height_m) < 1e-5
+    assert len(a.objects) == len(b.objects)
+    assert (a.labels == b.labels).mean() > 0.999
+
+
+def test_views_cloud_and_labels(tg):
+    camera, depth = sample(tg, "tabletop_0000")
+    p = tg.Pipeline()
+    r = p.segment(depth, camera)
+    cloud = p.cloud()
+    assert cloud.shape == (camera.height, camera.width, 3) and cloud.dtype == np.float32
+    assert np.isnan(cloud[depth == 0]).all() and np.isfinite(cloud[depth > 0]).all()
+    o = r.objects[0]
+    rows, cols = r.pixels(o.id).T
+    np.testing.assert_allclose(cloud[rows, cols].mean(axis=0), o.centroid, atol=1e-5)
+    with pytest.raises(ValueError):
+        r.labels[0, 0] = 7  # read-only
+
+
+def test_bad_inputs_raise_typed_errors(tg, tmp_path):
+    camera, depth = sample(tg, "tabletop_0000")
+    p = tg.Pipeline()
+    with pytest.raises(ValueError, match="uint16 .* or float32"):
+        p.segment(depth.astype(np.float64), camera)
+    with pytest.raises(ValueError, match="C-contiguous"):
+        p.segment(depth[:, ::2], camera)
+    with pytest.raises(ValueError, match="2-D"):
+        p.segment(depth[None], camera)
+    with pytest.raises(ValueError, match="640x480"):
+        p.segment(depth[:240].copy(), camera)
+    with pytest.raises(ValueError, match="positive"):
+        p.segment(np.zeros((0, 0), np.uint16), camera)
+    with pytest.raises(ValueError, match="implausible"):
+        p.segment((depth // 100).astype(np.uint16), tg.Camera(640, 480, 525, 525, 319.5, 239.5, depth_scale_m=1e-5))
+    r = p.segment(np.zeros_like(depth), camera)  # no depth at all: a result, not an error
+    assert not r.plane.found and r.plane.reason and r.objects == []
+    with pytest.raises(tg.InvalidArgument):
+        tg.Camera(640, 480, float("nan"), 525, 319.5, 239.5)
+    with pytest.raises(ValueError, match="camera size 0x480"):
+        tg.Camera(0, 480, 525, 525, 319.5, 239.5)
+    with pytest.raises(ValueError, match="4x4"):
+        tg.Camera(640, 480, 525, 525, 319.5, 239.5, T_base_camera=np.eye(3))
+    with pytest.raises(ValueError, match="rotation|rigid"):
+        tg.Camera(640, 480, 525, 525, 319.5, 239.5, T_base_camera=2 * np.eye(4))
+    with pytest.raises(OSError, match="nope.png"):
+        tg.read_depth_png(str(tmp_path / "nope.png"))
+    truncated = tmp_path / "truncated.png"
+    truncated.write_bytes((SAMPLES / "tabletop_0000_depth.png").read_bytes()[:2000])
+    with pytest.raises(tg.IoError):
+        tg.read_depth_png(str(truncated))
+    with pytest.raises(OSError):
+        tg.Camera.from_file(str(tmp_path / "missing.json"))
+    with pytest.raises(ValueError, match="support_plane.bogus"):
+        tg.Pipeline({"support_plane": {"bogus": 1}})
+    with pytest.raises(ValueError, match="inlier_distance_m"):
+        tg.Pipeline({"support_plane": {"inlier_distance_m": -0.01}})
+    with pytest.raises(ValueError, match="max_tilt_deg"):
+        tg.Pipeline({"support_plane": {"max_tilt_deg": "steep"}})
+    with pytest.raises(ValueError, match="dict"):
+        tg.Pipeline([1, 2])
+    with pytest.raises(ValueError, match="cosero, single_arm"):
+        tg.GraspPlanner(robot="pr2")
+    with pytest.raises(ValueError, match="grasping|cone_opening_deg"):
+        tg.GraspPlanner(params={"cone_opening_deg": 500})
+    with pytest.raises(ValueError, match="T_prev_curr"):
+        tg.Tracker().update(r, T_prev_curr=np.full((4, 4), np.nan))
+    with pytest.raises(ValueError, match="backwards"):
+        tg.Tracker().update(r, dt_s=-1.0)
+
+
+def test_planning_needs_the_pipelines_current_frame(tg):
+    camera, depth = sample(tg, "clutter_0003")
+    p = tg.Pipeline()
+    first = p.segment(depth, camera)
+    g = tg.GraspPlanner()
+    one = g.plan(first, object_id=first.objects[0].id)
+    assert len(one) == 1 and one[0].object_id == first.objects[0].id
+    with pytest.raises(ValueError, match="no such object"):
+        g.plan(first, object_id=99)
+    p.segment(depth, camera)
+    with pytest.raises(ValueError, match="segmented another frame"):
+        g.plan(first)
+
+
+def test_tracker_follows_the_objects(tg):
+    camera, depth = sample(tg, "tabletop_0000")
+    p = tg.Pipeline()
+    t = tg.Tracker()
+    r = p.segment(depth, camera)
+    t.update(r, camera=camera)
+    tracks = t.update(p.segment(depth, camera), T_prev_curr=np.eye(4), dt_s=1 / 30, camera=camera)
+    assert sorted(x.object for x in tracks) == sorted(o.id for o in r.objects)
+    assert all(x.status == "confirmed" for x in tracks)
+    by_object = {o.id: o for o in r.objects}
+    for x in tracks:
+        np.testing.assert_allclose(x.position, by_object[x.object].box_pose[:3, 3], atol=0.01)
+
+
+def test_params_round_trip(tg):
+    defaults = tg.default_params()
+    assert defaults["support_plane"]["max_tilt_deg"] == 20.0
+    p = tg.Pipeline({"support_plane": {"max_tilt_deg": 15.0}, "objects": {"min_points": 12}})
+    params = p.params()
+    assert params["support_plane"]["max_tilt_deg"] == 15.0 and params["objects"]["min_points"] == 12
+    assert tg.Pipeline(params).params() == params
+    assert params["normals"] == defaults["normals"]
+    g = tg.GraspPlanner(robot="single_arm", params={"side_bias": 2.0})
+    assert g.robot == "single_arm" and g.params()["grasping"]["side_bias"] == 2.0
+    assert tg.GraspPlanner(robot=g.params()["robot"]).params()["robot"] == g.params()["robot"]
+
+
+def test_the_gil_is_released(tg):
+    camera, depth = sample(tg, "clutter_0003")
+    frames = 16
+    pipelines = [tg.Pipeline(), tg.Pipeline()]
+    planners = [tg.GraspPlanner(), tg.GraspPlanner()]
+
+    def work(k, count):
+        for _ in range(count):
+            planners[k].plan(pipelines[k].segment(depth, camera))
+
+    work(0, 2)
+    work(1, 2)  # warm
+    best_one, best_two = float("inf"), float("inf")
+    for _ in range(3):
+        start = time.perf_counter()
+        work(0, frames)
+        best_one = min(best_one, time.perf_counter() - start)
+        threads = [threading.Thread(target=work, args=(k, frames // 2)) for k in range(2)]
+        start = time.perf_counter()
+        for x in threads:
+            x.start()
+        for x in threads:
+            x.join()
+        best_two = min(best_two, time.perf_counter() - start)
+    assert best_two < 0.8 * best_one, f"two threads {best_two:.3f} s, one {best_one:.3f} s"
+
+
+def test_docstrings(tg):
+    assert "C-contiguous" in tg.Pipeline.segment.__doc__
+    for name in ["Camera", "Pipeline", "GraspPlanner", "Tracker", "read_depth_png", "default_params"]:
+        assert getattr(tg, name).__doc__
