@@ -21,4 +21,4 @@ install(FILES tablegrasp.pyi DESTINATION ${TABLEGRASP_PYTHON_INSTALL_DIR})
 add_test(NAME python COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
 set_tests_properties(python PROPERTIES ENVIRONMENT
                                        "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};TABLEGRASP_ROOT=${PROJECT_SOURCE_DIR};TABLEGRASP_CLI=$<TARGET_FILE:tablegrasp>"
-                                       TIMEOUT 600)
+                                       TIMEOUT 600 RUN_SERIAL ON)  # alone: it times two threads against one
