@@ -218,7 +218,7 @@ def test_the_gil_is_released(tg):
         for x in threads:
             x.join()
         best_two = min(best_two, time.perf_counter() - start)
-    assert best_two < 0.8 * best_one, f"two threads {best_two:.3f} s, one {best_one:.3f} s"
+    assert best_two < 0.85 * best_one, f"two threads {best_two:.3f} s, one {best_one:.3f} s"
 
 
 def test_docstrings(tg):

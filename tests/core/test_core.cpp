@@ -101,6 +101,44 @@ TEST(DepthImage, ChecksSizeAndScale) {
   EXPECT_NEAR(s.valid_fraction(), 0.75, 1e-12);
 }
 
+TEST(DepthImage, ViewsReadTheCallersPixelsWithTheSameChecks) {
+  std::vector<std::uint16_t> raw{0, 1000, 2000, 65535, 1, 7};
+  const DepthImage owned = DepthImage::from_uint16(3, 2, raw, 0.001);
+  const DepthImage viewed = DepthImage::view_uint16(3, 2, raw, 0.001);
+  EXPECT_EQ(viewed.uint16_data().data(), raw.data());  // no copy
+  for (int i = 0; i < 6; ++i) {
+    if (i == 0)
+      EXPECT_TRUE(std::isnan(viewed.depth_m(i)));
+    else
+      EXPECT_EQ(viewed.depth_m(i), owned.depth_m(i));
+  }
+  const DepthImage copy = owned;  // an owning copy reads its own pixels
+  EXPECT_NE(copy.uint16_data().data(), owned.uint16_data().data());
+  EXPECT_EQ(copy.depth_m(2), owned.depth_m(2));
+  const std::vector<float> metres{0.5f, 0.0f, NAN, -1.0f};
+  const DepthImage f = DepthImage::view_float(2, 2, metres);
+  EXPECT_EQ(f.float_data().data(), metres.data());
+  EXPECT_EQ(f.depth_m(0), 0.5f);
+  EXPECT_TRUE(std::isnan(f.depth_m(1)) && std::isnan(f.depth_m(2)) && std::isnan(f.depth_m(3)));
+  EXPECT_TRUE(f.uint16_data().empty());
+  EXPECT_THROW(DepthImage::view_uint16(4, 2, raw, 0.001), InvalidArgument);
+  EXPECT_THROW(DepthImage::view_uint16(3, 2, raw, 0.0), InvalidArgument);
+  EXPECT_THROW(DepthImage::view_float(0, 2, metres), InvalidArgument);
+}
+
+TEST(Pose, FromMatrixChecksRigidity) {
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  M(0, 3) = 1.5;
+  EXPECT_EQ(pose_from_matrix(M, "T").translation().x(), 1.5);
+  M(3, 0) = 0.1;
+  EXPECT_THROW(pose_from_matrix(M, "T"), InvalidArgument);
+  M = 2 * Eigen::Matrix4d::Identity();
+  M(3, 3) = 1;
+  EXPECT_THROW(pose_from_matrix(M, "T"), InvalidArgument);
+  M(0, 0) = NAN;
+  EXPECT_THROW(pose_from_matrix(M, "T"), InvalidArgument);
+}
+
 TEST(Camera, Validation) {
   Camera c;
   c.intrinsics = kinect();

@@ -21,48 +21,42 @@ void check_size(int width, int height, std::size_t data_size) {
 
 }  // namespace
 
+// The owning images are views that then take their pixels over (the vector's buffer moves along).
 DepthImage DepthImage::from_uint16(int width, int height, std::vector<std::uint16_t> data, double depth_scale_m) {
-  check_size(width, height, data.size());
-  check::positive("depth_scale_m", depth_scale_m);
-  DepthImage image;
-  image.width_ = width;
-  image.height_ = height;
-  image.encoding_ = DepthEncoding::kUint16;
-  image.depth_scale_m_ = depth_scale_m;
+  DepthImage image = view_uint16(width, height, data, depth_scale_m);
   image.uint16_ = std::move(data);
+  image.u16_view_ = nullptr;
   return image;
 }
 
 DepthImage DepthImage::from_float(int width, int height, std::vector<float> data_m) {
-  check_size(width, height, data_m.size());
-  DepthImage image;
-  image.width_ = width;
-  image.height_ = height;
-  image.encoding_ = DepthEncoding::kFloat32;
-  image.depth_scale_m_ = 1.0;
+  DepthImage image = view_float(width, height, data_m);
   image.float_ = std::move(data_m);
+  image.f32_view_ = nullptr;
   return image;
 }
 
 DepthImage DepthImage::view_uint16(int width, int height, View<std::uint16_t> data, double depth_scale_m) {
-  check_size(width, height, data.size());
   check::positive("depth_scale_m", depth_scale_m);
-  DepthImage image;
-  image.width_ = width;
-  image.height_ = height;
-  image.encoding_ = DepthEncoding::kUint16;
-  image.depth_scale_m_ = depth_scale_m;
+  DepthImage image = sized(width, height, data.size(), DepthEncoding::kUint16, depth_scale_m);
   image.u16_view_ = data.data();
   return image;
 }
 
 DepthImage DepthImage::view_float(int width, int height, View<float> data_m) {
-  check_size(width, height, data_m.size());
+  DepthImage image = sized(width, height, data_m.size(), DepthEncoding::kFloat32, 1.0);
+  image.f32_view_ = data_m.data();
+  return image;
+}
+
+DepthImage DepthImage::sized(int width, int height, std::size_t num_pixels, DepthEncoding encoding,
+                             double depth_scale_m) {
+  check_size(width, height, num_pixels);
   DepthImage image;
   image.width_ = width;
   image.height_ = height;
-  image.encoding_ = DepthEncoding::kFloat32;
-  image.f32_view_ = data_m.data();
+  image.encoding_ = encoding;
+  image.depth_scale_m_ = depth_scale_m;
   return image;
 }
 

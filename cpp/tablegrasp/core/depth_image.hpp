@@ -49,6 +49,8 @@ class DepthImage {
   }
 
  private:
+  // An image of this size and encoding without pixels yet; InvalidArgument for a bad size.
+  static DepthImage sized(int width, int height, std::size_t num_pixels, DepthEncoding encoding, double depth_scale_m);
   const std::uint16_t* u16() const { return u16_view_ ? u16_view_ : uint16_.data(); }
   const float* f32() const { return f32_view_ ? f32_view_ : float_.data(); }
 
