@@ -62,7 +62,7 @@ tablegrasp_module(perception
   PUBLIC tablegrasp_core)
 
 tablegrasp_module(grasping
-  SOURCES grasping/robot_model.cpp grasping/obstacle_map.cpp grasping/grasp_planner.cpp
+  SOURCES grasping/robot_model.cpp grasping/obstacle_map.cpp grasping/grasp_planner.cpp grasping/frame.cpp
   PUBLIC tablegrasp_perception
   PRIVATE nanoflann::nanoflann)
 

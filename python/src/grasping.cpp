@@ -1,7 +1,10 @@
 // tablegrasp/grasping: GraspPlanner with its robot presets, and the grasps it returns.
 #include "pipeline.hpp"
 #include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/grasping/frame.hpp"
 #include "tablegrasp/grasping/grasp_planner.hpp"
+
+#include <cstring>
 
 namespace tablegrasp::python {
 
@@ -35,6 +38,22 @@ PyObjectGrasps to_python(const grasping::GraspPlanner& planner, const grasping::
   }
   for (int r = 1; r < grasping::kNumRejections; ++r)
     out.rejected[grasping::rejection_name(grasping::Rejection(r))] = plan.rejections[std::size_t(r)];
+  return out;
+}
+
+std::vector<PyObjectGrasps> plan_frame(grasping::GraspPlanner& planner, const grasping::Frame& frame,
+                                       const py::object& object_id) {
+  std::vector<grasping::ObjectGrasps> plans;
+  {
+    py::gil_scoped_release release;
+    planner.set_frame(frame);
+    if (object_id.is_none())
+      plans = planner.plan_all();
+    else
+      plans.push_back(planner.plan_object(object_id.cast<int>()));
+  }
+  std::vector<PyObjectGrasps> out;
+  for (const auto& p : plans) out.push_back(to_python(planner, p));
   return out;
 }
 
@@ -102,6 +121,31 @@ void bind_grasping(py::module_& m) {
                " grasps)";
       });
 
+  py::class_<grasping::LabelledFrame>(m, "Frame", "A frame segmented elsewhere, for the grasp planner.")
+      .def(py::init([](const py::array_t<float, py::array::c_style | py::array::forcecast>& points,
+                       const py::array_t<std::uint16_t, py::array::c_style>& labels, const Vec3d& plane_normal,
+                       double plane_offset, const std::optional<double>& plane_height_m) {
+             if (points.ndim() != 3 || points.shape(2) != 3)
+               throw InvalidArgument("points must be an HxWx3 array (base frame, NaN where no depth)");
+             if (labels.ndim() != 2 || labels.shape(0) != points.shape(0) || labels.shape(1) != points.shape(1))
+               throw InvalidArgument("labels must be an HxW uint16 array of the points' height and width");
+             const int h = int(points.shape(0)), w = int(points.shape(1));
+             std::vector<Vec3f> p(std::size_t(w) * h);
+             std::memcpy(p.data(), points.data(), p.size() * sizeof(Vec3f));
+             std::vector<std::uint16_t> l(labels.data(), labels.data() + labels.size());
+             return grasping::LabelledFrame(w, h, std::move(p), std::move(l),
+                                            perception::Plane{plane_normal, plane_offset}, plane_height_m);
+           }),
+           py::arg("points"), py::arg("labels"), py::arg("plane_normal"), py::arg("plane_offset"),
+           py::arg("plane_height_m") = py::none(),
+           "points: HxWx3 float32, the organized cloud in the robot's base frame (NaN: no depth); labels: HxW\n"
+           "uint16, 0 none, i > 0 the pixels of object i; the support plane normal . p + offset = 0 (normal up);\n"
+           "plane_height_m: its height for the arm's torso (None: under the objects). The data is copied; each\n"
+           "object's shape is described from its pixels.")
+      .def_property_readonly("objects", &grasping::LabelledFrame::objects, py::return_value_policy::reference_internal,
+                             "the objects described from the labels")
+      .def_property_readonly("plane", &grasping::LabelledFrame::plane, py::return_value_policy::reference_internal);
+
   py::class_<grasping::GraspPlanner>(m, "GraspPlanner",
                                      "Side and top grasps for a parallel gripper (article section 5).")
       .def(py::init([](const py::object& robot, const py::object& params) {
@@ -114,23 +158,18 @@ void bind_grasping(py::module_& m) {
       .def(
           "plan",
           [](grasping::GraspPlanner& planner, const PySegmentation& r, const py::object& object_id) {
-            std::vector<grasping::ObjectGrasps> plans;
-            const grasping::Frame frame = r.grasp_frame();
-            {
-              py::gil_scoped_release release;
-              planner.set_frame(frame);
-              if (object_id.is_none())
-                plans = planner.plan_all();
-              else
-                plans.push_back(planner.plan_object(object_id.cast<int>()));
-            }
-            std::vector<PyObjectGrasps> out;
-            for (const auto& p : plans) out.push_back(to_python(planner, p));
-            return out;
+            return plan_frame(planner, r.grasp_frame(), object_id);
           },
           py::arg("result"), py::arg("object_id") = py::none(),
           "Plans grasps for every object of a SegmentationResult (or the one with object_id), as a list of\n"
           "ObjectGrasps. The result's pipeline must not have segmented another frame since. Releases the GIL.")
+      .def(
+          "plan",
+          [](grasping::GraspPlanner& planner, const grasping::LabelledFrame& frame, const py::object& object_id) {
+            return plan_frame(planner, frame.view(), object_id);
+          },
+          py::arg("frame"), py::arg("object_id") = py::none(),
+          "Plans grasps for the objects of a Frame (a segmentation made elsewhere).")
       .def_property_readonly(
           "robot", [](const grasping::GraspPlanner& g) { return g.robot().name; }, "the robot's name")
       .def(

@@ -225,3 +225,20 @@ def test_docstrings(tg):
     assert "C-contiguous" in tg.Pipeline.segment.__doc__
     for name in ["Camera", "Pipeline", "GraspPlanner", "Tracker", "read_depth_png", "default_params"]:
         assert getattr(tg, name).__doc__
+
+
+def test_a_frame_segmented_elsewhere_plans_like_the_pipelines(tg):
+    camera, depth = sample(tg, "clutter_0003")
+    p = tg.Pipeline()
+    r = p.segment(depth, camera)
+    frame = tg.Frame(p.cloud(), r.labels, r.plane.normal, r.plane.offset, r.plane.height_m)
+    assert [o.id for o in frame.objects] == [o.id for o in r.objects]
+    mine, theirs = tg.GraspPlanner().plan(frame), tg.GraspPlanner().plan(r)
+    for a, b in zip(mine, theirs):
+        assert (a.chosen is None) == (b.chosen is None)
+        if a.chosen is not None:
+            np.testing.assert_allclose(a.chosen.position, b.chosen.position, atol=1e-9)
+    with pytest.raises(ValueError, match="HxWx3"):
+        tg.Frame(depth, r.labels, r.plane.normal, r.plane.offset)
+    with pytest.raises(ValueError, match="pointing up"):
+        tg.Frame(p.cloud(), r.labels, [1.0, 0.0, 0.0], 0.0)
