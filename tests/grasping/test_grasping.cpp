@@ -184,6 +184,26 @@ TEST(GraspPlanner, PlansFromAFrameBuiltByHand) {
   EXPECT_EQ(near_truth, chosen);
 }
 
+TEST(GraspPlanner, ALabelledFrameDescribesItsObjectsAsByHand) {
+  const HandFrame h = hand_frame(sim::Family::kArticle, 2 * 12 + 5);
+  const LabelledFrame labelled(h.cloud.width, h.cloud.height, h.cloud.points, h.labels, h.plane.plane,
+                               h.plane.height_m);
+  ASSERT_EQ(labelled.objects().size(), h.objects.size());
+  EXPECT_EQ(labelled.objects()[0].pixels, h.objects[0].pixels);
+  EXPECT_TRUE(labelled.objects()[0].box_pose.isApprox(h.objects[0].box_pose));
+  GraspPlanner a, b;
+  a.set_frame(h.frame());
+  b.set_frame(labelled.view());
+  const ObjectGrasps pa = a.plan(0), pb = b.plan(0);
+  ASSERT_NE(pa.chosen(), nullptr);
+  ASSERT_NE(pb.chosen(), nullptr);
+  EXPECT_TRUE(pa.chosen()->pose.isApprox(pb.chosen()->pose));
+  EXPECT_THROW(LabelledFrame(3, 3, {}, {}, h.plane.plane), InvalidArgument);
+  EXPECT_THROW(
+      LabelledFrame(h.cloud.width, h.cloud.height, h.cloud.points, h.labels, perception::Plane{Vec3d::UnitX(), 0}),
+      InvalidArgument);
+}
+
 TEST(GraspPlanner, KeepsWhatItNeedsOfTheFrame) {
   HandFrame h = hand_frame(sim::Family::kArticle, 1 * 12 + 3);
   GraspPlanner planner;
