@@ -54,6 +54,7 @@ class ObjectSegment:
     minor_axis: np.ndarray
     num_points: int
     pixel_indices: list[int]
+    pixels: np.ndarray  # (N, 2) row, column; set on the objects of a SegmentationResult
 
 class SegmentationResult:
     plane: SupportPlane

@@ -81,7 +81,8 @@ void bind_pipeline(py::module_& m) {
           "per hull edge i (hull[i] to hull[i+1]): the surface may go on beyond it, unseen")
       .def_readonly("num_inliers", &perception::SupportPlane::num_inliers, "points on the plane");
 
-  py::class_<perception::ObjectSegment>(m, "ObjectSegment", "An object standing on the support plane.")
+  py::class_<perception::ObjectSegment>(m, "ObjectSegment", "An object standing on the support plane.",
+                                        py::dynamic_attr())
       .def_readonly("id", &perception::ObjectSegment::id, "1..N, its value in the label image")
       .def_readonly("centroid", &perception::ObjectSegment::centroid, "(3,) mean of its points, base frame")
       .def_property_readonly(
@@ -106,11 +107,14 @@ void bind_pipeline(py::module_& m) {
           [](py::object self) {
             const auto& s = self.cast<const PySegmentation&>();
             py::list list;
-            for (const auto& o : s.result.objects)
-              list.append(py::cast(&o, py::return_value_policy::reference_internal, self));
+            for (const auto& o : s.result.objects) {
+              py::object object = py::cast(&o, py::return_value_policy::reference_internal, self);
+              object.attr("pixels") = pixel_rows_cols(o, s.result.width);  // (N, 2) row, column
+              list.append(object);
+            }
             return list;
           },
-          "the objects, ids 1..N")
+          "the objects, ids 1..N; each with .pixels, (N, 2) row and column of its pixels")
       .def(
           "pixels",
           [](const PySegmentation& s, int object_id) {

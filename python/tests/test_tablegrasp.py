@@ -96,7 +96,8 @@ def test_views_cloud_and_labels(tg):
     assert cloud.shape == (camera.height, camera.width, 3) and cloud.dtype == np.float32
     assert np.isnan(cloud[depth == 0]).all() and np.isfinite(cloud[depth > 0]).all()
     o = r.objects[0]
-    rows, cols = r.pixels(o.id).T
+    np.testing.assert_array_equal(o.pixels, r.pixels(o.id))
+    rows, cols = o.pixels.T
     np.testing.assert_allclose(cloud[rows, cols].mean(axis=0), o.centroid, atol=1e-5)
     with pytest.raises(ValueError):
         r.labels[0, 0] = 7  # read-only
