@@ -3,8 +3,9 @@
 // the robot's base frame, the support plane, the objects with their pixels, the label image and
 // (optionally) every point's height above the plane. Pipeline::grasp_frame() gives one ready-made;
 // a user with their own segmentation fills it by hand (perception::ObjectExtractor::describe gives
-// an object's shape from its pixels). The big arrays are views: the planner copies what it keeps in set_frame(), so the
-// frame's owner may reuse its buffers afterwards.
+// an object's shape from its pixels; LabelledFrame below does it from a label image). The big
+// arrays are views: the planner copies what it keeps in set_frame(), so the frame's owner may
+// reuse its buffers afterwards.
 #include <cstdint>
 #include <optional>
 #include <vector>
