@@ -1,6 +1,5 @@
 // tablegrasp plan: segmentation plus ranked, collision-free grasps for the objects of one frame.
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>

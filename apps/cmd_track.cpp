@@ -2,7 +2,6 @@
 // the sequence has ground truth.
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>

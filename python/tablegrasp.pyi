@@ -1,4 +1,5 @@
-# Type stubs of the tablegrasp module (python/src/*.cpp). Arrays are numpy arrays.
+# Type stubs of the tablegrasp module (python/src/*.cpp). Arrays are numpy arrays. Defaults the
+# core owns are written `...` here (help() on the module shows their values).
 from typing import Any, Optional, Union
 import numpy as np
 import numpy.typing as npt
@@ -11,7 +12,7 @@ class IoError(OSError): ...
 
 class Camera:
     def __init__(self, width: int, height: int, fx: float, fy: float, cx: float, cy: float,
-                 depth_scale_m: float = 0.001, T_base_camera: Optional[npt.ArrayLike] = None) -> None: ...
+                 depth_scale_m: float = ..., T_base_camera: Optional[npt.ArrayLike] = None) -> None: ...
     @staticmethod
     def from_file(path: str) -> Camera: ...
     @property
@@ -60,6 +61,7 @@ class SegmentationResult:
     plane: SupportPlane
     objects: list[ObjectSegment]
     labels: np.ndarray
+    plane_mask: np.ndarray
     T_base_camera: np.ndarray
     pose_estimated: bool
     pose_reason: str

@@ -131,6 +131,13 @@ void bind_pipeline(py::module_& m) {
           },
           "HxW uint16 label image: 0 none, i object i (a read-only view)")
       .def_property_readonly(
+          "plane_mask",
+          [](py::object self) {
+            const auto& s = self.cast<const PySegmentation&>();
+            return view(s.result.plane_mask.data(), s.result.height, s.result.width, 1, self);
+          },
+          "HxW uint8: 0 off the support plane, 1 on it, 2 on it with a horizontal normal (a read-only view)")
+      .def_property_readonly(
           "T_base_camera", [](const PySegmentation& s) { return pose_matrix(s.result.T_base_camera); },
           "4x4 camera pose used: as given, or estimated")
       .def_property_readonly(

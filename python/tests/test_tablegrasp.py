@@ -99,6 +99,8 @@ def test_views_cloud_and_labels(tg):
     np.testing.assert_array_equal(o.pixels, r.pixels(o.id))
     rows, cols = o.pixels.T
     np.testing.assert_allclose(cloud[rows, cols].mean(axis=0), o.centroid, atol=1e-5)
+    assert r.plane_mask.shape == depth.shape and r.plane_mask.dtype == np.uint8
+    assert (r.plane_mask > 0).sum() == r.plane.num_inliers  # objects' feet may be on it too
     with pytest.raises(ValueError):
         r.labels[0, 0] = 7  # read-only
 

@@ -12,6 +12,7 @@ class View {
   View() = default;
   View(const T* data, std::size_t size) : data_(data), size_(size) {}
   View(const std::vector<T>& v) : data_(v.data()), size_(v.size()) {}  // NOLINT: implicit on purpose
+  View(std::vector<T>&&) = delete;  // a temporary's pixels would be gone before the view is read
 
   const T* data() const { return data_; }
   std::size_t size() const { return size_; }
