@@ -19,6 +19,7 @@ option(TABLEGRASP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TABLEGRASP_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(TABLEGRASP_NATIVE "Optimize for this machine's CPU (-march=native)" OFF)
 option(TABLEGRASP_BUILD_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ON)
+option(TABLEGRASP_BUILD_ROS "Build the ROS node and `tablegrasp to-bag` when Debian's ROS 1 is present" ON)
 option(TABLEGRASP_WITH_PCL "Compare against PCL in the benchmarks (never needed by the library)" OFF)
 
 find_package(CLI11 REQUIRED)
@@ -28,6 +29,12 @@ if(TABLEGRASP_NATIVE)
 endif()
 
 add_subdirectory(cpp/tablegrasp)
+if(TABLEGRASP_BUILD_TESTS)
+  enable_testing()
+endif()
+if(TABLEGRASP_BUILD_ROS)
+  add_subdirectory(ros)  # before apps: the CLI's to-bag links its bag writer
+endif()
 add_subdirectory(apps)
 add_subdirectory(examples)
 

@@ -3,3 +3,9 @@ add_executable(tablegrasp main.cpp common.cpp pictures.cpp cmd_synth.cpp cmd_inf
                           cmd_params.cpp cmd_track.cpp cmd_plan.cpp cmd_grasp_eval.cpp report.cpp)
 target_link_libraries(tablegrasp PRIVATE tablegrasp_warnings tablegrasp::pipeline tablegrasp::grasping tablegrasp::tracking
                                          tablegrasp::eval tablegrasp::result_io tablegrasp::sim_io tablegrasp::viz CLI11::CLI11)
+# `tablegrasp to-bag` writes bags with the ROS part's bag writer (ros/); without ROS it says so.
+target_sources(tablegrasp PRIVATE cmd_to_bag.cpp)
+if(TARGET tablegrasp_ros)
+  target_link_libraries(tablegrasp PRIVATE tablegrasp_ros)
+  target_compile_definitions(tablegrasp PRIVATE TABLEGRASP_WITH_ROS)
+endif()

@@ -48,18 +48,27 @@ void run_track(const TrackOptions& options) {
   double detection_error_sum = 0;
   int detection_matches = 0, with_truth = 0;
   double previous_time = NAN;
+  bool tracked = false;                // a frame went to the tracker already
+  std::optional<Pose> odometry_since;  // the base's motion since the last tracked frame
   std::vector<tracking::Detection> detections;
   for (std::size_t k = 0; k < entries.size(); ++k) {
     const io::SequenceEntry& e = entries[k];
     const Camera camera = io::read_camera_file(e.camera);
     const DepthImage depth = io::read_depth_png(e.depth, camera);
+    if (tracked && e.odometry) odometry_since = odometry_since ? *odometry_since * *e.odometry : *e.odometry;
     const SegmentationResult& r = pipeline.segment(depth, camera);
+    if (r.num_valid == 0) {  // the sensor returned nothing: no evidence for or against any track
+      std::cout << "frame " << k << ": no valid depth, skipped\n";
+      continue;
+    }
     tracking::detections_of(r.objects, detections);
     const double dt = std::isnan(e.time_s) || std::isnan(previous_time) ? NAN : e.time_s - previous_time;
     if (!std::isnan(e.time_s)) previous_time = e.time_s;
     Camera view = camera;
     view.T_base_camera = r.T_base_camera;  // as given, or as estimated
-    const auto& tracks = tracker.update(detections, k == 0 ? std::nullopt : e.odometry, dt, &view);
+    const auto& tracks = tracker.update(detections, odometry_since, dt, &view);
+    tracked = true;
+    odometry_since.reset();
 
     if (!options.out_dir.empty()) {
       std::ostringstream name;

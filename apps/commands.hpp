@@ -13,5 +13,6 @@ std::function<int()> add_params_command(CLI::App& app);
 std::function<int()> add_track_command(CLI::App& app);
 std::function<int()> add_plan_command(CLI::App& app);
 std::function<int()> add_grasp_eval_command(CLI::App& app);
+std::function<int()> add_to_bag_command(CLI::App& app);
 
 }  // namespace tablegrasp::app

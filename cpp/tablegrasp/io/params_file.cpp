@@ -133,6 +133,30 @@ class MarkdownWriter final : public ParamVisitor {
   std::string prefix_;
 };
 
+class YamlWriter final : public ParamVisitor {
+ public:
+  YamlWriter(std::ostringstream& out, int indent) : out_(out), indent_(indent) {}
+  void section(std::string_view name, std::string_view doc, const std::function<void(ParamVisitor&)>& body) override {
+    out_ << pad() << name << ":  # " << doc << "\n";
+    YamlWriter nested(out_, indent_ + 2);
+    body(nested);
+  }
+  void field(std::string_view name, double& value, std::string_view doc) override { line(name, json(value), doc); }
+  void field(std::string_view name, int& value, std::string_view doc) override { line(name, json(value), doc); }
+  void field(std::string_view name, std::uint64_t& value, std::string_view doc) override {
+    line(name, json(value), doc);
+  }
+  void field(std::string_view name, bool& value, std::string_view doc) override { line(name, json(value), doc); }
+
+ private:
+  std::string pad() const { return std::string(std::size_t(indent_), ' '); }
+  void line(std::string_view name, const json& value, std::string_view doc) {
+    out_ << pad() << name << ": " << value.dump() << "  # " << doc << "\n";
+  }
+  std::ostringstream& out_;
+  int indent_;
+};
+
 void apply(const json& root, const VisitParams& visit, const std::string& where) {
   if (root.is_null()) return;  // an empty YAML file changes nothing
   JsonReader reader(root, "", where);
@@ -165,6 +189,13 @@ std::string params_to_json(const VisitParams& visit) {
   JsonWriter writer(root);
   visit(writer);
   return root.dump(2) + "\n";
+}
+
+std::string params_to_yaml(const VisitParams& visit) {
+  std::ostringstream out;
+  YamlWriter writer(out, 0);
+  visit(writer);
+  return out.str();
 }
 
 std::string params_to_markdown(const VisitParams& visit) {

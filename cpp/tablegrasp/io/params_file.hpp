@@ -17,6 +17,8 @@ void load_params_file(const std::string& path, const VisitParams& visit);
 void load_params_text(const std::string& text, bool yaml, const VisitParams& visit, const std::string& where);
 // The current values as indented JSON.
 std::string params_to_json(const VisitParams& visit);
+// The current values as YAML, each field with its doc string as a comment.
+std::string params_to_yaml(const VisitParams& visit);
 // One Markdown table row per field: name, unit (from the name's suffix), default, meaning.
 std::string params_to_markdown(const VisitParams& visit);
 

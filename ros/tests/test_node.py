@@ -1,0 +1,238 @@
+"""tablegrasp_node against a real roscore: replayed bags of generated sequences give the CLI's
+segmentation, tracks and grasps; corrupt messages are skipped with the node alive."""
+import json
+import math
+import subprocess
+from copy import deepcopy
+
+import pytest
+import rosbag
+import rospy
+from sensor_msgs.msg import CameraInfo, Image
+from tablegrasp_msgs.msg import ObjectArray, Table, TrackArray
+from tablegrasp_msgs.srv import PlanGrasps
+
+from conftest import CLI, NODE, ROOT, Node, Recorder, cli, play
+
+TOPICS = {"/tablegrasp/table": Table, "/tablegrasp/objects": ObjectArray, "/tablegrasp/tracks": TrackArray}
+FRAMES = 24  # frame 8 is the generator's blank frame (no depth at all)
+TOL = 1e-6
+
+
+def close(a, b, tol=TOL):
+    return all(math.isclose(x, y, abs_tol=tol) for x, y in zip(a, b)) and len(a) == len(b)
+
+
+def xyz(p):
+    return [p.x, p.y, p.z]
+
+
+@pytest.fixture(scope="module")
+def sequence(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sequence")
+    cli("synth", "--sequence", "--count", 1, "--seed", 11, "--out", out, "--set", f"synth.sequence.frames={FRAMES}")
+    folder = out / "sequence_000"
+    bag = out / "sequence.bag"
+    cli("to-bag", "--dir", folder, "--out", bag)
+    return folder, bag
+
+
+def run_node(tmp_path, bag, expected_frames, **params):
+    node = Node(tmp_path, **params)
+    recorder = Recorder(TOPICS)
+    try:
+        node.wait_ready()
+        recorder.wait_connected()
+        play(bag)
+        recorder.wait_count("/tablegrasp/tracks", expected_frames)
+        alive = node.alive()
+    finally:
+        log = node.stop()
+        recorder.close()
+    return recorder.messages, log, alive
+
+
+def good_frames(folder):
+    """Indices of the frames with depth, and their times."""
+    entries = json.loads((folder / "sequence.json").read_text())["frames"]
+    frames = []
+    for k, e in enumerate(entries):
+        info = cli("info", "--depth", folder / e["depth"], "--camera", folder / e["camera"])
+        if "valid pixels:  0 of" not in info:
+            frames.append((k, e))
+    return frames
+
+
+def check_segmentation(table, objects, expected):
+    assert table.found == expected["plane"]["found"]
+    assert math.isclose(table.height_m, expected["plane"]["height_m"], abs_tol=TOL)
+    assert close(xyz(table.normal), expected["plane"]["normal"])
+    assert len(table.hull) == len(expected["plane"]["hull"])
+    for p, q in zip(table.hull, expected["plane"]["hull"]):
+        assert close(xyz(p), q)
+    assert [o.id for o in objects.objects] == [o["id"] for o in expected["objects"]]
+    for o, e in zip(objects.objects, expected["objects"]):
+        assert o.num_points == e["num_points"]
+        assert close(xyz(o.centroid), e["centroid"])
+        assert close(xyz(o.size), e["extent_m"])
+        assert close(xyz(o.pose.position), e["box"]["position"])
+        assert math.isclose(o.height_m, e["height_m"], abs_tol=1e-5)  # float32 in the message
+
+
+def test_replayed_sequence_equals_cli(roscore, sequence, tmp_path):
+    folder, bag = sequence
+    frames = good_frames(folder)
+    assert len(frames) == FRAMES - 1  # the blank frame is skipped, like the CLI does
+    messages, log, alive = run_node(tmp_path, bag, len(frames))
+    assert alive, log
+    tables, objects, tracks = (messages[t] for t in TOPICS)
+    assert len(tables) == len(objects) == len(tracks) == len(frames), log
+    assert "processed 23, skipped 1" in log
+
+    track_dir = tmp_path / "tracks"
+    cli("track", "--dir", folder, "--out", track_dir)
+    start = tables[0].header.stamp.to_sec()
+    for (k, entry), table, objs, trks in zip(frames, tables, objects, tracks):
+        assert table.header.stamp == objs.header.stamp == trks.header.stamp
+        assert table.header.frame_id == "base_link"
+        assert math.isclose(table.header.stamp.to_sec() - start, entry["time_s"] - frames[0][1]["time_s"], abs_tol=1e-6)
+        segment = tmp_path / f"segment_{k:03d}.json"
+        cli("segment", "--depth", folder / entry["depth"], "--camera", folder / entry["camera"], "--json", segment)
+        check_segmentation(table, objs, json.loads(segment.read_text()))
+
+        expected = json.loads((track_dir / f"frame_{k:03d}.json").read_text())["tracks"]
+        reported = [t for t in trks.tracks if t.status != "tentative"]
+        assert [t.id for t in reported] == [t["id"] for t in expected], f"frame {k}: {trks.tracks} vs {expected}"
+        for t, e in zip(reported, expected):
+            assert t.status == e["status"]
+            assert t.object == (-1 if e["object"] is None else e["object"])
+            assert close(xyz(t.position), e["position"]), f"frame {k} track {t.id}"
+            assert close(xyz(t.velocity), e["velocity"])
+        by_object = {t.object: t.id for t in trks.tracks if t.object >= 0}
+        assert [o.track_id for o in objs.objects] == [by_object.get(o.id, -1) for o in objs.objects]
+
+
+def corrupt_copies(good_image, good_info):
+    """(why, image, camera_info) triples that the node must refuse."""
+    copy = deepcopy
+    variants = []
+    image, info = copy(good_image), copy(good_info)
+    image.encoding = "rgb8"
+    variants.append(("encoding", image, info))
+    image, info = copy(good_image), copy(good_info)
+    info.width, info.height = good_info.width // 2, good_info.height // 2
+    variants.append(("size", image, info))
+    image, info = copy(good_image), copy(good_info)
+    info.K = [float("nan")] * 9
+    variants.append(("nan camera_info", image, info))
+    image, info = copy(good_image), copy(good_info)
+    image.data = bytes(len(good_image.data))
+    variants.append(("all invalid", image, info))
+    image, info = copy(good_image), copy(good_info)
+    image.data = good_image.data[: len(good_image.data) // 3]
+    variants.append(("truncated", image, info))
+    image, info = copy(good_image), copy(good_info)
+    image.header.frame_id = info.header.frame_id = "nowhere"
+    variants.append(("missing tf", image, info))
+    return variants
+
+
+def test_corrupt_messages_are_skipped(roscore, sequence, tmp_path):
+    folder, bag = sequence
+    frames = good_frames(folder)
+    mixed = tmp_path / "mixed.bag"
+    with rosbag.Bag(str(bag)) as source, rosbag.Bag(str(mixed), "w") as out:
+        by_stamp = {}
+        for topic, message, t in source.read_messages():
+            out.write(topic, message, t)
+            if topic != "/tf":
+                by_stamp.setdefault(message.header.stamp, {})[topic] = message
+        stamps = sorted(by_stamp)
+        corrupt = 0
+        for i in (0, 6, 12):  # three rounds of every kind, each alone between two good frames
+            pair = by_stamp[stamps[i]]
+            for k, (why, image, info) in enumerate(corrupt_copies(pair["/camera/depth/image_raw"],
+                                                                   pair["/camera/depth/camera_info"])):
+                stamp = stamps[i + k] + rospy.Duration(0.05)
+                image.header.stamp = info.header.stamp = stamp
+                out.write("/camera/depth/camera_info", info, stamp)
+                out.write("/camera/depth/image_raw", image, stamp)
+                corrupt += 1
+    messages, log, alive = run_node(tmp_path, mixed, len(frames))
+    assert alive, log
+    assert len(messages["/tablegrasp/table"]) == len(frames), log
+    assert f"processed {len(frames)}, skipped {corrupt + 1}" in log, log  # + the generator's blank frame
+    for problem in ("encoding 'rgb8'", "camera_info says", "camera_info: camera.fx = nan", "no valid pixel", "too few",
+                    "no transform base_link <- nowhere"):
+        assert problem in log, problem
+    # The skipped frames left the tracker alone: the tracks are those of the clean bag.
+    track_dir = tmp_path / "tracks"
+    cli("track", "--dir", folder, "--out", track_dir)
+    for (k, _), trks in zip(frames, messages["/tablegrasp/tracks"]):
+        expected = json.loads((track_dir / f"frame_{k:03d}.json").read_text())["tracks"]
+        assert [t.id for t in trks.tracks if t.status != "tentative"] == [t["id"] for t in expected]
+
+
+def test_service_returns_the_cli_plan(roscore, tmp_path):
+    folder = tmp_path / "one_frame"
+    folder.mkdir()
+    sample = ROOT / "data" / "samples"
+    for part in ("depth.png", "camera.json"):
+        (folder / part).write_bytes((sample / f"clutter_0000_{part}").read_bytes())
+    (folder / "sequence.json").write_text(json.dumps({"frames": [{"depth": "depth.png", "camera": "camera.json",
+                                                                  "time_s": 0.0}]}))
+    bag = tmp_path / "one.bag"
+    cli("to-bag", "--dir", folder, "--out", bag)
+    node = Node(tmp_path)
+    recorder = Recorder(TOPICS)
+    try:
+        node.wait_ready()
+        recorder.wait_connected()
+        play(bag)
+        tracks = recorder.wait_count("/tablegrasp/tracks", 1)
+        assert len(tracks) == 1
+        plan = rospy.ServiceProxy("/tablegrasp/plan_grasps", PlanGrasps)
+        every = plan(-1)
+        one_track = tracks[0].tracks[0]
+        one = plan(one_track.id)
+        missing = plan(9999)
+        assert node.alive()
+    finally:
+        log = node.stop()
+        recorder.close()
+    assert every.success, every.message + log
+    expected_file = tmp_path / "plan.json"
+    cli("plan", "--depth", folder / "depth.png", "--camera", folder / "camera.json", "--json", expected_file)
+    expected = json.loads(expected_file.read_text())
+    ranked = {}  # object -> its feasible grasps, best first
+    for g in sorted(expected["grasps"], key=lambda g: g["rank"]):
+        ranked.setdefault(g["object"], []).append(g)
+    assert [o.object_id for o in every.grasps.objects] == [p["object"] for p in expected["grasp_planning"]]
+    for o in every.grasps.objects:
+        e = ranked.get(o.object_id, [])
+        assert len(o.grasps) == len(e), f"object {o.object_id}"
+        for g, ge in zip(o.grasps, e):
+            assert close(xyz(g.pose.position), ge["position"])
+            assert close(xyz(g.pre_grasp.position), ge["pre_grasp_position"])
+            assert [w.name for w in g.waypoints] == [w["name"] for w in ge["waypoints"]]
+            assert math.isclose(g.width_m, ge["width"], abs_tol=TOL)
+            assert math.isclose(g.score, ge["score"], abs_tol=TOL)
+            assert g.type == ge["type"] and g.arm == ge["arm"]
+        assert bool(o.grasps) == (not o.reason)
+    assert any(o.grasps for o in every.grasps.objects)
+    assert one.success and [o.object_id for o in one.grasps.objects] == [one_track.object]
+    assert not missing.success and "no track 9999" in missing.message
+
+
+def test_bad_parameter_stops_the_node_with_its_name(roscore, tmp_path):
+    result = subprocess.run([NODE, "_support_plane/max_tilt_deg:=-5"], capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2
+    assert "support_plane.max_tilt_deg" in result.stdout + result.stderr
+    result = subprocess.run([NODE, "_support_plane/max_tilt_dge:=5"], capture_output=True, text=True, timeout=30)
+    assert result.returncode == 2 and "unknown parameter 'support_plane.max_tilt_dge'" in result.stdout + result.stderr
+
+
+def test_default_parameter_file_is_generated_from_the_library():
+    generated = subprocess.run([NODE, "--print-params"], capture_output=True, text=True, check=True).stdout
+    assert (ROOT / "ros" / "config" / "tablegrasp.yaml").read_text() == generated, \
+        "regenerate: tablegrasp_node --print-params > ros/config/tablegrasp.yaml"
