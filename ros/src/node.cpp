@@ -4,6 +4,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <sstream>
 #include <thread>
 
@@ -30,6 +31,12 @@ std_msgs::ColorRGBA colour(float r, float g, float b, float a) {
 
 }  // namespace
 
+double FrameTimer::thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 // ---- FrameProcessor -------------------------------------------------------------------------
 
 FrameProcessor::FrameProcessor(const NodeOptions& options, const LibraryParams& params)
@@ -45,7 +52,7 @@ void FrameProcessor::process_depth(const sensor_msgs::Image& image, const sensor
   const DepthImage depth = depth_from_image(image, camera.intrinsics, scratch_);
   timings_.conversion_ms = conversion.elapsed_ms();
 
-  const Stopwatch library;
+  const FrameTimer library;
   has_frame_ = planner_has_frame_ = false;  // the pipeline's buffers are about to change
   const SegmentationResult& r = pipeline_.segment(depth, camera);
   camera.T_base_camera = r.T_base_camera;  // as given, or as estimated
@@ -60,7 +67,7 @@ void FrameProcessor::process_cloud(const sensor_msgs::PointCloud2& message, cons
     cloud_intrinsics_ = io::estimate_intrinsics(pcd_);
   timings_.conversion_ms = conversion.elapsed_ms();
 
-  const Stopwatch library;
+  const FrameTimer library;
   has_frame_ = planner_has_frame_ = false;
   const SegmentationResult& r = pipeline_.segment_cloud(cloud_, poses.T_base_camera, cloud_intrinsics_->fx);
   Camera camera;
@@ -70,7 +77,7 @@ void FrameProcessor::process_cloud(const sensor_msgs::PointCloud2& message, cons
 }
 
 void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::Time& stamp, const FramePoses& poses,
-                                        const Camera& view, const Stopwatch& library) {
+                                        const Camera& view, const FrameTimer& library) {
   if (r.num_valid == 0) throw InvalidArgument("the depth image has no valid pixel");
   if (has_tracked_ && stamp < previous_stamp_) {
     // Time went backwards (a bag played again, --loop): the tracks belong to another time.
@@ -94,7 +101,8 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
     planner_has_frame_ = true;
     plans = planner_.plan_all();
   }
-  timings_.library_ms = library.elapsed_ms();
+  timings_.library_ms = library.wall_ms();
+  timings_.library_cpu_ms = library.cpu_ms();
 
   const Stopwatch messages;
   header_.stamp = stamp;
@@ -376,7 +384,7 @@ bool TablegraspNode::look_up_poses(const std::string& camera_frame, const ros::T
 }
 
 void TablegraspNode::on_depth(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info) {
-  const Stopwatch callback;
+  const FrameTimer callback;
   ++received_;
   FramePoses poses;
   const Stopwatch tf_time;
@@ -392,7 +400,7 @@ void TablegraspNode::on_depth(const sensor_msgs::ImageConstPtr& image, const sen
 }
 
 void TablegraspNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& cloud) {
-  const Stopwatch callback;
+  const FrameTimer callback;
   ++received_;
   FramePoses poses;
   const Stopwatch tf_time;
@@ -407,7 +415,8 @@ void TablegraspNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& cloud) {
   publish(callback, tf_ms);
 }
 
-void TablegraspNode::publish(const Stopwatch& callback, double tf_ms) {
+void TablegraspNode::publish(const FrameTimer& callback, double tf_ms) {
+  const Stopwatch publishing;
   table_pub_.publish(processor_.table());
   objects_pub_.publish(processor_.objects());
   tracks_pub_.publish(processor_.tracks());
@@ -423,8 +432,13 @@ void TablegraspNode::publish(const Stopwatch& callback, double tf_ms) {
   ++processed_;
   const double library_ms = processor_.timings().library_ms;
   library_ms_.push_back(library_ms);
-  overhead_ms_.push_back(callback.elapsed_ms() - library_ms);
+  const FrameTimings& t = processor_.timings();
+  overhead_cpu_ms_.push_back(callback.cpu_ms() - t.library_cpu_ms);
+  overhead_ms_.push_back(callback.wall_ms() - library_ms);
   tf_ms_.push_back(tf_ms);
+  conversion_ms_.push_back(t.conversion_ms);
+  messages_ms_.push_back(t.messages_ms);
+  publish_ms_.push_back(publishing.elapsed_ms());
 }
 
 bool TablegraspNode::on_plan_grasps(tablegrasp_msgs::PlanGrasps::Request& request,
@@ -443,8 +457,10 @@ std::string TablegraspNode::statistics() const {
   std::ostringstream out;
   out.precision(3);
   out << "tablegrasp_node: frames received " << received_ << ", processed " << processed_ << ", skipped " << skipped_
-      << "; median ms per frame: library " << median(library_ms_) << ", node overhead " << median(overhead_ms_)
-      << " (tf lookups " << median(tf_ms_) << ")";
+      << "; median ms per frame: library " << median(library_ms_) << ", node overhead " << median(overhead_cpu_ms_)
+      << " CPU, " << median(overhead_ms_) << " wall (tf lookups " << median(tf_ms_) << ", conversion "
+      << median(conversion_ms_) << ", messages " << median(messages_ms_) << ", publishing " << median(publish_ms_)
+      << ")";
   return out.str();
 }
 

@@ -29,11 +29,26 @@
 
 namespace tablegrasp::ros_bridge {
 
+// Wall-clock and this thread's CPU milliseconds since construction. The node's cost is counted in
+// CPU time: on a loaded machine a publish() that wakes a subscriber may wait for it on the wall clock.
+class FrameTimer {
+ public:
+  FrameTimer() : cpu_start_ms_(thread_cpu_ms()) {}
+  double wall_ms() const { return wall_.elapsed_ms(); }
+  double cpu_ms() const { return thread_cpu_ms() - cpu_start_ms_; }
+
+ private:
+  static double thread_cpu_ms();
+  Stopwatch wall_;
+  double cpu_start_ms_;
+};
+
 // Where one frame's time went, milliseconds.
 struct FrameTimings {
-  double conversion_ms = 0;  // messages -> library types
-  double library_ms = 0;     // segmentation, tracking (and planning, when every frame)
-  double messages_ms = 0;    // results -> messages
+  double conversion_ms = 0;   // messages -> library types
+  double library_ms = 0;      // segmentation, tracking (and planning, when every frame)
+  double library_cpu_ms = 0;  // ...in CPU time
+  double messages_ms = 0;     // results -> messages
 };
 
 // One frame's transforms, as the node looked them up (or not).
@@ -70,7 +85,7 @@ class FrameProcessor {
 
  private:
   void after_segmentation(const SegmentationResult& r, const ros::Time& stamp, const FramePoses& poses,
-                          const Camera& view, const Stopwatch& library);
+                          const Camera& view, const FrameTimer& library);
   void fill_table(const SegmentationResult& r);
   void fill_objects(const SegmentationResult& r);
   void fill_grasps(const std::vector<grasping::ObjectGrasps>& plans, tablegrasp_msgs::GraspArray& out) const;
@@ -116,7 +131,7 @@ class TablegraspNode {
   // The transform target <- source at `stamp`; when `wait`, polls up to ~tf_timeout_s for it.
   std::optional<Pose> wait_for_transform(const std::string& target, const std::string& source, const ros::Time& stamp,
                                          bool wait);
-  void publish(const Stopwatch& callback, double tf_ms);
+  void publish(const FrameTimer& callback, double tf_ms);
   void skip(const std::string& why);
 
   NodeOptions options_;
@@ -134,7 +149,8 @@ class TablegraspNode {
   bool camera_pose_seen_ = false, said_pose_estimated_ = false, said_no_odometry_ = false;
   std::map<std::string, ros::WallTime> last_warning_;  // per kind of skipped frame
   int received_ = 0, processed_ = 0, skipped_ = 0;
-  std::vector<double> library_ms_, overhead_ms_, tf_ms_;  // per processed frame
+  // Per processed frame: the library (wall), the node's own part (CPU and wall) and its pieces (wall).
+  std::vector<double> library_ms_, overhead_cpu_ms_, overhead_ms_, tf_ms_, conversion_ms_, messages_ms_, publish_ms_;
 };
 
 }  // namespace tablegrasp::ros_bridge

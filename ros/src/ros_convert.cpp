@@ -165,6 +165,25 @@ void cloud_from_points(const sensor_msgs::PointCloud2& message, io::PcdCloud& cl
   }
 }
 
+void points_from_cloud(const OrganizedCloud& cloud, sensor_msgs::PointCloud2& message) {
+  static_assert(sizeof(Vec3f) == 12, "the points are copied as packed x, y, z floats");
+  message.width = cloud.width;
+  message.height = cloud.height;
+  message.fields.resize(3);
+  for (int axis = 0; axis < 3; ++axis) {
+    message.fields[axis].name = std::string(1, "xyz"[axis]);
+    message.fields[axis].offset = 4 * axis;
+    message.fields[axis].datatype = sensor_msgs::PointField::FLOAT32;
+    message.fields[axis].count = 1;
+  }
+  message.is_bigendian = host_is_big_endian();
+  message.point_step = 12;
+  message.row_step = 12 * cloud.width;
+  message.is_dense = false;
+  message.data.resize(std::size_t(message.row_step) * cloud.height);
+  std::memcpy(message.data.data(), cloud.points.data(), message.data.size());  // Vec3f: three packed floats
+}
+
 Pose pose_from_transform(const geometry_msgs::Transform& t, const char* what) {
   Eigen::Vector4d q(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z);
   if (q.allFinite() && q.norm() > 0.5) q.normalize();  // far from unit: make_pose says so

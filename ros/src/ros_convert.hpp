@@ -14,6 +14,7 @@
 
 #include "tablegrasp/core/camera.hpp"
 #include "tablegrasp/core/depth_image.hpp"
+#include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/types.hpp"
 #include "tablegrasp/io/pcd.hpp"
 
@@ -40,6 +41,8 @@ void image_from_labels(const std::vector<std::uint16_t>& labels, int width, int 
 // An organized PointCloud2 (float32 x, y, z; any other fields ignored) as a PCD-like cloud in the
 // sensor frame. Throws for an unorganized cloud (height 1) or missing or non-float coordinates.
 void cloud_from_points(const sensor_msgs::PointCloud2& message, io::PcdCloud& cloud);
+// An organized cloud (its points, NaN where invalid) as a PointCloud2 of float32 x, y, z.
+void points_from_cloud(const OrganizedCloud& cloud, sensor_msgs::PointCloud2& message);
 
 // Poses and vectors. A transform's quaternion is normalised (tf carries rounding errors);
 // InvalidArgument when it is far from unit length or not finite.

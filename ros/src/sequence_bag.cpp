@@ -3,6 +3,7 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
@@ -51,6 +52,8 @@ SequenceBagSummary write_sequence_bag(const std::string& dir, const std::string&
   Pose T_odom_base = Pose::Identity();
   sensor_msgs::Image image;
   sensor_msgs::CameraInfo info;
+  sensor_msgs::PointCloud2 points;
+  OrganizedCloud cloud;
   double first_time = NAN;
   for (std::size_t k = 0; k < entries.size(); ++k) {
     const io::SequenceEntry& e = entries[k];
@@ -75,14 +78,23 @@ SequenceBagSummary write_sequence_bag(const std::string& dir, const std::string&
     }
     if (!tf.transforms.empty()) bag.write("/tf", stamp, tf);
 
-    image_from_depth(depth, image);
-    image.header.stamp = stamp;
-    image.header.frame_id = options.camera_frame;
-    image.header.seq = std::uint32_t(k);
-    info_from_camera(camera.intrinsics, info);
-    info.header = image.header;
-    bag.write(options.info_topic, stamp, info);
-    bag.write(options.depth_topic, stamp, image);
+    std_msgs::Header header;
+    header.stamp = stamp;
+    header.frame_id = options.camera_frame;
+    header.seq = std::uint32_t(k);
+    if (options.cloud) {
+      back_project(depth, camera.intrinsics, Pose::Identity(), cloud);
+      points_from_cloud(cloud, points);
+      points.header = header;
+      bag.write(options.points_topic, stamp, points);
+    } else {
+      image_from_depth(depth, image);
+      image.header = header;
+      info_from_camera(camera.intrinsics, info);
+      info.header = header;
+      bag.write(options.info_topic, stamp, info);
+      bag.write(options.depth_topic, stamp, image);
+    }
     ++summary.frames;
   }
   bag.close();

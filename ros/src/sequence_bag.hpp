@@ -9,6 +9,8 @@ namespace tablegrasp::ros_bridge {
 struct SequenceBagOptions {
   std::string depth_topic = "/camera/depth/image_raw";
   std::string info_topic = "/camera/depth/camera_info";
+  std::string points_topic = "/camera/depth/points";
+  bool cloud = false;  // write organized PointCloud2 frames (camera frame) instead of depth images
   std::string base_frame = "base_link";
   std::string odom_frame = "odom";
   std::string camera_frame = "camera_depth_optical_frame";

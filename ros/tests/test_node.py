@@ -12,9 +12,9 @@ from sensor_msgs.msg import CameraInfo, Image
 from tablegrasp_msgs.msg import ObjectArray, Table, TrackArray
 from tablegrasp_msgs.srv import PlanGrasps
 
-from conftest import CLI, NODE, ROOT, Node, Recorder, cli, play
+from ros_live import NODE, ROOT, Node, Recorder, clear_node_params, cli, play, replay
 
-TOPICS = {"/tablegrasp/table": Table, "/tablegrasp/objects": ObjectArray, "/tablegrasp/tracks": TrackArray}
+TOPICS = {"/tablegrasp/tracks": TrackArray, "/tablegrasp/table": Table, "/tablegrasp/objects": ObjectArray}
 FRAMES = 24  # frame 8 is the generator's blank frame (no depth at all)
 TOL = 1e-6
 
@@ -34,22 +34,12 @@ def sequence(tmp_path_factory):
     folder = out / "sequence_000"
     bag = out / "sequence.bag"
     cli("to-bag", "--dir", folder, "--out", bag)
+    cli("to-bag", "--dir", folder, "--out", out / "cloud.bag", "--cloud")
     return folder, bag
 
 
 def run_node(tmp_path, bag, expected_frames, **params):
-    node = Node(tmp_path, **params)
-    recorder = Recorder(TOPICS)
-    try:
-        node.wait_ready()
-        recorder.wait_connected()
-        play(bag)
-        recorder.wait_count("/tablegrasp/tracks", expected_frames)
-        alive = node.alive()
-    finally:
-        log = node.stop()
-        recorder.close()
-    return recorder.messages, log, alive
+    return replay(bag, tmp_path / "node.log", TOPICS, expected_frames, **params)
 
 
 def good_frames(folder):
@@ -85,7 +75,7 @@ def test_replayed_sequence_equals_cli(roscore, sequence, tmp_path):
     assert len(frames) == FRAMES - 1  # the blank frame is skipped, like the CLI does
     messages, log, alive = run_node(tmp_path, bag, len(frames))
     assert alive, log
-    tables, objects, tracks = (messages[t] for t in TOPICS)
+    tracks, tables, objects = (messages[t] for t in TOPICS)
     assert len(tables) == len(objects) == len(tracks) == len(frames), log
     assert "processed 23, skipped 1" in log
 
@@ -110,6 +100,23 @@ def test_replayed_sequence_equals_cli(roscore, sequence, tmp_path):
             assert close(xyz(t.velocity), e["velocity"])
         by_object = {t.object: t.id for t in trks.tracks if t.object >= 0}
         assert [o.track_id for o in objs.objects] == [by_object.get(o.id, -1) for o in objs.objects]
+
+
+def test_organized_cloud_input(roscore, sequence, tmp_path):
+    """~input: cloud, from the same frames as organized PointCloud2s: the segmentation of the depth images."""
+    folder, bag = sequence
+    frames = good_frames(folder)
+    messages, log, alive = run_node(tmp_path, bag.parent / "cloud.bag", len(frames), input="cloud")
+    assert alive, log
+    objects = messages["/tablegrasp/objects"]
+    assert len(objects) == len(frames), log
+    for (k, entry), objs in list(zip(frames, objects))[::4]:
+        segment = tmp_path / f"segment_{k:03d}.json"
+        cli("segment", "--depth", folder / entry["depth"], "--camera", folder / entry["camera"], "--json", segment)
+        expected = json.loads(segment.read_text())["objects"]
+        assert [o.num_points for o in objs.objects] == [e["num_points"] for e in expected], f"frame {k}"
+        for o, e in zip(objs.objects, expected):
+            assert close(xyz(o.centroid), e["centroid"], 1e-4)
 
 
 def corrupt_copies(good_image, good_info):
@@ -183,7 +190,7 @@ def test_service_returns_the_cli_plan(roscore, tmp_path):
                                                                   "time_s": 0.0}]}))
     bag = tmp_path / "one.bag"
     cli("to-bag", "--dir", folder, "--out", bag)
-    node = Node(tmp_path)
+    node = Node(tmp_path / "node.log")
     recorder = Recorder(TOPICS)
     try:
         node.wait_ready()
@@ -225,11 +232,13 @@ def test_service_returns_the_cli_plan(roscore, tmp_path):
 
 
 def test_bad_parameter_stops_the_node_with_its_name(roscore, tmp_path):
+    clear_node_params()
     result = subprocess.run([NODE, "_support_plane/max_tilt_deg:=-5"], capture_output=True, text=True, timeout=30)
     assert result.returncode == 2
     assert "support_plane.max_tilt_deg" in result.stdout + result.stderr
     result = subprocess.run([NODE, "_support_plane/max_tilt_dge:=5"], capture_output=True, text=True, timeout=30)
     assert result.returncode == 2 and "unknown parameter 'support_plane.max_tilt_dge'" in result.stdout + result.stderr
+    clear_node_params()
 
 
 def test_default_parameter_file_is_generated_from_the_library():
