@@ -62,7 +62,7 @@ void FrameProcessor::process_depth(const sensor_msgs::Image& image, const sensor
 void FrameProcessor::process_cloud(const sensor_msgs::PointCloud2& message, const FramePoses& poses) {
   const Stopwatch conversion;
   cloud_from_points(message, pcd_);
-  cloud_ = io::to_organized_cloud(pcd_);
+  io::to_organized_cloud(pcd_, cloud_);
   if (!cloud_intrinsics_ || cloud_intrinsics_->width != pcd_.width || cloud_intrinsics_->height != pcd_.height)
     cloud_intrinsics_ = io::estimate_intrinsics(pcd_);
   timings_.conversion_ms = conversion.elapsed_ms();

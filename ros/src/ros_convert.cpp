@@ -124,6 +124,7 @@ void image_from_labels(const std::vector<std::uint16_t>& labels, int width, int 
 }
 
 void cloud_from_points(const sensor_msgs::PointCloud2& message, io::PcdCloud& cloud) {
+  static_assert(sizeof(Vec3f) == 12, "points are copied as packed x, y, z floats");
   if (message.height <= 1)
     throw InvalidArgument("point cloud is unorganized (height " + std::to_string(message.height) +
                           "): an organized cloud from a depth camera is needed");
@@ -150,23 +151,31 @@ void cloud_from_points(const sensor_msgs::PointCloud2& message, io::PcdCloud& cl
   cloud.rgba.clear();
   cloud.labels.clear();
   cloud.sensor_pose = Pose::Identity();
+  const bool packed_xyz = !swap && offset[0] == 0 && offset[1] == 4 && offset[2] == 8;  // the usual layout
   for (std::size_t r = 0; r < height; ++r) {
     const std::uint8_t* row = message.data.data() + r * message.row_step;
+    Vec3f* out = cloud.points.data() + r * width;
+    if (packed_xyz && message.point_step == 12) {
+      std::memcpy(out, row, width * 12);
+      continue;
+    }
     for (std::size_t c = 0; c < width; ++c) {
       const std::uint8_t* point = row + c * message.point_step;
-      Vec3f& p = cloud.points[r * width + c];
+      if (packed_xyz) {
+        std::memcpy(out[c].data(), point, 12);
+        continue;
+      }
       for (int axis = 0; axis < 3; ++axis) {
         std::uint8_t bytes[4];
         std::memcpy(bytes, point + offset[axis], 4);
         if (swap) std::swap(bytes[0], bytes[3]), std::swap(bytes[1], bytes[2]);
-        std::memcpy(&p[axis], bytes, 4);
+        std::memcpy(&out[c][axis], bytes, 4);
       }
     }
   }
 }
 
 void points_from_cloud(const OrganizedCloud& cloud, sensor_msgs::PointCloud2& message) {
-  static_assert(sizeof(Vec3f) == 12, "the points are copied as packed x, y, z floats");
   message.width = cloud.width;
   message.height = cloud.height;
   message.fields.resize(3);
@@ -181,7 +190,7 @@ void points_from_cloud(const OrganizedCloud& cloud, sensor_msgs::PointCloud2& me
   message.row_step = 12 * cloud.width;
   message.is_dense = false;
   message.data.resize(std::size_t(message.row_step) * cloud.height);
-  std::memcpy(message.data.data(), cloud.points.data(), message.data.size());  // Vec3f: three packed floats
+  std::memcpy(message.data.data(), cloud.points.data(), message.data.size());  // packed x, y, z floats
 }
 
 Pose pose_from_transform(const geometry_msgs::Transform& t, const char* what) {

@@ -25,6 +25,8 @@ def main():
         f"synth.sequence.frames={args.frames}")
     bag = work / "sequence.bag"
     cli("to-bag", "--dir", work / "sequence_000", "--out", bag, "--frame-rate", args.rate)
+    cloud_bag = work / "cloud.bag"
+    cli("to-bag", "--dir", work / "sequence_000", "--out", cloud_bag, "--frame-rate", args.rate, "--cloud")
 
     from sensor_msgs.msg import Image
     from tablegrasp_msgs.msg import GraspArray, ObjectArray, Table, TrackArray
@@ -32,11 +34,13 @@ def main():
     outputs = {"/tablegrasp/tracks": TrackArray, "/tablegrasp/table": Table, "/tablegrasp/objects": ObjectArray}
     everything = dict(outputs, **{"/tablegrasp/grasps": GraspArray, "/tablegrasp/markers": MarkerArray,
                                   "/tablegrasp/labels": Image})
-    configurations = [("tracks, table, objects", outputs, {}),
-                      ("+ grasps every frame, markers, labels", everything, {"plan_every_frame": "true"})]
+    configurations = [("depth image: tracks, table, objects", bag, outputs, {}),
+                      ("depth image: + grasps every frame, markers, labels", bag, everything,
+                       {"plan_every_frame": "true"}),
+                      ("organized PointCloud2: tracks, table, objects", cloud_bag, outputs, {"input": "cloud"})]
     with Roscore():
-        for name, topics, params in configurations:
-            _, log, alive = replay(bag, work / "node.log", topics, args.frames - 1, **params)
+        for name, played, topics, params in configurations:
+            _, log, alive = replay(played, work / "node.log", topics, args.frames - 1, **params)
             s, _ = statistics(log)
             dropped = args.frames - int(s["received"])
             print(f"bench ros_node [{name}] 640x480 at {args.rate:g} Hz: {args.frames} frames, received "
