@@ -85,12 +85,34 @@ add_executable(tablegrasp_node src/node_main.cpp src/node.cpp src/node_params.cp
 set_target_properties(tablegrasp_node PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
 target_link_libraries(tablegrasp_node PRIVATE tablegrasp_warnings tablegrasp_ros tablegrasp_msgs)
 
-install(TARGETS tablegrasp_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# ---- the ROS packages tablegrasp and tablegrasp_msgs, laid out as catkin lays them out ------------
+# (lib/<package>/ for the node, share/<package>/ for package.xml, launch, config, rviz and the
+# messages, a .catkin marker), so rospack, roslaunch and rosmsg find them: in the build tree under
+# build/ros/devel (source build/ros/devel/setup.bash), installed under the prefix
+# (source PREFIX/share/tablegrasp/setup.bash).
+set(devel ${CMAKE_CURRENT_BINARY_DIR}/devel)
+file(MAKE_DIRECTORY ${devel}/lib/tablegrasp ${devel}/share/tablegrasp ${devel}/share/tablegrasp_msgs)
+file(TOUCH ${devel}/.catkin)
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/package.xml ${devel}/share/tablegrasp/package.xml SYMBOLIC)
+foreach(dir launch config rviz)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${dir} ${devel}/share/tablegrasp/${dir} SYMBOLIC)
+endforeach()
+foreach(item package.xml msg srv)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/tablegrasp_msgs/${item} ${devel}/share/tablegrasp_msgs/${item} SYMBOLIC)
+endforeach()
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/setup.bash ${devel}/setup.bash SYMBOLIC)
+file(CREATE_LINK ${gen_python} ${devel}/python SYMBOLIC)
+add_custom_command(TARGET tablegrasp_node POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:tablegrasp_node> ${devel}/lib/tablegrasp/tablegrasp_node)
+
+install(TARGETS tablegrasp_node RUNTIME DESTINATION lib/tablegrasp)
 install(DIRECTORY ${gen_include}/tablegrasp_msgs DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY ${gen_python}/tablegrasp_msgs DESTINATION lib/python3/dist-packages)
+install(DIRECTORY ${gen_python}/tablegrasp_msgs DESTINATION share/tablegrasp/python)
 install(DIRECTORY tablegrasp_msgs/msg tablegrasp_msgs/srv DESTINATION share/tablegrasp_msgs)
 install(FILES tablegrasp_msgs/package.xml DESTINATION share/tablegrasp_msgs)
+install(FILES package.xml setup.bash DESTINATION share/tablegrasp)
 install(DIRECTORY launch config rviz DESTINATION share/tablegrasp)
+install(FILES ${devel}/.catkin DESTINATION .)
 
 if(TABLEGRASP_BUILD_TESTS)
   add_subdirectory(tests)

@@ -4,6 +4,7 @@ import json
 import math
 import subprocess
 from copy import deepcopy
+from pathlib import Path
 
 import pytest
 import rosbag
@@ -12,7 +13,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from tablegrasp_msgs.msg import ObjectArray, Table, TrackArray
 from tablegrasp_msgs.srv import PlanGrasps
 
-from ros_live import NODE, ROOT, Node, Recorder, clear_node_params, cli, play, replay
+from ros_live import NODE, ROOT, Node, Recorder, clear_node_params, cli, play, replay, stop
 
 TOPICS = {"/tablegrasp/tracks": TrackArray, "/tablegrasp/table": Table, "/tablegrasp/objects": ObjectArray}
 FRAMES = 24  # frame 8 is the generator's blank frame (no depth at all)
@@ -239,6 +240,26 @@ def test_bad_parameter_stops_the_node_with_its_name(roscore, tmp_path):
     result = subprocess.run([NODE, "_support_plane/max_tilt_dge:=5"], capture_output=True, text=True, timeout=30)
     assert result.returncode == 2 and "unknown parameter 'support_plane.max_tilt_dge'" in result.stdout + result.stderr
     clear_node_params()
+
+
+def test_roslaunch_starts_the_node_with_the_parameter_file(roscore, tmp_path):
+    """source build/ros/devel/setup.bash; roslaunch tablegrasp tablegrasp.launch: found by name."""
+    clear_node_params()
+    setup = Path(NODE).parent / "devel" / "setup.bash"
+    env = dict(line.split("=", 1) for line in subprocess.run(
+        ["bash", "-c", f"source {setup} && env -0"], capture_output=True, text=True, check=True).stdout.split("\0")
+        if "=" in line)
+    log = open(tmp_path / "roslaunch.log", "w")
+    launch = subprocess.Popen(["roslaunch", "tablegrasp", "tablegrasp.launch", "robot:=single_arm"], env=env,
+                              stdout=log, stderr=subprocess.STDOUT)
+    try:
+        rospy.wait_for_service("/tablegrasp/plan_grasps", 30)
+        assert rospy.get_param("/tablegrasp/support_plane/max_tilt_deg") == 20.0  # from config/tablegrasp.yaml
+        assert rospy.get_param("/tablegrasp/robot") == "single_arm"
+    finally:
+        stop(launch, 20)
+        clear_node_params()
+    assert "tablegrasp_node: frames received 0" in (tmp_path / "roslaunch.log").read_text()
 
 
 def test_default_parameter_file_is_generated_from_the_library():
