@@ -4,7 +4,8 @@
 #  - every installed header compiles alone as C++17 (the ROS node's standard);
 #  - examples/consumer (only find_package(tablegrasp)) configures, builds and runs: segment, plan,
 #    track; the README's C++ example builds unchanged against the package;
-#  - the pkg-config file builds the README example too.
+#  - the pkg-config file builds the README example too; the Python module and the ROS packages
+#    (rospack, tablegrasp_node, tablegrasp_msgs) are found where the prefix puts them.
 # Usage: package_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build="$(cd "$1" && pwd)" source="$(cd "$2" && pwd)"
@@ -64,5 +65,20 @@ module_dir=$(find "$prefix" -name 'tablegrasp.cpython-*.so' -printf '%h\n' | hea
 if [[ -n "$module_dir" ]]; then
   PYTHONPATH="$module_dir" /usr/bin/python3 -c 'import tablegrasp, sys; assert tablegrasp.Pipeline; print("package_test: python module", tablegrasp.__file__)' ||
     fail "the installed Python module does not import"
+fi
+# The ROS packages, when built: found by rospack and rospy after sourcing the installed setup.bash.
+if [[ -f "$prefix/share/tablegrasp/setup.bash" ]]; then
+  (
+    set +u
+    # shellcheck disable=SC1091
+    source "$prefix/share/tablegrasp/setup.bash"
+    [[ "$(rospack find tablegrasp)" == "$prefix/share/tablegrasp" ]] || fail "rospack does not find tablegrasp"
+    [[ "$(rospack find tablegrasp_msgs)" == "$prefix/share/tablegrasp_msgs" ]] || fail "rospack: no tablegrasp_msgs"
+    [[ -x "$(command -v tablegrasp_node)" ]] || fail "tablegrasp_node is not on PATH"
+    [[ "$(tablegrasp_node --print-params)" == *$'\nrobot: cosero\n'* ]] || fail "tablegrasp_node --print-params"
+    /usr/bin/python3 -c 'from tablegrasp_msgs.msg import TrackArray; from tablegrasp_msgs.srv import PlanGrasps' ||
+      fail "the installed tablegrasp_msgs do not import"
+  )
+  echo "package_test: ROS packages tablegrasp and tablegrasp_msgs found after sourcing setup.bash"
 fi
 echo "package_test: passed"
