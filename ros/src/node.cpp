@@ -61,10 +61,14 @@ void FrameProcessor::process_depth(const sensor_msgs::Image& image, const sensor
 
 void FrameProcessor::process_cloud(const sensor_msgs::PointCloud2& message, const FramePoses& poses) {
   const Stopwatch conversion;
-  cloud_from_points(message, pcd_);
-  io::to_organized_cloud(pcd_, cloud_);
-  if (!cloud_intrinsics_ || cloud_intrinsics_->width != pcd_.width || cloud_intrinsics_->height != pcd_.height)
-    cloud_intrinsics_ = io::estimate_intrinsics(pcd_);
+  cloud_from_points(message, cloud_);
+  if (!cloud_intrinsics_ || cloud_intrinsics_->width != cloud_.width || cloud_intrinsics_->height != cloud_.height) {
+    io::PcdCloud pcd;  // the intrinsics are estimated once per cloud size
+    pcd.width = cloud_.width;
+    pcd.height = cloud_.height;
+    pcd.points = cloud_.points;
+    cloud_intrinsics_ = io::estimate_intrinsics(pcd);
+  }
   timings_.conversion_ms = conversion.elapsed_ms();
 
   const FrameTimer library;

@@ -104,7 +104,6 @@ class FrameProcessor {
   std_msgs::Header header_;  // of the last frame: its stamp, the base frame
   std::vector<tracking::Detection> detections_;
   std::vector<std::uint8_t> scratch_;
-  io::PcdCloud pcd_;
   OrganizedCloud cloud_;
   std::optional<CameraIntrinsics> cloud_intrinsics_;  // estimated once per cloud size
   tablegrasp_msgs::Table table_;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "tablegrasp/core/errors.hpp"
@@ -123,7 +124,7 @@ void image_from_labels(const std::vector<std::uint16_t>& labels, int width, int 
   std::memcpy(image.data.data(), labels.data(), image.data.size());
 }
 
-void cloud_from_points(const sensor_msgs::PointCloud2& message, io::PcdCloud& cloud) {
+void cloud_from_points(const sensor_msgs::PointCloud2& message, OrganizedCloud& cloud) {
   static_assert(sizeof(Vec3f) == 12, "points are copied as packed x, y, z floats");
   if (message.height <= 1)
     throw InvalidArgument("point cloud is unorganized (height " + std::to_string(message.height) +
@@ -148,31 +149,39 @@ void cloud_from_points(const sensor_msgs::PointCloud2& message, io::PcdCloud& cl
   cloud.width = int(width);
   cloud.height = int(height);
   cloud.points.resize(width * height);
-  cloud.rgba.clear();
-  cloud.labels.clear();
-  cloud.sensor_pose = Pose::Identity();
+  cloud.depth_m.resize(width * height);
+  cloud.viewpoint = Vec3d::Zero();
   const bool packed_xyz = !swap && offset[0] == 0 && offset[1] == 4 && offset[2] == 8;  // the usual layout
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  int valid = 0;
   for (std::size_t r = 0; r < height; ++r) {
     const std::uint8_t* row = message.data.data() + r * message.row_step;
     Vec3f* out = cloud.points.data() + r * width;
     if (packed_xyz && message.point_step == 12) {
       std::memcpy(out, row, width * 12);
-      continue;
+    } else {
+      for (std::size_t c = 0; c < width; ++c) {
+        const std::uint8_t* point = row + c * message.point_step;
+        for (int axis = 0; axis < 3; ++axis) {
+          std::uint8_t bytes[4];
+          std::memcpy(bytes, point + offset[axis], 4);
+          if (swap) std::swap(bytes[0], bytes[3]), std::swap(bytes[1], bytes[2]);
+          std::memcpy(&out[c][axis], bytes, 4);
+        }
+      }
     }
+    // Valid: finite and in front of the camera (as io::to_organized_cloud has it for a PCD); the
+    // row is checked while it is in the cache.
+    float* depth = cloud.depth_m.data() + r * width;
     for (std::size_t c = 0; c < width; ++c) {
-      const std::uint8_t* point = row + c * message.point_step;
-      if (packed_xyz) {
-        std::memcpy(out[c].data(), point, 12);
-        continue;
-      }
-      for (int axis = 0; axis < 3; ++axis) {
-        std::uint8_t bytes[4];
-        std::memcpy(bytes, point + offset[axis], 4);
-        if (swap) std::swap(bytes[0], bytes[3]), std::swap(bytes[1], bytes[2]);
-        std::memcpy(&out[c][axis], bytes, 4);
-      }
+      Vec3f& p = out[c];
+      const bool ok = p.allFinite() && p.z() > 0.0f;
+      if (!ok) p = Vec3f::Constant(nan);
+      depth[c] = ok ? p.z() : nan;
+      valid += ok;
     }
   }
+  cloud.num_valid = valid;
 }
 
 void points_from_cloud(const OrganizedCloud& cloud, sensor_msgs::PointCloud2& message) {

@@ -16,7 +16,6 @@
 #include "tablegrasp/core/depth_image.hpp"
 #include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/types.hpp"
-#include "tablegrasp/io/pcd.hpp"
 
 namespace tablegrasp::ros_bridge {
 
@@ -38,9 +37,10 @@ void image_from_depth(const DepthImage& depth, sensor_msgs::Image& image);
 // A 16-bit label image (0 none, i object i) as a mono16 message.
 void image_from_labels(const std::vector<std::uint16_t>& labels, int width, int height, sensor_msgs::Image& image);
 
-// An organized PointCloud2 (float32 x, y, z; any other fields ignored) as a PCD-like cloud in the
-// sensor frame. Throws for an unorganized cloud (height 1) or missing or non-float coordinates.
-void cloud_from_points(const sensor_msgs::PointCloud2& message, io::PcdCloud& cloud);
+// An organized PointCloud2 (float32 x, y, z; any other fields ignored) as an organized cloud in
+// the sensor frame (depth = z; NaN, infinite or z <= 0: invalid), reusing `cloud`'s buffers.
+// Throws for an unorganized cloud (height 1), missing or non-float coordinates, too little data.
+void cloud_from_points(const sensor_msgs::PointCloud2& message, OrganizedCloud& cloud);
 // An organized cloud (its points, NaN where invalid) as a PointCloud2 of float32 x, y, z.
 void points_from_cloud(const OrganizedCloud& cloud, sensor_msgs::PointCloud2& message);
 
