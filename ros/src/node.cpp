@@ -15,7 +15,8 @@
 namespace tablegrasp::ros_bridge {
 namespace {
 
-constexpr double kWarningPeriodS = 2.0;  // throttled warnings: at most one per this many seconds
+constexpr double kWarningPeriodS = 2.0;   // throttled warnings: at most one per this many seconds
+constexpr double kWatchdogPeriodS = 5.0;  // how often unpaired images are looked for
 
 double median(std::vector<double> values) {
   if (values.empty()) return NAN;
@@ -313,6 +314,15 @@ TablegraspNode::TablegraspNode(ros::NodeHandle& node, ros::NodeHandle& private_n
     sync_ = std::make_unique<message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>(
         image_sub_, info_sub_, options.queue_size);
     sync_->registerCallback(&TablegraspNode::on_depth, this);
+    // Images without a camera_info of the same stamp never reach on_depth: say so.
+    image_sub_.registerCallback([this](const sensor_msgs::ImageConstPtr&) { ++images_seen_; });
+    watchdog_ = node.createWallTimer(ros::WallDuration(kWatchdogPeriodS), [this](const ros::WallTimerEvent&) {
+      if (images_seen_ > images_at_last_check_ && received_ == received_at_last_check_)
+        ROS_WARN("tablegrasp: %d images on %s but none with a camera_info of the same stamp on %s",
+                 images_seen_ - images_at_last_check_, image_sub_.getTopic().c_str(), info_sub_.getTopic().c_str());
+      images_at_last_check_ = images_seen_;
+      received_at_last_check_ = received_;
+    });
     ROS_INFO("tablegrasp: segmenting %s with %s", image_sub_.getTopic().c_str(), info_sub_.getTopic().c_str());
   }
 }
@@ -388,30 +398,23 @@ bool TablegraspNode::look_up_poses(const std::string& camera_frame, const ros::T
 }
 
 void TablegraspNode::on_depth(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info) {
-  const FrameTimer callback;
-  ++received_;
-  FramePoses poses;
-  const Stopwatch tf_time;
-  if (!look_up_poses(image->header.frame_id, image->header.stamp, poses)) return;
-  const double tf_ms = tf_time.elapsed_ms();
-  try {
-    processor_.process_depth(*image, *info, poses);
-  } catch (const std::exception& e) {
-    skip(e.what());
-    return;
-  }
-  publish(callback, tf_ms);
+  handle_frame(image->header, [&](const FramePoses& poses) { processor_.process_depth(*image, *info, poses); });
 }
 
 void TablegraspNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& cloud) {
+  handle_frame(cloud->header, [&](const FramePoses& poses) { processor_.process_cloud(*cloud, poses); });
+}
+
+void TablegraspNode::handle_frame(const std_msgs::Header& header,
+                                  const std::function<void(const FramePoses&)>& process) {
   const FrameTimer callback;
   ++received_;
   FramePoses poses;
   const Stopwatch tf_time;
-  if (!look_up_poses(cloud->header.frame_id, cloud->header.stamp, poses)) return;
+  if (!look_up_poses(header.frame_id, header.stamp, poses)) return;
   const double tf_ms = tf_time.elapsed_ms();
   try {
-    processor_.process_cloud(*cloud, poses);
+    process(poses);
   } catch (const std::exception& e) {
     skip(e.what());
     return;

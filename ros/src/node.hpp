@@ -17,6 +17,7 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -124,6 +125,9 @@ class TablegraspNode {
  private:
   void on_depth(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info);
   void on_cloud(const sensor_msgs::PointCloud2ConstPtr& cloud);
+  // One frame: its transforms, `process` (the processor's call), publishing; a frame that cannot
+  // be used is skipped with a warning.
+  void handle_frame(const std_msgs::Header& header, const std::function<void(const FramePoses&)>& process);
   bool on_plan_grasps(tablegrasp_msgs::PlanGrasps::Request& request, tablegrasp_msgs::PlanGrasps::Response& response);
   // The transforms at `stamp`; false (with a warning) when the frame must be skipped.
   bool look_up_poses(const std::string& camera_frame, const ros::Time& stamp, FramePoses& poses);
@@ -148,6 +152,8 @@ class TablegraspNode {
   bool camera_pose_seen_ = false, said_pose_estimated_ = false, said_no_odometry_ = false;
   std::map<std::string, ros::WallTime> last_warning_;  // per kind of skipped frame
   int received_ = 0, processed_ = 0, skipped_ = 0;
+  ros::WallTimer watchdog_;  // warns when images come without their camera_info
+  int images_seen_ = 0, images_at_last_check_ = 0, received_at_last_check_ = 0;
   // Per processed frame: the library (wall), the node's own part (CPU and wall) and its pieces (wall).
   std::vector<double> library_ms_, overhead_cpu_ms_, overhead_ms_, tf_ms_, conversion_ms_, messages_ms_, publish_ms_;
 };

@@ -3,15 +3,18 @@ segmentation, tracks and grasps; corrupt messages are skipped with the node aliv
 import json
 import math
 import subprocess
+import time
 from copy import deepcopy
 from pathlib import Path
 
+import numpy
 import pytest
 import rosbag
 import rospy
 from sensor_msgs.msg import CameraInfo, Image
 from tablegrasp_msgs.msg import ObjectArray, Table, TrackArray
 from tablegrasp_msgs.srv import PlanGrasps
+from visualization_msgs.msg import MarkerArray
 
 from ros_live import NODE, ROOT, Node, Recorder, clear_node_params, cli, play, replay, stop
 
@@ -182,15 +185,7 @@ def test_corrupt_messages_are_skipped(roscore, sequence, tmp_path):
 
 
 def test_service_returns_the_cli_plan(roscore, tmp_path):
-    folder = tmp_path / "one_frame"
-    folder.mkdir()
-    sample = ROOT / "data" / "samples"
-    for part in ("depth.png", "camera.json"):
-        (folder / part).write_bytes((sample / f"clutter_0000_{part}").read_bytes())
-    (folder / "sequence.json").write_text(json.dumps({"frames": [{"depth": "depth.png", "camera": "camera.json",
-                                                                  "time_s": 0.0}]}))
-    bag = tmp_path / "one.bag"
-    cli("to-bag", "--dir", folder, "--out", bag)
+    folder, bag = one_frame_bag(tmp_path, "clutter_0000")
     node = Node(tmp_path / "node.log")
     recorder = Recorder(TOPICS)
     try:
@@ -230,6 +225,65 @@ def test_service_returns_the_cli_plan(roscore, tmp_path):
     assert any(o.grasps for o in every.grasps.objects)
     assert one.success and [o.object_id for o in one.grasps.objects] == [one_track.object]
     assert not missing.success and "no track 9999" in missing.message
+
+
+def one_frame_bag(tmp_path, sample, strip_pose=False):
+    """A sample frame as a one-frame sequence and its bag; without the camera pose when asked."""
+    folder = tmp_path / "one_frame"
+    folder.mkdir()
+    source = ROOT / "data" / "samples"
+    (folder / "depth.png").write_bytes((source / f"{sample}_depth.png").read_bytes())
+    camera = json.loads((source / f"{sample}_camera.json").read_text())
+    if strip_pose:
+        camera.pop("T_base_camera")
+    (folder / "camera.json").write_text(json.dumps(camera))
+    (folder / "sequence.json").write_text(json.dumps({"frames": [{"depth": "depth.png", "camera": "camera.json",
+                                                                  "time_s": 0.0}]}))
+    bag = tmp_path / "one.bag"
+    cli("to-bag", "--dir", folder, "--out", bag)
+    return folder, bag
+
+
+def test_without_camera_pose_it_is_estimated_and_rviz_gets_markers_and_labels(roscore, tmp_path):
+    folder, bag = one_frame_bag(tmp_path, "tabletop_0000", strip_pose=True)
+    topics = dict(TOPICS, **{"/tablegrasp/markers": MarkerArray, "/tablegrasp/labels": Image})
+    messages, log, alive = replay(bag, tmp_path / "node.log", topics, 1, plan_every_frame="true")
+    assert alive and "the camera pose is estimated from the scene" in log, log
+    assert "the tracker assumes the robot stands still" in log  # no odom frame in this bag
+    segment = tmp_path / "segment.json"
+    cli("segment", "--depth", folder / "depth.png", "--camera", folder / "camera.json", "--json", segment)
+    expected = json.loads(segment.read_text())
+    assert expected["camera"]["pose_estimated"]
+    check_segmentation(messages["/tablegrasp/table"][0], messages["/tablegrasp/objects"][0], expected)
+    markers = messages["/tablegrasp/markers"][0].markers
+    assert markers[0].action == markers[0].DELETEALL
+    namespaces = {m.ns for m in markers[1:]}
+    assert {"table", "objects", "track_ids", "grasps"} <= namespaces, namespaces
+    assert sum(m.ns == "objects" for m in markers) == len(expected["objects"])
+    labels = messages["/tablegrasp/labels"][0]
+    assert (labels.encoding, labels.width, labels.height) == ("mono16", 640, 480)
+    values = numpy.frombuffer(labels.data, dtype=numpy.uint16)
+    assert set(numpy.unique(values)) == {0} | {o["id"] for o in expected["objects"]}
+
+
+def test_images_without_camera_info_are_reported(roscore, tmp_path):
+    _, bag = one_frame_bag(tmp_path, "tabletop_0000")
+    images_only = tmp_path / "images_only.bag"
+    with rosbag.Bag(str(bag)) as source, rosbag.Bag(str(images_only), "w") as out:
+        for topic, message, t in source.read_messages():
+            if topic != "/camera/depth/camera_info":
+                out.write(topic, message, t)
+    node = Node(tmp_path / "node.log")
+    try:
+        node.wait_ready()
+        play(images_only)
+        deadline = time.time() + 15
+        while "none with a camera_info of the same stamp" not in node.log() and time.time() < deadline:
+            time.sleep(0.2)
+        assert node.alive()
+    finally:
+        log = node.stop()
+    assert "1 images on /camera/depth/image_raw but none with a camera_info of the same stamp" in log, log
 
 
 def test_bad_parameter_stops_the_node_with_its_name(roscore, tmp_path):

@@ -112,6 +112,16 @@ expect 2 "no sequence.json and no depth.txt" -- "$bin" track --dir "$tmp/d"
 echo '{"frames": [{"depth": "x.png"}]}' > "$tmp/tum/sequence.json"
 expect 2 "needs \"depth\" and \"camera\"" -- "$bin" track --dir "$tmp/tum"
 
+# to-bag (when built with ROS): the sequence as a bag, bad input named.
+if [[ "$("$bin" to-bag --dir "$tmp/d" --out "$tmp/x.bag" 2>&1)" != *"built without ROS"* ]]; then
+  expect 0 "12 frames over 1.1 s on /camera/depth/image_raw and /camera/depth/camera_info; tf: odom -> base_link" -- \
+    "$bin" to-bag --dir "$tmp/seq/sequence_000" --out "$tmp/seq.bag"
+  expect 0 "12 frames .* on /camera/depth/points" -- "$bin" to-bag --dir "$tmp/seq/sequence_000" --out "$tmp/c.bag" --cloud
+  expect 2 "no sequence.json and no depth.txt" -- "$bin" to-bag --dir "$tmp/d" --out "$tmp/x.bag"
+  expect 2 "cannot write the bag" -- "$bin" to-bag --dir "$tmp/seq/sequence_000" --out "$tmp/no/such/dir/x.bag"
+  expect 2 "frame rate must be >= 0" -- "$bin" to-bag --dir "$tmp/seq/sequence_000" --out "$tmp/x.bag" --frame-rate -3
+fi
+
 # plan: grasps in the result JSON, the picture, one object, presets, bad input.
 expect 0 "article_0036: 1 objects cup" -- "$bin" synth --family article --first 36 --count 1 --out "$tmp/g"
 expect 0 "object 1: (side|top) grasp, (right|left) arm, at" -- "$bin" plan --depth "$tmp/g/article_0036_depth.png" \

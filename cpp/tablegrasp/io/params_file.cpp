@@ -80,7 +80,19 @@ class JsonReader final : public ParamVisitor {
   std::set<std::string> used_;
 };
 
-class JsonWriter final : public ParamVisitor {
+// A writer: sees every field, whatever its type, as its value in JSON.
+class ValueWriter : public ParamVisitor {
+ public:
+  void field(std::string_view name, double& value, std::string_view doc) final { write(name, json(value), doc); }
+  void field(std::string_view name, int& value, std::string_view doc) final { write(name, json(value), doc); }
+  void field(std::string_view name, std::uint64_t& value, std::string_view doc) final { write(name, json(value), doc); }
+  void field(std::string_view name, bool& value, std::string_view doc) final { write(name, json(value), doc); }
+
+ protected:
+  virtual void write(std::string_view name, const json& value, std::string_view doc) = 0;
+};
+
+class JsonWriter final : public ValueWriter {
  public:
   explicit JsonWriter(json& object) : object_(object) {}
   void section(std::string_view name, std::string_view, const std::function<void(ParamVisitor&)>& body) override {
@@ -88,14 +100,11 @@ class JsonWriter final : public ParamVisitor {
     JsonWriter writer(nested);
     body(writer);
   }
-  void field(std::string_view name, double& value, std::string_view) override { object_[std::string(name)] = value; }
-  void field(std::string_view name, int& value, std::string_view) override { object_[std::string(name)] = value; }
-  void field(std::string_view name, std::uint64_t& value, std::string_view) override {
-    object_[std::string(name)] = value;
-  }
-  void field(std::string_view name, bool& value, std::string_view) override { object_[std::string(name)] = value; }
 
  private:
+  void write(std::string_view name, const json& value, std::string_view) override {
+    object_[std::string(name)] = value;
+  }
   json& object_;
 };
 
@@ -111,29 +120,23 @@ std::string unit_of(std::string_view name) {
   return "";
 }
 
-class MarkdownWriter final : public ParamVisitor {
+class MarkdownWriter final : public ValueWriter {
  public:
   explicit MarkdownWriter(std::ostringstream& out, std::string prefix = "") : out_(out), prefix_(std::move(prefix)) {}
   void section(std::string_view name, std::string_view, const std::function<void(ParamVisitor&)>& body) override {
     MarkdownWriter nested(out_, join(prefix_, name));
     body(nested);
   }
-  void field(std::string_view name, double& value, std::string_view doc) override { row(name, json(value), doc); }
-  void field(std::string_view name, int& value, std::string_view doc) override { row(name, json(value), doc); }
-  void field(std::string_view name, std::uint64_t& value, std::string_view doc) override {
-    row(name, json(value), doc);
-  }
-  void field(std::string_view name, bool& value, std::string_view doc) override { row(name, json(value), doc); }
 
  private:
-  void row(std::string_view name, const json& value, std::string_view doc) {
+  void write(std::string_view name, const json& value, std::string_view doc) override {
     out_ << "| `" << join(prefix_, name) << "` | " << unit_of(name) << " | " << value.dump() << " | " << doc << " |\n";
   }
   std::ostringstream& out_;
   std::string prefix_;
 };
 
-class YamlWriter final : public ParamVisitor {
+class YamlWriter final : public ValueWriter {
  public:
   YamlWriter(std::ostringstream& out, int indent) : out_(out), indent_(indent) {}
   void section(std::string_view name, std::string_view doc, const std::function<void(ParamVisitor&)>& body) override {
@@ -141,16 +144,10 @@ class YamlWriter final : public ParamVisitor {
     YamlWriter nested(out_, indent_ + 2);
     body(nested);
   }
-  void field(std::string_view name, double& value, std::string_view doc) override { line(name, json(value), doc); }
-  void field(std::string_view name, int& value, std::string_view doc) override { line(name, json(value), doc); }
-  void field(std::string_view name, std::uint64_t& value, std::string_view doc) override {
-    line(name, json(value), doc);
-  }
-  void field(std::string_view name, bool& value, std::string_view doc) override { line(name, json(value), doc); }
 
  private:
   std::string pad() const { return std::string(std::size_t(indent_), ' '); }
-  void line(std::string_view name, const json& value, std::string_view doc) {
+  void write(std::string_view name, const json& value, std::string_view doc) override {
     out_ << pad() << name << ": " << value.dump() << "  # " << doc << "\n";
   }
   std::ostringstream& out_;
