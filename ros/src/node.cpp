@@ -41,7 +41,10 @@ double FrameTimer::thread_cpu_ms() {
 // ---- FrameProcessor -------------------------------------------------------------------------
 
 FrameProcessor::FrameProcessor(const NodeOptions& options, const LibraryParams& params)
-    : pipeline_(params.pipeline), tracker_(params.tracker), planner_(params.robot, params.grasping) {
+    : pipeline_(params.pipeline),
+      tracker_(params.tracker),
+      planner_(params.robot, params.grasping),
+      plan_every_frame_(options.plan_every_frame) {
   header_.frame_id = options.base_frame;
 }
 
@@ -111,7 +114,6 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
 
   const Stopwatch messages;
   header_.stamp = stamp;
-  pose_estimated_ = r.pose_estimated;
   fill_table(r);
   fill_objects(r);
   tracks_.header = header_;
@@ -126,7 +128,11 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
     vector_to_msg(t.extent_m, m.extent);
     m.object = t.detection >= 0 ? r.objects[std::size_t(t.detection)].id : -1;
   }
-  if (plan_every_frame_) fill_grasps(plans, grasps_);
+  if (plan_every_frame_) {
+    fill_grasps(plans, grasps_);
+  } else {
+    grasps_.objects.clear();  // the last service answer was for an older frame
+  }
   timings_.messages_ms = messages.elapsed_ms();
 }
 
@@ -230,6 +236,7 @@ bool FrameProcessor::plan_grasps(int track_id, tablegrasp_msgs::GraspArray& out,
   const std::vector<grasping::ObjectGrasps> plans =
       object_id > 0 ? std::vector<grasping::ObjectGrasps>{planner_.plan_object(object_id)} : planner_.plan_all();
   fill_grasps(plans, out);
+  grasps_ = out;  // for the markers
   return true;
 }
 
@@ -296,7 +303,6 @@ void FrameProcessor::fill_labels(sensor_msgs::Image& out) const {
 TablegraspNode::TablegraspNode(ros::NodeHandle& node, ros::NodeHandle& private_node, const NodeOptions& options,
                                const LibraryParams& params)
     : options_(options), processor_(options, params), tf_listener_(tf_buffer_) {
-  processor_.set_plan_every_frame(options.plan_every_frame);
   table_pub_ = private_node.advertise<tablegrasp_msgs::Table>("table", 5);
   objects_pub_ = private_node.advertise<tablegrasp_msgs::ObjectArray>("objects", 5);
   tracks_pub_ = private_node.advertise<tablegrasp_msgs::TrackArray>("tracks", 5);
@@ -456,7 +462,11 @@ bool TablegraspNode::on_plan_grasps(tablegrasp_msgs::PlanGrasps::Request& reques
     response.success = false;
     response.message = e.what();
   }
-  if (!response.success) ROS_WARN("tablegrasp: ~plan_grasps: %s", response.message.c_str());
+  if (response.success) {
+    grasps_pub_.publish(response.grasps);  // the answer on ~grasps too, for whoever listens
+  } else {
+    ROS_WARN("tablegrasp: ~plan_grasps: %s", response.message.c_str());
+  }
   return true;  // the answer says whether it worked; false would look like a transport failure
 }
 

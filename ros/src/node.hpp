@@ -75,14 +75,12 @@ class FrameProcessor {
   const tablegrasp_msgs::Table& table() const { return table_; }
   const tablegrasp_msgs::ObjectArray& objects() const { return objects_; }
   const tablegrasp_msgs::TrackArray& tracks() const { return tracks_; }
-  const tablegrasp_msgs::GraspArray& grasps() const { return grasps_; }  // with plan_every_frame
+  // With plan_every_frame this frame's grasps, else the last ~plan_grasps answer on this frame.
+  const tablegrasp_msgs::GraspArray& grasps() const { return grasps_; }
   // Markers and the label image are filled on request (they cost a copy nobody may want).
   void fill_markers(visualization_msgs::MarkerArray& out) const;
   void fill_labels(sensor_msgs::Image& out) const;
   const FrameTimings& timings() const { return timings_; }
-  bool has_frame() const { return has_frame_; }
-  bool pose_estimated() const { return pose_estimated_; }  // the last frame's camera pose
-  void set_plan_every_frame(bool on) { plan_every_frame_ = on; }
 
  private:
   void after_segmentation(const SegmentationResult& r, const ros::Time& stamp, const FramePoses& poses,
@@ -95,10 +93,10 @@ class FrameProcessor {
   Pipeline pipeline_;
   tracking::Tracker tracker_;
   grasping::GraspPlanner planner_;
-  bool plan_every_frame_ = false;
-  bool has_frame_ = false;          // the pipeline holds a good frame (the last one processed)
-  bool planner_has_frame_ = false;  // ...and the planner has taken it
-  bool has_tracked_ = false, pose_estimated_ = false;
+  bool plan_every_frame_;
+  bool has_frame_ = false;                      // the pipeline holds a good frame (the last one processed)
+  bool planner_has_frame_ = false;              // ...and the planner has taken it
+  bool has_tracked_ = false;                    // the tracker has seen a frame (previous_* hold it)
   const SegmentationResult* result_ = nullptr;  // the pipeline's, of the last good frame
   std::optional<Pose> previous_T_odom_base_;
   ros::Time previous_stamp_;

@@ -12,7 +12,7 @@ import pytest
 import rosbag
 import rospy
 from sensor_msgs.msg import CameraInfo, Image
-from tablegrasp_msgs.msg import ObjectArray, Table, TrackArray
+from tablegrasp_msgs.msg import GraspArray, ObjectArray, Table, TrackArray
 from tablegrasp_msgs.srv import PlanGrasps
 from visualization_msgs.msg import MarkerArray
 
@@ -187,7 +187,7 @@ def test_corrupt_messages_are_skipped(roscore, sequence, tmp_path):
 def test_service_returns_the_cli_plan(roscore, tmp_path):
     folder, bag = one_frame_bag(tmp_path, "clutter_0000")
     node = Node(tmp_path / "node.log")
-    recorder = Recorder(TOPICS)
+    recorder = Recorder(dict(TOPICS, **{"/tablegrasp/grasps": GraspArray}))
     try:
         node.wait_ready()
         recorder.wait_connected()
@@ -199,6 +199,8 @@ def test_service_returns_the_cli_plan(roscore, tmp_path):
         one_track = tracks[0].tracks[0]
         one = plan(one_track.id)
         missing = plan(9999)
+        published = recorder.wait_count("/tablegrasp/grasps", 2, timeout=5)  # the answers, on ~grasps too
+        assert [len(g.objects) for g in published] == [len(every.grasps.objects), 1]
         assert node.alive()
     finally:
         log = node.stop()
