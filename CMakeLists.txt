@@ -23,15 +23,19 @@ option(TABLEGRASP_BUILD_ROS "Build the ROS node and `tablegrasp to-bag` when Deb
 option(TABLEGRASP_WITH_PCL "Compare against PCL in the benchmarks (never needed by the library)" OFF)
 
 find_package(CLI11 REQUIRED)
+if(TABLEGRASP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+if(TABLEGRASP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
 
 if(TABLEGRASP_NATIVE)
   add_compile_options(-march=native)
 endif()
 
 add_subdirectory(cpp/tablegrasp)
-if(TABLEGRASP_BUILD_TESTS)
-  enable_testing()
-endif()
 if(TABLEGRASP_BUILD_ROS)
   add_subdirectory(ros)  # before apps: the CLI's to-bag links its bag writer
 endif()
@@ -39,13 +43,9 @@ add_subdirectory(apps)
 add_subdirectory(examples)
 
 if(TABLEGRASP_BUILD_TESTS)
-  enable_testing()
-  find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
-
 if(TABLEGRASP_BUILD_BENCH)
-  find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
 
