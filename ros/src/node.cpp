@@ -404,6 +404,13 @@ bool TablegraspNode::look_up_poses(const std::string& camera_frame, const ros::T
 }
 
 void TablegraspNode::on_depth(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info) {
+  if (!said_distortion_ && has_distortion(*info)) {
+    ROS_WARN(
+        "tablegrasp: %s has lens distortion; tablegrasp takes the image as undistorted (pinhole K): "
+        "use the driver's rectified depth image (image_rect_raw) if it has one",
+        info_sub_.getTopic().c_str());
+    said_distortion_ = true;
+  }
   handle_frame(image->header, [&](const FramePoses& poses) { processor_.process_depth(*image, *info, poses); });
 }
 

@@ -147,7 +147,7 @@ class TablegraspNode {
   ros::ServiceServer plan_service_;
   visualization_msgs::MarkerArray markers_;
   sensor_msgs::Image labels_;
-  bool camera_pose_seen_ = false, said_pose_estimated_ = false, said_no_odometry_ = false;
+  bool camera_pose_seen_ = false, said_pose_estimated_ = false, said_no_odometry_ = false, said_distortion_ = false;
   std::map<std::string, ros::WallTime> last_warning_;  // per kind of skipped frame
   int received_ = 0, processed_ = 0, skipped_ = 0;
   ros::WallTimer watchdog_;  // warns when images come without their camera_info

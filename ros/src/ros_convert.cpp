@@ -2,6 +2,7 @@
 
 #include <sensor_msgs/PointField.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -50,6 +51,10 @@ Camera camera_from_info(const sensor_msgs::CameraInfo& info) {
     throw InvalidArgument(std::string("camera_info: ") + e.what());
   }
   return camera;
+}
+
+bool has_distortion(const sensor_msgs::CameraInfo& info) {
+  return std::any_of(info.D.begin(), info.D.end(), [](double d) { return d != 0.0; });
 }
 
 void info_from_camera(const CameraIntrinsics& c, sensor_msgs::CameraInfo& info) {
@@ -158,7 +163,7 @@ void cloud_from_points(const sensor_msgs::PointCloud2& message, OrganizedCloud& 
     const std::uint8_t* row = message.data.data() + r * message.row_step;
     Vec3f* out = cloud.points.data() + r * width;
     if (packed_xyz && message.point_step == 12) {
-      std::memcpy(out, row, width * 12);
+      std::memcpy(static_cast<void*>(out), row, width * 12);  // Vec3f: three packed floats
     } else {
       for (std::size_t c = 0; c < width; ++c) {
         const std::uint8_t* point = row + c * message.point_step;

@@ -24,6 +24,9 @@ constexpr double kMillimetre = 0.001;
 
 // The pinhole camera of a camera_info (K and the image size); the pose stays unset.
 Camera camera_from_info(const sensor_msgs::CameraInfo& info);
+// True when the camera_info has a non-zero distortion coefficient: the pinhole model then does not
+// fit the raw image (a rectified one, image_rect, does).
+bool has_distortion(const sensor_msgs::CameraInfo& info);
 // The camera_info of a camera (plumb_bob, no distortion, K, P and R filled in).
 void info_from_camera(const CameraIntrinsics& intrinsics, sensor_msgs::CameraInfo& info);
 

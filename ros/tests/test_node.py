@@ -246,11 +246,18 @@ def one_frame_bag(tmp_path, sample, strip_pose=False):
     return folder, bag
 
 
-def test_without_camera_pose_it_is_estimated_and_rviz_gets_markers_and_labels(roscore, tmp_path):
-    folder, bag = one_frame_bag(tmp_path, "tabletop_0000", strip_pose=True)
+def test_without_camera_pose_it_is_estimated_rviz_gets_markers_and_labels(roscore, tmp_path):
+    folder, plain = one_frame_bag(tmp_path, "tabletop_0000", strip_pose=True)
+    bag = tmp_path / "distorted.bag"  # a camera_info with lens distortion: warned about, K used
+    with rosbag.Bag(str(plain)) as source, rosbag.Bag(str(bag), "w") as out:
+        for topic, message, t in source.read_messages():
+            if topic == "/camera/depth/camera_info":
+                message.D = [0.05, 0.0, 0.0, 0.0, 0.0]
+            out.write(topic, message, t)
     topics = dict(TOPICS, **{"/tablegrasp/markers": MarkerArray, "/tablegrasp/labels": Image})
     messages, log, alive = replay(bag, tmp_path / "node.log", topics, 1, plan_every_frame="true")
     assert alive and "the camera pose is estimated from the scene" in log, log
+    assert "has lens distortion" in log
     assert "the tracker assumes the robot stands still" in log  # no odom frame in this bag
     segment = tmp_path / "segment.json"
     cli("segment", "--depth", folder / "depth.png", "--camera", folder / "camera.json", "--json", segment)
