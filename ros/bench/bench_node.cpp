@@ -61,41 +61,40 @@ void BM_LibraryFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_LibraryFrame)->Unit(benchmark::kMillisecond);
 
-// The node's whole frame: messages in, the library, messages out and serialized.
-void BM_NodeFrame(benchmark::State& state) {
-  const Frame& f = frame();
-  FrameProcessor processor(NodeOptions{}, LibraryParams{});
-  FramePoses poses;
-  poses.T_base_camera = f.camera.T_base_camera;
-  sensor_msgs::Image image = f.image;
-  sensor_msgs::CameraInfo info = f.info;
+// The node on the frame, one call per iteration, each stamped 0.1 s after the last.
+struct NodeRun {
+  FrameProcessor processor{NodeOptions{}, LibraryParams{}};
+  sensor_msgs::Image image = frame().image;
+  sensor_msgs::CameraInfo info = frame().info;
   double t = 1.0;
-  for (auto _ : state) {
-    image.header.stamp = info.header.stamp = ros::Time(t += 0.1);
-    processor.process_depth(image, info, poses);
-    benchmark::DoNotOptimize(serialized_size(processor.table()) + serialized_size(processor.objects()) +
-                             serialized_size(processor.tracks()));
-  }
-}
-BENCHMARK(BM_NodeFrame)->Unit(benchmark::kMillisecond);
 
-// Only the node's part of that frame (manual time: conversion, filling, serializing).
-void BM_NodeOverhead(benchmark::State& state) {
-  const Frame& f = frame();
-  FrameProcessor processor(NodeOptions{}, LibraryParams{});
-  FramePoses poses;
-  poses.T_base_camera = f.camera.T_base_camera;
-  sensor_msgs::Image image = f.image;
-  sensor_msgs::CameraInfo info = f.info;
-  double t = 1.0;
-  for (auto _ : state) {
+  // One frame, its three outputs serialized (what publish() does per subscriber); returns the
+  // seconds spent serializing.
+  double step() {
+    FramePoses poses;
+    poses.T_base_camera = frame().camera.T_base_camera;
     image.header.stamp = info.header.stamp = ros::Time(t += 0.1);
     processor.process_depth(image, info, poses);
     const auto start = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(serialized_size(processor.table()) + serialized_size(processor.objects()) +
                              serialized_size(processor.tracks()));
-    const double serializing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const FrameTimings& timings = processor.timings();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+};
+
+// The node's whole frame: messages in, the library, messages out and serialized.
+void BM_NodeFrame(benchmark::State& state) {
+  NodeRun run;
+  for (auto _ : state) run.step();
+}
+BENCHMARK(BM_NodeFrame)->Unit(benchmark::kMillisecond);
+
+// Only the node's part of that frame (manual time: conversion, filling, serializing).
+void BM_NodeOverhead(benchmark::State& state) {
+  NodeRun run;
+  for (auto _ : state) {
+    const double serializing_s = run.step();
+    const FrameTimings& timings = run.processor.timings();
     state.SetIterationTime(serializing_s + (timings.conversion_ms + timings.messages_ms) * 1e-3);
   }
 }

@@ -116,18 +116,7 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
   header_.stamp = stamp;
   fill_table(r);
   fill_objects(r);
-  tracks_.header = header_;
-  tracks_.tracks.resize(tracks.size());
-  for (std::size_t i = 0; i < tracks.size(); ++i) {
-    const tracking::Track& t = tracks[i];
-    tablegrasp_msgs::Track& m = tracks_.tracks[i];
-    m.id = t.id;
-    m.status = tracking::track_status_name(t.status);
-    point_to_msg(t.position, m.position);
-    vector_to_msg(t.velocity, m.velocity);
-    vector_to_msg(t.extent_m, m.extent);
-    m.object = t.detection >= 0 ? r.objects[std::size_t(t.detection)].id : -1;
-  }
+  fill_tracks(r, tracks);
   if (plan_every_frame_) {
     fill_grasps(plans, grasps_);
   } else {
@@ -166,6 +155,21 @@ void FrameProcessor::fill_objects(const SegmentationResult& r) {
     point_to_msg(o.centroid, m.centroid);
     m.height_m = float(o.height_m);
     m.num_points = int(o.pixels.size());
+  }
+}
+
+void FrameProcessor::fill_tracks(const SegmentationResult& r, const std::vector<tracking::Track>& tracks) {
+  tracks_.header = header_;
+  tracks_.tracks.resize(tracks.size());
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    const tracking::Track& t = tracks[i];
+    tablegrasp_msgs::Track& m = tracks_.tracks[i];
+    m.id = t.id;
+    m.status = tracking::track_status_name(t.status);
+    point_to_msg(t.position, m.position);
+    vector_to_msg(t.velocity, m.velocity);
+    vector_to_msg(t.extent_m, m.extent);
+    m.object = t.detection >= 0 ? r.objects[std::size_t(t.detection)].id : -1;
   }
 }
 

@@ -87,6 +87,7 @@ class FrameProcessor {
                           const Camera& view, const FrameTimer& library);
   void fill_table(const SegmentationResult& r);
   void fill_objects(const SegmentationResult& r);
+  void fill_tracks(const SegmentationResult& r, const std::vector<tracking::Track>& tracks);
   void fill_grasps(const std::vector<grasping::ObjectGrasps>& plans, tablegrasp_msgs::GraspArray& out) const;
   int track_of_object(int object_id) const;
 
