@@ -2,6 +2,7 @@
 # `tablegrasp to-bag`. Built when ROS is present; the node is C++17: Debian's ROS message headers do
 # not compile as C++20 with g++ 12. It links the core's C++17-clean public headers.
 find_package(PkgConfig REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # the parameter server's tree as JSON for the library's reader
 pkg_check_modules(ROS IMPORTED_TARGET roscpp tf2_ros message_filters roscpp_serialization)
 find_library(ROSBAG_STORAGE_LIBRARY rosbag_storage)
 find_program(GENCPP gen_cpp.py PATHS /usr/lib/gencpp NO_DEFAULT_PATH)
@@ -83,7 +84,7 @@ target_link_libraries(tablegrasp_ros
 # ---- the node -----------------------------------------------------------------------------------
 add_executable(tablegrasp_node src/node_main.cpp src/node.cpp src/node_params.cpp)
 set_target_properties(tablegrasp_node PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
-target_link_libraries(tablegrasp_node PRIVATE tablegrasp_warnings tablegrasp_ros tablegrasp_msgs)
+target_link_libraries(tablegrasp_node PRIVATE tablegrasp_warnings tablegrasp_ros tablegrasp_msgs nlohmann_json::nlohmann_json)
 
 # ---- the ROS packages tablegrasp and tablegrasp_msgs, laid out as catkin lays them out ------------
 # (lib/<package>/ for the node, share/<package>/ for package.xml, launch, config, rviz and the

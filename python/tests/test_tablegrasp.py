@@ -186,7 +186,10 @@ def test_tracker_follows_the_objects(tg):
 
 def test_params_round_trip(tg):
     defaults = tg.default_params()
-    assert defaults["support_plane"]["max_tilt_deg"] == 20.0
+    # The core's defaults, as the CLI reports them: every pipeline section, value for value.
+    cli_defaults = json.loads(subprocess.run([CLI, "params", "--dump-params"], capture_output=True, text=True,
+                                             check=True).stdout)
+    assert defaults and defaults == {k: cli_defaults[k] for k in defaults}
     p = tg.Pipeline({"support_plane": {"max_tilt_deg": 15.0}, "objects": {"min_points": 12}})
     params = p.params()
     assert params["support_plane"]["max_tilt_deg"] == 15.0 and params["objects"]["min_points"] == 12

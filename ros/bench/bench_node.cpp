@@ -8,6 +8,7 @@
 #include <ros/serialization.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "node.hpp"
 #include "ros_convert.hpp"
@@ -56,12 +57,12 @@ void BM_LibraryFrame(benchmark::State& state) {
   for (auto _ : state) {
     const SegmentationResult& r = pipeline.segment(f.depth, f.camera);
     tracking::detections_of(r.objects, detections);
-    benchmark::DoNotOptimize(tracker.update(detections, std::nullopt, 0.1, &f.camera).size());
+    benchmark::DoNotOptimize(tracker.update(detections, std::nullopt, NAN, &f.camera).size());  // NaN: frame_period_s
   }
 }
 BENCHMARK(BM_LibraryFrame)->Unit(benchmark::kMillisecond);
 
-// The node on the frame, one call per iteration, each stamped 0.1 s after the last.
+// The node on the frame, one call per iteration, each stamped a tracker frame period after the last.
 struct NodeRun {
   FrameProcessor processor{NodeOptions{}, LibraryParams{}};
   sensor_msgs::Image image = frame().image;
@@ -73,7 +74,7 @@ struct NodeRun {
   double step() {
     FramePoses poses;
     poses.T_base_camera = frame().camera.T_base_camera;
-    image.header.stamp = info.header.stamp = ros::Time(t += 0.1);
+    image.header.stamp = info.header.stamp = ros::Time(t += tracking::TrackerParams{}.frame_period_s);
     processor.process_depth(image, info, poses);
     const auto start = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(serialized_size(processor.table()) + serialized_size(processor.objects()) +

@@ -18,12 +18,6 @@ namespace {
 constexpr double kWarningPeriodS = 2.0;   // throttled warnings: at most one per this many seconds
 constexpr double kWatchdogPeriodS = 5.0;  // how often unpaired images are looked for
 
-double median(std::vector<double> values) {
-  if (values.empty()) return NAN;
-  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(values.size() / 2), values.end());
-  return values[values.size() / 2];
-}
-
 std_msgs::ColorRGBA colour(float r, float g, float b, float a) {
   std_msgs::ColorRGBA c;
   c.r = r, c.g = g, c.b = b, c.a = a;
@@ -31,6 +25,13 @@ std_msgs::ColorRGBA colour(float r, float g, float b, float a) {
 }
 
 }  // namespace
+
+double RecentTimes::median() const {
+  if (values_.empty()) return NAN;
+  std::vector<double> sorted = values_;
+  std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
+  return sorted[sorted.size() / 2];
+}
 
 double FrameTimer::thread_cpu_ms() {
   timespec t{};
@@ -407,23 +408,8 @@ bool TablegraspNode::look_up_poses(const std::string& camera_frame, const ros::T
   return true;
 }
 
-void TablegraspNode::on_depth(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info) {
-  if (!said_distortion_ && has_distortion(*info)) {
-    ROS_WARN(
-        "tablegrasp: %s has lens distortion; tablegrasp takes the image as undistorted (pinhole K): "
-        "use the driver's rectified depth image (image_rect_raw) if it has one",
-        info_sub_.getTopic().c_str());
-    said_distortion_ = true;
-  }
-  handle_frame(image->header, [&](const FramePoses& poses) { processor_.process_depth(*image, *info, poses); });
-}
-
-void TablegraspNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& cloud) {
-  handle_frame(cloud->header, [&](const FramePoses& poses) { processor_.process_cloud(*cloud, poses); });
-}
-
-void TablegraspNode::handle_frame(const std_msgs::Header& header,
-                                  const std::function<void(const FramePoses&)>& process) {
+template <class Process>
+void TablegraspNode::handle_frame(const std_msgs::Header& header, const Process& process) {
   const FrameTimer callback;
   ++received_;
   FramePoses poses;
@@ -437,6 +423,21 @@ void TablegraspNode::handle_frame(const std_msgs::Header& header,
     return;
   }
   publish(callback, tf_ms);
+}
+
+void TablegraspNode::on_depth(const sensor_msgs::ImageConstPtr& image, const sensor_msgs::CameraInfoConstPtr& info) {
+  if (!said_distortion_ && has_distortion(*info)) {
+    ROS_WARN(
+        "tablegrasp: %s has lens distortion; tablegrasp takes the image as undistorted (pinhole K): "
+        "use the driver's rectified depth image (image_rect_raw) if it has one",
+        info_sub_.getTopic().c_str());
+    said_distortion_ = true;
+  }
+  handle_frame(image->header, [&](const FramePoses& poses) { processor_.process_depth(*image, *info, poses); });
+}
+
+void TablegraspNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& cloud) {
+  handle_frame(cloud->header, [&](const FramePoses& poses) { processor_.process_cloud(*cloud, poses); });
 }
 
 void TablegraspNode::publish(const FrameTimer& callback, double tf_ms) {
@@ -455,14 +456,14 @@ void TablegraspNode::publish(const FrameTimer& callback, double tf_ms) {
   }
   ++processed_;
   const double library_ms = processor_.timings().library_ms;
-  library_ms_.push_back(library_ms);
+  library_ms_.add(library_ms);
   const FrameTimings& t = processor_.timings();
-  overhead_cpu_ms_.push_back(callback.cpu_ms() - t.library_cpu_ms);
-  overhead_ms_.push_back(callback.wall_ms() - library_ms);
-  tf_ms_.push_back(tf_ms);
-  conversion_ms_.push_back(t.conversion_ms);
-  messages_ms_.push_back(t.messages_ms);
-  publish_ms_.push_back(publishing.elapsed_ms());
+  overhead_cpu_ms_.add(callback.cpu_ms() - t.library_cpu_ms);
+  overhead_ms_.add(callback.wall_ms() - library_ms);
+  tf_ms_.add(tf_ms);
+  conversion_ms_.add(t.conversion_ms);
+  messages_ms_.add(t.messages_ms);
+  publish_ms_.add(publishing.elapsed_ms());
 }
 
 bool TablegraspNode::on_plan_grasps(tablegrasp_msgs::PlanGrasps::Request& request,
@@ -485,9 +486,9 @@ std::string TablegraspNode::statistics() const {
   std::ostringstream out;
   out.precision(3);
   out << "tablegrasp_node: frames received " << received_ << ", processed " << processed_ << ", skipped " << skipped_
-      << "; median ms per frame: library " << median(library_ms_) << ", node overhead " << median(overhead_cpu_ms_)
-      << " CPU, " << median(overhead_ms_) << " wall (tf lookups " << median(tf_ms_) << ", conversion "
-      << median(conversion_ms_) << ", messages " << median(messages_ms_) << ", publishing " << median(publish_ms_)
+      << "; median ms per frame: library " << library_ms_.median() << ", node overhead " << overhead_cpu_ms_.median()
+      << " CPU, " << overhead_ms_.median() << " wall (tf lookups " << tf_ms_.median() << ", conversion "
+      << conversion_ms_.median() << ", messages " << messages_ms_.median() << ", publishing " << publish_ms_.median()
       << ")";
   return out.str();
 }

@@ -17,7 +17,6 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -42,6 +41,25 @@ class FrameTimer {
   static double thread_cpu_ms();
   Stopwatch wall_;
   double cpu_start_ms_;
+};
+
+// The last kWindow values of a per-frame time: bounded memory however long the node runs.
+class RecentTimes {
+ public:
+  static constexpr std::size_t kWindow = 1000;
+  void add(double ms) {
+    if (values_.size() < kWindow) {
+      values_.push_back(ms);
+    } else {
+      values_[next_] = ms;
+    }
+    next_ = (next_ + 1) % kWindow;
+  }
+  double median() const;  // NaN when empty
+
+ private:
+  std::vector<double> values_;
+  std::size_t next_ = 0;
 };
 
 // Where one frame's time went, milliseconds.
@@ -126,7 +144,9 @@ class TablegraspNode {
   void on_cloud(const sensor_msgs::PointCloud2ConstPtr& cloud);
   // One frame: its transforms, `process` (the processor's call), publishing; a frame that cannot
   // be used is skipped with a warning.
-  void handle_frame(const std_msgs::Header& header, const std::function<void(const FramePoses&)>& process);
+  // (A template: a std::function holding the callback's captures would allocate every frame.)
+  template <class Process>
+  void handle_frame(const std_msgs::Header& header, const Process& process);
   bool on_plan_grasps(tablegrasp_msgs::PlanGrasps::Request& request, tablegrasp_msgs::PlanGrasps::Response& response);
   // The transforms at `stamp`; false (with a warning) when the frame must be skipped.
   bool look_up_poses(const std::string& camera_frame, const ros::Time& stamp, FramePoses& poses);
@@ -154,7 +174,7 @@ class TablegraspNode {
   ros::WallTimer watchdog_;  // warns when images come without their camera_info
   int images_seen_ = 0, images_at_last_check_ = 0, received_at_last_check_ = 0;
   // Per processed frame: the library (wall), the node's own part (CPU and wall) and its pieces (wall).
-  std::vector<double> library_ms_, overhead_cpu_ms_, overhead_ms_, tf_ms_, conversion_ms_, messages_ms_, publish_ms_;
+  RecentTimes library_ms_, overhead_cpu_ms_, overhead_ms_, tf_ms_, conversion_ms_, messages_ms_, publish_ms_;
 };
 
 }  // namespace tablegrasp::ros_bridge

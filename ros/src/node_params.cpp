@@ -2,8 +2,7 @@
 
 #include <xmlrpcpp/XmlRpcValue.h>
 
-#include <cmath>
-#include <cstdio>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -15,63 +14,26 @@ namespace {
 
 const char* const kWhere = "ROS parameters (~)";
 
-void write_json_string(const std::string& s, std::ostringstream& out) {
-  out << '"';
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out << '\\' << c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char escaped[8];
-      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
-      out << escaped;
-    } else {
-      out << c;
-    }
-  }
-  out << '"';
-}
-
-// The parameter server's values as JSON text, for the library's parameter reader; a mapping's
-// `skip` keys are left out. A NaN or an infinity becomes a string, which the reader refuses by name.
-void write_json(XmlRpc::XmlRpcValue& value, std::ostringstream& out, const std::set<std::string>& skip = {}) {
+// The parameter server's values as JSON, for the library's parameter reader; a mapping's `skip`
+// keys are left out. A NaN or an infinity becomes null, which the reader refuses by name.
+nlohmann::json to_json(XmlRpc::XmlRpcValue& value, const std::set<std::string>& skip = {}) {
   switch (value.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: out << (bool(value) ? "true" : "false"); break;
-    case XmlRpc::XmlRpcValue::TypeInt: out << int(value); break;
-    case XmlRpc::XmlRpcValue::TypeDouble: {
-      const double d = value;
-      if (!std::isfinite(d)) {
-        out << '"' << d << '"';
-      } else {
-        char text[32];
-        std::snprintf(text, sizeof text, "%.17g", d);
-        out << text;
-      }
-      break;
+    case XmlRpc::XmlRpcValue::TypeBoolean: return bool(value);
+    case XmlRpc::XmlRpcValue::TypeInt: return int(value);
+    case XmlRpc::XmlRpcValue::TypeDouble: return double(value);
+    case XmlRpc::XmlRpcValue::TypeString: return std::string(value);
+    case XmlRpc::XmlRpcValue::TypeArray: {
+      nlohmann::json array = nlohmann::json::array();
+      for (int i = 0; i < value.size(); ++i) array.push_back(to_json(value[i]));
+      return array;
     }
-    case XmlRpc::XmlRpcValue::TypeArray:
-      out << '[';
-      for (int i = 0; i < value.size(); ++i) {
-        if (i) out << ',';
-        write_json(value[i], out);
-      }
-      out << ']';
-      break;
     case XmlRpc::XmlRpcValue::TypeStruct: {
-      out << '{';
-      bool first = true;
-      for (auto& [key, item] : value) {
-        if (skip.count(key)) continue;
-        if (!first) out << ',';
-        first = false;
-        write_json_string(key, out);
-        out << ':';
-        write_json(item, out);
-      }
-      out << '}';
-      break;
+      nlohmann::json object = nlohmann::json::object();
+      for (auto& [key, item] : value)
+        if (!skip.count(key)) object[key] = to_json(item);
+      return object;
     }
-    case XmlRpc::XmlRpcValue::TypeString: write_json_string(std::string(value), out); break;
-    default: out << "null";
+    default: return nullptr;
   }
 }
 
@@ -122,17 +84,12 @@ void read_library_params(XmlRpc::XmlRpcValue& all, std::set<std::string>& taken,
     }
   }
   params.robot = grasping::RobotParams::preset(preset);
-  std::ostringstream json;
-  write_json(all, json, taken);
   io::load_params_text(
-      json.str(), false, [&params](ParamVisitor& v) { params.visit(v); }, kWhere);
-  if (robot_overrides) {
-    std::ostringstream robot_json;
-    write_json(*robot_overrides, robot_json, robot_taken);
+      to_json(all, taken).dump(), false, [&params](ParamVisitor& v) { params.visit(v); }, kWhere);
+  if (robot_overrides)
     io::load_params_text(
-        robot_json.str(), false, [&params](ParamVisitor& v) { params.robot.visit(v); },
+        to_json(*robot_overrides, robot_taken).dump(), false, [&params](ParamVisitor& v) { params.robot.visit(v); },
         std::string(kWhere) + " ~robot");
-  }
   params.validate();
 }
 

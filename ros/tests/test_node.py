@@ -11,6 +11,7 @@ import numpy
 import pytest
 import rosbag
 import rospy
+import yaml
 from sensor_msgs.msg import CameraInfo, Image
 from tablegrasp_msgs.msg import GraspArray, ObjectArray, Table, TrackArray
 from tablegrasp_msgs.srv import PlanGrasps
@@ -317,7 +318,10 @@ def test_roslaunch_starts_the_node_with_the_parameter_file(roscore, tmp_path):
                               stdout=log, stderr=subprocess.STDOUT)
     try:
         rospy.wait_for_service("/tablegrasp/plan_grasps", 30)
-        assert rospy.get_param("/tablegrasp/support_plane/max_tilt_deg") == 20.0  # from config/tablegrasp.yaml
+        # Every section of config/tablegrasp.yaml (the library's defaults) is on the server as written.
+        loaded = yaml.safe_load((ROOT / "ros" / "config" / "tablegrasp.yaml").read_text())
+        for section in ("normals", "support_plane", "objects", "tracker", "grasping"):
+            assert rospy.get_param(f"/tablegrasp/{section}") == loaded[section], section
         assert rospy.get_param("/tablegrasp/robot") == "single_arm"
     finally:
         stop(launch, 20)

@@ -313,20 +313,13 @@ void write_pcd(const std::string& path, const PcdCloud& cloud) {
 }
 
 OrganizedCloud to_organized_cloud(const PcdCloud& pcd) {
-  OrganizedCloud cloud;
-  to_organized_cloud(pcd, cloud);
-  return cloud;
-}
-
-void to_organized_cloud(const PcdCloud& pcd, OrganizedCloud& cloud) {
   if (pcd.height <= 1)
     throw InvalidArgument("the PCD cloud is not organized (height " + std::to_string(pcd.height) + ")");
+  OrganizedCloud cloud;
   cloud.width = pcd.width;
   cloud.height = pcd.height;
   cloud.points.resize(pcd.points.size());
   cloud.depth_m.resize(pcd.points.size());
-  cloud.viewpoint = Vec3d::Zero();
-  cloud.num_valid = 0;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t i = 0; i < pcd.points.size(); ++i) {
     const Vec3f& p = pcd.points[i];
@@ -335,6 +328,7 @@ void to_organized_cloud(const PcdCloud& pcd, OrganizedCloud& cloud) {
     cloud.depth_m[i] = ok ? p.z() : nan;
     cloud.num_valid += ok;
   }
+  return cloud;
 }
 
 CameraIntrinsics estimate_intrinsics(const PcdCloud& pcd) {

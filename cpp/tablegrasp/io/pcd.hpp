@@ -25,8 +25,6 @@ void write_pcd(const std::string& path, const PcdCloud& cloud);
 // The cloud as an organized cloud with the camera at the origin of the base frame: points in the
 // sensor frame, depth = z. Throws InvalidArgument for an unorganized cloud (height 1).
 OrganizedCloud to_organized_cloud(const PcdCloud& cloud);
-// The same into `out`, reusing its buffers (a stream of same-sized clouds allocates nothing).
-void to_organized_cloud(const PcdCloud& cloud, OrganizedCloud& out);
 
 // Pinhole intrinsics that best explain an organized cloud's points (least squares of the pixel
 // coordinates against x/z and y/z). Throws InvalidArgument when too few points are valid.
