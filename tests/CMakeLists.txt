@@ -2,7 +2,12 @@
 # scenes with truth are the fixtures; it depends on core only), so a module that calls into a
 # module above it fails to link. tests/system runs the modules together against the truth.
 include(GoogleTest)
-find_package(nanoflann 1.4 REQUIRED)  # the reference clustering in the perception tests
+# The reference clustering in the perception tests; pinned to nanoflann's 1.4 API
+# (nanoflann::SearchParams, std::pair results), 1.5 renamed both.
+find_package(nanoflann 1.4 REQUIRED)
+if(nanoflann_VERSION VERSION_GREATER_EQUAL 1.5)
+  message(FATAL_ERROR "the tests use nanoflann's 1.4 API; found nanoflann ${nanoflann_VERSION}")
+endif()
 
 function(tablegrasp_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
@@ -24,7 +29,11 @@ tablegrasp_test(pipeline SOURCES pipeline/test_pipeline.cpp LIBRARIES tablegrasp
 tablegrasp_test(tracking SOURCES tracking/test_tracking.cpp LIBRARIES tablegrasp::tracking tablegrasp::sim)
 tablegrasp_test(system
   SOURCES system/test_segmentation_truth.cpp system/test_grasping_truth.cpp system/test_tracking_truth.cpp
+          system/test_limits.cpp
   LIBRARIES tablegrasp::eval tablegrasp::pipeline tablegrasp::tracking tablegrasp::sim)
+# Its own executable: it replaces the global allocator to count allocations.
+tablegrasp_test(steady_state SOURCES system/test_steady_state.cpp
+                LIBRARIES tablegrasp::pipeline tablegrasp::tracking tablegrasp::sim)
 
 add_subdirectory(apps)
 

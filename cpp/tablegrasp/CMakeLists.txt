@@ -15,11 +15,6 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
-# Pinned to nanoflann's 1.4 API (nanoflann::SearchParams, std::pair results); 1.5 renamed both.
-find_package(nanoflann 1.4 REQUIRED)
-if(nanoflann_VERSION VERSION_GREATER_EQUAL 1.5)
-  message(FATAL_ERROR "tablegrasp uses nanoflann's 1.4 API; found nanoflann ${nanoflann_VERSION}")
-endif()
 
 # Compiler warnings for our own sources only (never exported to users).
 if(NOT TARGET tablegrasp_warnings)
@@ -63,8 +58,7 @@ tablegrasp_module(perception
 
 tablegrasp_module(grasping
   SOURCES grasping/robot_model.cpp grasping/obstacle_map.cpp grasping/grasp_planner.cpp grasping/frame.cpp
-  PUBLIC tablegrasp_perception
-  PRIVATE nanoflann::nanoflann)
+  PUBLIC tablegrasp_perception)
 
 tablegrasp_module(pipeline
   SOURCES pipeline/pipeline.cpp

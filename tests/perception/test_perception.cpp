@@ -5,8 +5,8 @@
 #include <map>
 #include <numeric>
 #include <set>
-#include "tablegrasp/core/detail/point_kd_tree.hpp"
 
+#include "common/point_kd_tree.hpp"
 #include "common/scenes.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/math.hpp"
@@ -187,7 +187,7 @@ TEST(Clustering, DoesNotSplitWhatKdTreeEuclideanClusteringKeepsWhole) {
     const OrganizedClustering::Tolerance tol{0.008, 0.003, 0.0, 525.0};
     std::vector<std::vector<int>> clusters;
     OrganizedClustering clustering;
-    clustering.cluster(cloud, mask, tol, 1, 2, clusters);
+    clusters.resize(clustering.cluster(cloud, mask, tol, 1, 2, clusters));
     const std::vector<int> reference = kdtree_clusters(cloud, mask, tol);
     // Each organized cluster lies inside one reference cluster, and the reference clusters of 20
     // points or more are each one organized cluster.

@@ -130,7 +130,7 @@ TEST(GraspPlanner, GripperFrameAndWaypointsFollowTheMotionPrimitives) {
     EXPECT_LE(yaw, range.y() + 1e-9);
     const std::vector<Waypoint>& w = run->plans[0].waypoints;
     std::vector<std::string> names;
-    for (const auto& p : w) names.push_back(p.name);
+    for (const auto& p : w) names.emplace_back(p.name);
     std::vector<std::string> expected{"start", "reach", "reach", "reach", "pre_grasp"};
     if (c->type == GraspType::kTop) expected.push_back("pre_grasp_pitched");
     for (const char* n : {"grasp", "close", "lift", "retreat"}) expected.push_back(n);

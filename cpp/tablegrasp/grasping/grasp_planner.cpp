@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "tablegrasp/core/detail/point_kd_tree.hpp"
+#include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/math.hpp"
 #include "tablegrasp/core/stopwatch.hpp"
 #include "tablegrasp/perception/plane.hpp"
@@ -34,9 +34,8 @@ constexpr double kMinNormalZ = 1e-6;
 constexpr double kYawTolerance_rad = 1e-9;
 // Top band voxels are this much higher than the band, so the band is one voxel high.
 constexpr double kBandVoxelSlack_m = 1e-6;
-// kd-tree: leaf size, and checks per radius search (nanoflann's default, unsorted results).
-constexpr int kKdLeafSize = 10;
-constexpr int kKdChecks = 32;
+// The ridge's neighbour grid has at most this many cells (wider cells beyond).
+constexpr std::size_t kMaxRadiusGridCells = std::size_t(1) << 18;
 
 Vec2d perpendicular(const Vec2d& v) { return {-v.y(), v.x()}; }  // 90 degrees counter-clockwise
 
@@ -80,10 +79,12 @@ void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double vo
   const Eigen::Array3i dims = ((box.max() - box.min()).array() * inv).floor().cast<int>() + 1;
   const std::size_t num_cells = std::size_t(dims.x()) * dims.y() * dims.z();
   if (num_cells > kMaxVoxelCells) {  // a huge segment: every point stands for itself
-    out = points;
+    detail::assign_with_headroom(out, points.begin(), points.end());
     return;
   }
-  if (cells.size() < num_cells) cells.resize(num_cells, Eigen::Vector4f::Zero());
+  if (cells.size() < num_cells)  // twice: flying pixels make a box jump from frame to frame
+    cells.resize(2 * num_cells, Eigen::Vector4f::Zero());
+  detail::reserve_with_headroom(cell_of, points.size());
   cell_of.resize(points.size());
   // Offsets from the box's corner are >= 0, so truncation is the floor.
   const float x0 = box.min().x(), y0 = box.min().y(), z0 = box.min().z(), ix = inv.x(), iz = inv.z();
@@ -110,7 +111,7 @@ void hull_candidates(const std::vector<Vec2d>& points, double column_m, std::vec
                      std::vector<Vec2d>& out) {
   out.clear();
   if (points.size() < kMinPointsForColumns) {
-    out = points;
+    detail::assign_with_headroom(out, points.begin(), points.end());
     return;
   }
   Eigen::AlignedBox2d box;
@@ -118,10 +119,11 @@ void hull_candidates(const std::vector<Vec2d>& points, double column_m, std::vec
   const int nx = int((box.max().x() - box.min().x()) / column_m) + 1,
             ny = int((box.max().y() - box.min().y()) / column_m) + 1;
   if (nx > kMaxHullColumns || ny > kMaxHullColumns) {
-    out = points;
+    detail::assign_with_headroom(out, points.begin(), points.end());
     return;
   }
   // extremes: [column lo y, column hi y] then [row lo x, row hi x]; NaN marks an empty slot.
+  detail::reserve_with_headroom(extremes, std::size_t(2 * (nx + ny)));
   extremes.assign(std::size_t(2 * (nx + ny)), Vec2d::Constant(NAN));
   for (const Vec2d& p : points) {
     const int cx = int((p.x() - box.min().x()) / column_m), cy = int((p.y() - box.min().y()) / column_m);
@@ -138,14 +140,81 @@ void hull_candidates(const std::vector<Vec2d>& points, double column_m, std::vec
     if (e.x() == e.x()) out.push_back(e);
 }
 
+// Fixed-radius neighbours on a dense grid of cells at least a radius wide, so a query scans the
+// 27 cells around its own. Rebuilt per object into reused buffers (a kd-tree allocates its nodes
+// on every build; the planner allocates nothing once warm).
+class RadiusGrid {
+ public:
+  void build(const std::vector<Vec3f>& points, float radius) {
+    points_ = &points;
+    radius2_ = radius * radius;
+    cell_start_.clear();
+    if (points.empty()) return;
+    Eigen::AlignedBox3f box;
+    for (const Vec3f& p : points) box.extend(p);
+    origin_ = box.min();
+    inv_cell_ = 1.0f / radius;
+    std::size_t num_cells = 0;
+    for (;;) {
+      dims_ = ((box.max() - box.min()).array() * inv_cell_).floor().cast<int>() + 1;
+      num_cells = std::size_t(dims_.x()) * std::size_t(dims_.y()) * std::size_t(dims_.z());
+      if (num_cells <= kMaxRadiusGridCells) break;
+      inv_cell_ *= 0.5f;  // wider cells: still at least a radius, more points each
+    }
+    // Counting sort of the points by cell: cell c holds order_[cell_start_[c] .. cell_start_[c + 1]).
+    detail::reserve_with_headroom(cell_start_, num_cells + 1);
+    detail::reserve_with_headroom(fill_, num_cells);
+    detail::reserve_with_headroom(cell_of_, points.size());
+    detail::reserve_with_headroom(order_, points.size());
+    cell_start_.assign(num_cells + 1, 0);
+    cell_of_.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Array3i c = cell(points[i]).min(dims_ - 1);
+      cell_of_[i] = std::uint32_t((std::size_t(c.z()) * dims_.y() + c.y()) * dims_.x() + c.x());
+      ++cell_start_[cell_of_[i] + 1];
+    }
+    for (std::size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+    order_.resize(points.size());
+    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < points.size(); ++i) order_[fill_[cell_of_[i]]++] = std::uint32_t(i);
+  }
+
+  // The indices of the points closer than the radius to `q`, in grid order.
+  void within(const Vec3f& q, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    if (cell_start_.empty()) return;
+    const Eigen::Array3f offset = ((q - origin_).array() * inv_cell_).floor();
+    if ((offset < -1.0f).any() || (offset > dims_.cast<float>()).any()) return;  // beyond every cell's reach
+    const Eigen::Array3i centre = offset.cast<int>();
+    const Eigen::Array3i lo = (centre - 1).max(0), hi = (centre + 1).min(dims_ - 1);
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y) {
+        const std::size_t row = (std::size_t(z) * dims_.y() + y) * dims_.x();
+        for (std::uint32_t k = cell_start_[row + lo.x()]; k < cell_start_[row + hi.x() + 1]; ++k) {
+          const std::uint32_t i = order_[k];
+          if (((*points_)[i] - q).squaredNorm() < radius2_) out.push_back(i);
+        }
+      }
+  }
+
+ private:
+  Eigen::Array3i cell(const Vec3f& p) const { return ((p - origin_).array() * inv_cell_).cast<int>(); }
+
+  const std::vector<Vec3f>* points_ = nullptr;
+  float radius2_ = 0.0f, inv_cell_ = 1.0f;
+  Vec3f origin_ = Vec3f::Zero();
+  Eigen::Array3i dims_ = Eigen::Array3i::Zero();
+  std::vector<std::uint32_t> cell_start_, cell_of_, order_, fill_;
+};
+
 // Principal horizontal direction of the points `found` (indices into `points`): the ridge a top
 // grasp closes across.
-Vec2d principal_direction(const std::vector<Vec3f>& points, const detail::KdMatches& found) {
+Vec2d principal_direction(const std::vector<Vec3f>& points, const std::vector<std::uint32_t>& found) {
   Vec2d mean = Vec2d::Zero();
-  for (const auto& [i, d2] : found) mean += points[i].head<2>().cast<double>();
+  for (std::uint32_t i : found) mean += points[i].head<2>().cast<double>();
   mean /= double(std::max<std::size_t>(1, found.size()));
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (const auto& [i, d2] : found) {
+  for (std::uint32_t i : found) {
     const Vec2d d = points[i].head<2>().cast<double>() - mean;
     cov += d * d.transpose();
   }
@@ -245,17 +314,31 @@ struct GraspPlanner::Work {
   std::vector<Vec3f> top_band;         // points near the top
   std::vector<Vec3f> top_samples;      // ... one per top voxel
   std::vector<Vec2d> band_xy;          // points at the side grasp's finger height (x-y)
+  std::vector<Vec2d> hull_input;       // ... the hull's candidates
   std::vector<Vec2d> hull_xy;          // ... their convex hull
   std::vector<Vec3f> upper;            // ... those high enough to be between top-grasp fingers
-  std::vector<Vec3f> coarse;           // the target's points on the top voxel grid (kd-tree for the ridge)
+  std::vector<Vec3f> coarse;           // the target's points on the top voxel grid (for the ridge)
+  RadiusGrid coarse_grid;              // ... their neighbours within the opening
   std::vector<Eigen::Vector4f> cells;  // voxel grid scratch, all zero between uses
   std::vector<std::uint32_t> cell_of;
   std::vector<Vec2d> extremes;
-  detail::KdMatches found;
+  std::vector<std::uint32_t> found;
+  std::vector<Vec2d> cone;   // the forearm cone's corners (collision test)
+  CollisionRegions regions;  // ... the regions of the candidate being tested
+
+  // Room for an object of `num_points` points in every buffer that holds at most one entry per
+  // point (with headroom: objects' point counts change with the noise from frame to frame).
+  void reserve(std::size_t num_points) {
+    for (auto* b : {&points, &thinned, &top_band, &top_samples, &upper, &coarse})
+      detail::reserve_with_headroom(*b, num_points);
+    detail::reserve_with_headroom(band_xy, num_points + 2);  // all points when too few are high enough
+    detail::reserve_with_headroom(found, num_points);
+  }
 };
 
 // What the sampling, filtering and scoring steps share about the object being planned for.
 struct GraspPlanner::Target {
+  explicit Target(const perception::ObjectSegment& o) : object(o) {}
   const perception::ObjectSegment& object;
   Vec2d centre_xy = Vec2d::Zero();            // box centre, base x-y
   double surface_z = 0.0;                     // the plane's height under it
@@ -293,6 +376,7 @@ void GraspPlanner::set_frame(const Frame& frame) {
   // owner may reuse its buffers; checked on the way.
   objects_.resize(frame.objects.size());
   object_points_.clear();
+  object_points_.reserve(size);  // objects do not share pixels
   object_start_.assign(1, 0);
   for (std::size_t k = 0; k < frame.objects.size(); ++k) {
     const perception::ObjectSegment& o = frame.objects[k];
@@ -314,7 +398,7 @@ void GraspPlanner::set_frame(const Frame& frame) {
     shape.extent_m = o.extent_m;
     shape.box_pose = o.box_pose;
   }
-  plane_ = frame.plane;
+  perception::copy_support_plane(frame.plane, plane_);
   surface_height_ = plane_.found ? plane_.height_m : 0.0;
   if (plane_.found)
     obstacles_.build(frame.points, frame_heights(frame), frame.labels, params_.obstacle_min_height_m,
@@ -356,6 +440,11 @@ TargetExclusion GraspPlanner::target_exclusion(const perception::ObjectSegment& 
 
 GraspPlanner::CollisionRegions GraspPlanner::collision_regions(const GraspCandidate& c) const {
   CollisionRegions r;
+  collision_regions(c, r);
+  return r;
+}
+
+void GraspPlanner::collision_regions(const GraspCandidate& c, CollisionRegions& r) const {
   const Vec3d shoulder = robot_.shoulder(c.arm, surface_height_);
   r.shoulder = shoulder.head<2>();
   r.shoulder_radius = robot_.arm.upper_arm_length_m;
@@ -368,28 +457,40 @@ GraspPlanner::CollisionRegions GraspPlanner::collision_regions(const GraspCandid
   const Vec2d side = perpendicular(back) * r.gripper_radius;
   const double length = robot_.gripper.finger_length_m + robot_.arm.forearm_length_m;
   const double half = deg_to_rad(params_.cone_opening_deg) / 2;
-  std::vector<Vec2d> points{r.grasp + side, r.grasp - side, workspace_centre()};
+  std::vector<Vec2d>& points = work_->cone;
+  points.assign({r.grasp + side, r.grasp - side, workspace_centre()});
   for (int k = 0; k <= kConeArcSteps; ++k) {
     const double a = -half + 2 * half * k / kConeArcSteps;
     points.push_back(r.grasp + length * (Eigen::Rotation2Dd(a) * back));
   }
-  r.forearm = perception::convex_hull(std::move(points));
-  return r;
+  perception::convex_hull(points, r.forearm);
 }
 
 ObjectGrasps GraspPlanner::plan(int index) {
+  ObjectGrasps out;
+  plan(index, out);
+  return out;
+}
+
+void GraspPlanner::plan(int index, ObjectGrasps& out) {
   if (!has_frame_) throw InvalidArgument("grasp planner: set_frame() must come before plan()");
   if (index < 0 || index >= int(objects_.size()))
     throw InvalidArgument("grasp planner: no object at index " + std::to_string(index) + " (the frame has " +
                           std::to_string(objects_.size()) + ")");
   Target target = make_target(index);
-  ObjectGrasps out;
   out.object_id = target.object.id;
+  out.candidates.clear();
+  out.ranked.clear();
+  out.rejections.fill(0);
+  out.reason.clear();
+  detail::reserve_with_headroom(out.candidates, robot_.arms().size() * std::size_t(params_.num_side_samples));
   sample_side_grasps(target, out);
   sample_top_grasps(target, out);
   rank(out);
-  if (!out.ranked.empty()) out.waypoints = waypoints(out.candidates[out.ranked.front()]);
-  return out;
+  if (out.ranked.empty())
+    out.waypoints.clear();
+  else
+    waypoints(out.candidates[out.ranked.front()], out.waypoints);
 }
 
 ObjectGrasps GraspPlanner::plan_object(int object_id) {
@@ -407,9 +508,10 @@ ObjectGrasps GraspPlanner::plan_object(int object_id) {
 GraspPlanner::Target GraspPlanner::make_target(int index) {
   const perception::ObjectSegment& object = objects_[std::size_t(index)];
   Work& w = *work_;
+  w.reserve(object_start_[std::size_t(index) + 1] - object_start_[std::size_t(index)]);
   w.points.assign(object_points_.begin() + std::ptrdiff_t(object_start_[std::size_t(index)]),
                   object_points_.begin() + std::ptrdiff_t(object_start_[std::size_t(index) + 1]));
-  Target t{object};
+  Target t(object);
   t.centre_xy = object.box_pose.translation().head<2>();
   const perception::Plane& plane = plane_.plane;
   t.surface_z = std::abs(plane.normal.z()) > kMinNormalZ ? plane.height_at(t.centre_xy) : surface_height_;
@@ -438,11 +540,12 @@ void GraspPlanner::sample_side_grasps(Target& t, ObjectGrasps& out) {
     for (const Vec3f& p : w.points) w.band_xy.emplace_back(p.x(), p.y());
   // The far side the camera does not see: the hull mirrored through the centre joins it (the
   // article's objects are symmetric about their vertical axis; for others this errs wide).
-  hull_candidates(w.band_xy, kHullColumn_m, w.extremes, w.hull_xy);
-  w.hull_xy = perception::convex_hull(std::move(w.hull_xy));
-  const std::size_t visible = w.hull_xy.size();
-  for (std::size_t i = 0; i < visible; ++i) w.hull_xy.push_back(2 * t.centre_xy - w.hull_xy[i]);
-  w.hull_xy = perception::convex_hull(std::move(w.hull_xy));  // widths along any direction come from its vertices
+  hull_candidates(w.band_xy, kHullColumn_m, w.extremes, w.hull_input);
+  perception::convex_hull(w.hull_input, w.hull_xy);
+  detail::reserve_with_headroom(w.hull_input, 2 * w.hull_xy.size());
+  w.hull_input = w.hull_xy;
+  for (const Vec2d& p : w.hull_xy) w.hull_input.push_back(2 * t.centre_xy - p);
+  perception::convex_hull(w.hull_input, w.hull_xy);  // widths along any direction come from its vertices
   const Vec2d major = t.exclude.axis, minor = perpendicular(major);
   const double a = object.extent_m.x() / 2 + params_.pre_grasp_distance_m;
   const double b = object.extent_m.y() / 2 + params_.pre_grasp_distance_m;
@@ -489,9 +592,7 @@ void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
   // between the fingers from the finer grid, of the points high enough to be between them.
   voxel_centroids(w.points, params_.object_voxel_m, params_.object_voxel_m, w.cells, w.cell_of, w.thinned);
   voxel_centroids(w.thinned, params_.top_voxel_m, params_.top_voxel_m, w.cells, w.cell_of, w.coarse);
-  detail::PointCloudAdaptor adaptor{w.coarse};
-  detail::PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kKdLeafSize));
-  const float radius = float(gripper.max_opening_m);
+  w.coarse_grid.build(w.coarse, float(gripper.max_opening_m));
   const double pitch = deg_to_rad(params_.top_pitch_deg);
   const double lowest_tips = t.top_z - params_.top_band_m - params_.top_grasp_depth_m;
   // The pitched fingers reach this far below the tips' centre line.
@@ -501,9 +602,10 @@ void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
   for (const Vec3f& p : w.thinned)
     if (p.z() >= lowest_tips - finger_drop) w.upper.push_back(p);
   std::sort(w.upper.begin(), w.upper.end(), [](const Vec3f& a, const Vec3f& b) { return a.z() > b.z(); });
+  detail::reserve_with_headroom(out.candidates,
+                                out.candidates.size() + 2 * robot_.arms().size() * w.top_samples.size());
   for (const Vec3f& sample : w.top_samples) {
-    w.found.clear();
-    tree.radiusSearch(sample.data(), radius * radius, w.found, nanoflann::SearchParams(kKdChecks, 0, false));
+    w.coarse_grid.within(sample, w.found);
     const Vec2d ridge = principal_direction(w.coarse, w.found);
     // The tips close top_grasp_depth_m below the sample (at most half its height), but the fingers'
     // lower edges, pitched, stay above the surface.
@@ -595,7 +697,8 @@ Rejection GraspPlanner::reach_rejection(const GraspCandidate& c) const {
 // The 2D collision test (article section 5.2.2): gripper circle, forearm cone, shoulder circle.
 // The shoulder circle is the same for every candidate of an arm: tested once per arm.
 Rejection GraspPlanner::collision_rejection(Target& t, const GraspCandidate& c) const {
-  const CollisionRegions regions = collision_regions(c);
+  CollisionRegions& regions = work_->regions;
+  collision_regions(c, regions);
   if (!obstacles_.circle_free(regions.grasp, regions.gripper_radius, t.exclude)) return Rejection::kGripperCollision;
   if (!obstacles_.polygon_free(regions.forearm, t.exclude)) return Rejection::kForearmCollision;
   int& shoulder = t.shoulder_state[c.arm == Arm::kRight ? 0 : 1];
@@ -629,24 +732,36 @@ void GraspPlanner::score(const Target& t, GraspCandidate& c) const {
 // Feasible candidates best first (stable: equal values keep the sampling order), the count per
 // rejection, and when nothing is feasible the reason: the filter that rejected most candidates.
 void GraspPlanner::rank(ObjectGrasps& out) {
+  detail::reserve_with_headroom(out.ranked, out.candidates.capacity());  // grows with the candidates only
   for (int i = 0; i < int(out.candidates.size()); ++i) {
     ++out.rejections[std::size_t(out.candidates[i].rejected)];
     if (out.candidates[i].rejected == Rejection::kNone) out.ranked.push_back(i);
   }
-  std::stable_sort(out.ranked.begin(), out.ranked.end(),
-                   [&](int a, int b) { return out.candidates[a].choice_value > out.candidates[b].choice_value; });
+  std::sort(out.ranked.begin(), out.ranked.end(), [&](int a, int b) {  // stable by index; std::stable_sort allocates
+    const double va = out.candidates[a].choice_value, vb = out.candidates[b].choice_value;
+    return va > vb || (va == vb && a < b);
+  });
   out.rejections[0] = 0;
   if (!out.ranked.empty()) return;
   int worst = 1;
   for (int r = 2; r < kNumRejections; ++r)
     if (out.rejections[r] > out.rejections[worst]) worst = r;
-  out.reason = out.candidates.empty()
-                   ? "no candidates (object without points)"
-                   : std::string("no feasible grasp; most candidates failed: ") + rejection_name(Rejection(worst));
+  if (out.candidates.empty()) {
+    out.reason = "no candidates (object without points)";
+  } else {
+    out.reason = "no feasible grasp; most candidates failed: ";  // into the reused string's storage
+    out.reason += rejection_name(Rejection(worst));
+  }
 }
 
 std::vector<Waypoint> GraspPlanner::waypoints(const GraspCandidate& chosen) const {
   std::vector<Waypoint> out;
+  waypoints(chosen, out);
+  return out;
+}
+
+void GraspPlanner::waypoints(const GraspCandidate& chosen, std::vector<Waypoint>& out) const {
+  out.clear();  // keeps its storage
   const Pose rest = robot_.rest_pose(chosen.arm, surface_height_);
   const double open = robot_.gripper.max_opening_m;
   const Vec3d x = chosen.pose.linear().col(0);
@@ -669,7 +784,6 @@ std::vector<Waypoint> GraspPlanner::waypoints(const GraspCandidate& chosen) cons
   lifted.translation().z() += params_.lift_m;
   out.push_back({"lift", lifted, chosen.width_m});
   out.push_back({"retreat", rest, chosen.width_m});
-  return out;
 }
 
 std::vector<ObjectGrasps> GraspPlanner::plan_all() {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tablegrasp/core/params.hpp"
@@ -76,7 +77,7 @@ struct GraspCandidate {
 };
 
 struct Waypoint {
-  std::string name;  // start, reach, pre_grasp, pre_grasp_pitched, grasp, close, lift, retreat
+  std::string_view name;  // start, reach, pre_grasp, pre_grasp_pitched, grasp, close, lift, retreat (static)
   Pose pose = Pose::Identity();
   double opening_m = 0.0;  // gripper opening at this waypoint
 };
@@ -110,6 +111,8 @@ class GraspPlanner {
   void set_frame(const Frame& frame);
   // Plans for the object at `index` in the frame's objects.
   ObjectGrasps plan(int index);
+  // The same into `out`, reusing its buffers: a stream of frames allocates nothing once warm.
+  void plan(int index, ObjectGrasps& out);
   // Plans for the object with id `object_id`; InvalidArgument naming the frame's ids when none has it.
   ObjectGrasps plan_object(int object_id);
   // Plans for every object.
@@ -123,6 +126,7 @@ class GraspPlanner {
   // The motion primitive for a candidate: rest pose, reach (yaw interpolated), pre-grasp (pitch set
   // there for top grasps), grasp, close, lift, retreat to the rest pose.
   std::vector<Waypoint> waypoints(const GraspCandidate& candidate) const;
+  void waypoints(const GraspCandidate& candidate, std::vector<Waypoint>& out) const;  // `out` reused
   // The points that are not obstacles when planning for `object`: its own, and unlabelled ones
   // within target_margin_m of its box.
   TargetExclusion target_exclusion(const perception::ObjectSegment& object) const;
@@ -133,6 +137,7 @@ class GraspPlanner {
     std::vector<Vec2d> forearm;  // convex polygon, counter-clockwise
   };
   CollisionRegions collision_regions(const GraspCandidate& candidate) const;
+  void collision_regions(const GraspCandidate& candidate, CollisionRegions& out) const;  // `out` reused
 
  private:
   struct Work;

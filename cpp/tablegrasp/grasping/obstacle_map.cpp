@@ -23,6 +23,8 @@ void ObstacleMap::build(View<Vec3f> cloud, View<float> height, View<std::uint16_
   const int num_cells = cols_ * rows_;
   cell_of_.clear();
   points_.clear();
+  // At most every point: the staging buffer and the sorted one swap, both keep that capacity.
+  cell_of_.reserve(cloud.size()), points_.reserve(cloud.size()), sorted_.reserve(cloud.size());
   std::vector<Point>& staged = points_;  // first in cloud order, then sorted by cell below
   const float lo = float(min_height_m), hi = float(max_height_m);
   for (std::size_t i = 0; i < cloud.size(); ++i) {

@@ -131,10 +131,10 @@ RobotParams RobotParams::preset(const std::string& name) {
   throw InvalidArgument("unknown robot preset '" + name + "' (choices: cosero, single_arm)");
 }
 
-std::vector<Arm> RobotParams::arms() const {
-  std::vector<Arm> out;
-  if (arm.right_arm) out.push_back(Arm::kRight);
-  if (arm.left_arm) out.push_back(Arm::kLeft);
+ArmList RobotParams::arms() const {
+  ArmList out;
+  if (arm.right_arm) out.arms[std::size_t(out.count++)] = Arm::kRight;
+  if (arm.left_arm) out.arms[std::size_t(out.count++)] = Arm::kLeft;
   return out;
 }
 

@@ -3,6 +3,7 @@
 // reach and yaw limits, a torso that lifts the shoulders to the surface, and a parallel gripper.
 // Two presets: Cosero (the article's anthropomorphic two-armed robot) and a common single-arm
 // mobile manipulator. All positions are in the robot's base frame (x forward, y left, z up).
+#include <array>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,15 @@ struct ArmParams {
   void validate() const;
 };
 
+// The arms that grasp, right first: `for (Arm arm : robot.arms())` (no allocation).
+struct ArmList {
+  std::array<Arm, 2> arms{};
+  int count = 0;
+  const Arm* begin() const { return arms.data(); }
+  const Arm* end() const { return arms.data() + count; }
+  std::size_t size() const { return std::size_t(count); }
+};
+
 struct RobotParams {
   std::string name = "cosero";  // informative; set by the presets
   ArmParams arm;
@@ -64,7 +74,7 @@ struct RobotParams {
   static RobotParams preset(const std::string& name);  // "cosero" or "single_arm"; throws naming the choices
   static const std::vector<std::string>& preset_names();
 
-  std::vector<Arm> arms() const;
+  ArmList arms() const;
   // Shoulder of `arm` for a support surface at `surface_height_m` (torso lift clamped to its range).
   Vec3d shoulder(Arm arm, double surface_height_m) const;
   // Yaw limits of `arm`'s approach axis, radians, [lo, hi].

@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tablegrasp/core/detail/buffers.hpp"
+
 namespace tablegrasp::perception {
 
-void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
-                                  const Tolerance& tolerance, int min_points, int window_px,
-                                  std::vector<std::vector<int>>& clusters) {
+int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
+                                 const Tolerance& tolerance, int min_points, int window_px,
+                                 std::vector<std::vector<int>>& clusters) {
   const int W = cloud.width, H = cloud.height, n = cloud.size();
   parent_.resize(n);
+  members_.reserve(std::size_t(n));
   first_root_.resize(n);
   const float base = float(tolerance.base_m), quadratic = float(tolerance.per_m2);
   const float per_pixel = float(tolerance.per_pixel / tolerance.focal_px);
@@ -90,24 +93,29 @@ void OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector
   // Gather: count per root, keep the large ones, fill in row order.
   slot_.assign(n, 0);
   for (int i : members_) ++slot_[root(i)];
+  // Every cluster's buffer takes the largest cluster: the clusters' order changes when one comes or
+  // goes, and then each buffer holds another cluster than the last frame's.
+  int largest = 0;
+  for (int i : members_)
+    if (parent_[i] == i) largest = std::max(largest, slot_[i]);
   int kept = 0;
   for (int i : members_) {
     if (parent_[i] != i) continue;
     if (slot_[i] >= min_points) {
       if (int(clusters.size()) <= kept) clusters.emplace_back();
       clusters[kept].clear();
-      clusters[kept].reserve(slot_[i]);
+      detail::reserve_with_headroom(clusters[kept], std::size_t(largest));
       slot_[i] = -(kept + 1);  // mark the root with its cluster slot
       ++kept;
     } else {
       slot_[i] = 0;
     }
   }
-  clusters.resize(kept);
   for (int i : members_) {
     const int s = slot_[root(i)];
     if (s < 0) clusters[-s - 1].push_back(i);
   }
+  return kept;
 }
 
 }  // namespace tablegrasp::perception

@@ -23,10 +23,11 @@ class OrganizedClustering {
   //   base_m + per_m2 z^2 + per_pixel (z / focal_px) pixel_distance.
   // The last term lets surfaces seen obliquely (whose neighbouring pixels lie far apart) hold
   // together at any resolution. Clusters of at least `min_points` pixels are written
-  // to `clusters` (pixel indices in row order), ordered by their first pixel in row order.
+  // to `clusters` (pixel indices in row order), ordered by their first pixel in row order, and
+  // their number is returned: the entries after them are spare buffers, kept for the next frame.
   // `window_px`: neighbours up to this many pixels away are compared (>= 1).
-  void cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const Tolerance& tolerance,
-               int min_points, int window_px, std::vector<std::vector<int>>& clusters);
+  int cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const Tolerance& tolerance,
+              int min_points, int window_px, std::vector<std::vector<int>>& clusters);
 
  private:
   std::vector<int> parent_, first_root_, slot_, members_;

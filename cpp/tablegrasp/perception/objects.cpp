@@ -1,5 +1,6 @@
 #include "tablegrasp/perception/objects.hpp"
 
+#include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/errors.hpp"
 
 #include <algorithm>
@@ -74,9 +75,11 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   // the surface may go on there). A cluster stays when enough of it is core or open, and keeps its
   // fringe: an object in front of the table's corner hides that corner, cutting the visible
   // table's hull through the object's foot.
-  const ConvexRegion core_region(support.hull, params_.hull_margin_m);
-  const ConvexRegion outer_region(support.hull, -params_.hull_extension_m);
-  const ConvexRegion seen_edges_region(support.hull, params_.hull_margin_m, support.hull_edge_open);
+  core_region_.assign(support.hull, params_.hull_margin_m);
+  outer_region_.assign(support.hull, -params_.hull_extension_m);
+  seen_edges_region_.assign(support.hull, params_.hull_margin_m, support.hull_edge_open);
+  const ConvexRegion &core_region = core_region_, &outer_region = outer_region_,
+                     &seen_edges_region = seen_edges_region_;
   const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
   const float raw_min = 0.5f * min_h;
   const float max_r2 = float(max_distance_m * max_distance_m);
@@ -109,14 +112,17 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
 
   const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
                                                  params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
-  clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
+  num_clusters_ =
+      clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
   merge_fragments(cloud, tolerance);
   // A cluster stays when enough of it is core and it covers enough visible surface: the pixel
   // footprints (z / f)^2 add up to at least min_size_m^2, whatever the resolution.
   const double inv_f2 = 1.0 / (tolerance.focal_px * tolerance.focal_px);
   const double min_area = params_.min_size_m * params_.min_size_m;
-  std::size_t kept = 0;
-  for (auto& cluster : clusters_) {
+  std::size_t kept = 0, largest = 0;  // every object's pixel buffer takes the largest (see cluster())
+  for (int c = 0; c < num_clusters_; ++c) largest = std::max(largest, clusters_[std::size_t(c)].size());
+  for (int c = 0; c < num_clusters_; ++c) {
+    const std::vector<int>& cluster = clusters_[std::size_t(c)];
     std::size_t core = 0;
     double area = 0.0;
     for (int i : cluster) {
@@ -124,31 +130,40 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
     }
     if (double(core) < params_.min_inside_fraction * double(cluster.size()) || area < min_area) continue;
-    if (objects.size() <= kept) objects.emplace_back();
+    if (objects.size() <= kept) {  // an object more than the last frame had: a spare one's buffers
+      if (spare_objects_.empty()) spare_objects_.emplace_back();
+      objects.push_back(std::move(spare_objects_.back()));
+      spare_objects_.pop_back();
+    }
     ObjectSegment& object = objects[kept++];
     object.id = int(kept);
-    object.pixels.swap(cluster);  // keep both buffers' capacity for the next frame
+    detail::reserve_with_headroom(object.pixels, largest);
+    object.pixels.assign(cluster.begin(), cluster.end());
     for (int i : object.pixels) labels[i] = std::uint16_t(object.id);
     describe(cloud, plane, object);
   }
-  objects.resize(kept);
+  while (objects.size() > kept) {  // fewer than the last frame: keep the buffers for the next one
+    spare_objects_.push_back(std::move(objects.back()));
+    objects.pop_back();
+  }
 }
 
 // A small cluster right beside a much larger one (a cup's handle, the top disc of a folded cloth)
 // is part of it: merged when some pair of their points, at most about a centimetre apart in the
 // image (3 to 12 pixels), is within fragment_merge_factor times the cluster tolerance.
 void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance) {
-  if (params_.fragment_merge_factor <= 0.0 || clusters_.size() < 2) return;
+  if (params_.fragment_merge_factor <= 0.0 || num_clusters_ < 2) return;
   const int W = cloud.width, H = cloud.height;
+  const std::size_t num_clusters = std::size_t(num_clusters_);
   cluster_of_.assign(std::size_t(W) * H, -1);
-  for (std::size_t c = 0; c < clusters_.size(); ++c)
+  for (std::size_t c = 0; c < num_clusters; ++c)
     for (int i : clusters_[c]) cluster_of_[i] = int(c);
   constexpr double kReach_m = 0.01;
   constexpr int kMinReach = 3, kMaxReach = 12;
   constexpr std::size_t kSizeRatio = 4;  // the larger one has at least this many times the points
   std::size_t largest = 0;
-  for (const auto& cluster : clusters_) largest = std::max(largest, cluster.size());
-  for (std::size_t c = 0; c < clusters_.size(); ++c) {
+  for (std::size_t c = 0; c < num_clusters; ++c) largest = std::max(largest, clusters_[c].size());
+  for (std::size_t c = 0; c < num_clusters; ++c) {
     std::vector<int>& small = clusters_[c];
     if (kSizeRatio * small.size() > largest) continue;  // nothing is large enough to take it
     int target = -1;
@@ -176,11 +191,16 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
     if (target < 0) continue;
     std::vector<int>& large = clusters_[target];
     for (int i : small) cluster_of_[i] = target;
+    detail::reserve_with_headroom(large, large.size() + small.size());
     large.insert(large.end(), small.begin(), small.end());
     std::sort(large.begin(), large.end());
     small.clear();
   }
-  std::erase_if(clusters_, [](const std::vector<int>& cluster) { return cluster.empty(); });
+  // The merged (now empty) ones move behind the others, in order, buffers kept.
+  std::size_t kept = 0;
+  for (std::size_t c = 0; c < num_clusters; ++c)
+    if (!clusters_[c].empty()) clusters_[kept++].swap(clusters_[c]);
+  num_clusters_ = int(kept);
 }
 
 void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object) {
@@ -212,6 +232,7 @@ void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, 
 
   double lo_a = 1e300, hi_a = -1e300, lo_b = 1e300, hi_b = -1e300;
   scratch_.clear();
+  detail::reserve_with_headroom(scratch_, object.pixels.size());
   for (int i : object.pixels) {
     const Vec3d d = cloud.points[i].cast<double>() - object.centroid;
     const double a = d.dot(object.major_axis), b = d.dot(object.minor_axis);

@@ -67,8 +67,11 @@ class ObjectExtractor {
   ObjectParams params_;
   OrganizedClustering clustering_;
   std::vector<std::uint8_t> mask_;
-  std::vector<std::vector<int>> clusters_;
-  std::vector<int> cluster_of_;  // cluster index per pixel, for merging fragments
+  ConvexRegion core_region_, outer_region_, seen_edges_region_;  // the hull's regions (see extract)
+  std::vector<std::vector<int>> clusters_;  // the first num_clusters_ are this frame's, the rest spare
+  int num_clusters_ = 0;
+  std::vector<ObjectSegment> spare_objects_;  // objects the last frames had beyond this one's (their buffers)
+  std::vector<int> cluster_of_;               // cluster index per pixel, for merging fragments
   std::vector<float> scratch_;
 };
 

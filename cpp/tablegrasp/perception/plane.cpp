@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tablegrasp/core/detail/buffers.hpp"
+
 namespace tablegrasp::perception {
 
 Plane PlaneAccumulator::fit(const Vec3d& up) const {
@@ -17,15 +19,19 @@ Plane PlaneAccumulator::fit(const Vec3d& up) const {
   return plane;
 }
 
-std::vector<Vec2d> convex_hull(std::vector<Vec2d> points) {
+void convex_hull(std::vector<Vec2d>& points, std::vector<Vec2d>& hull) {
   std::sort(points.begin(), points.end(),
             [](const Vec2d& a, const Vec2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   points.erase(std::unique(points.begin(), points.end()), points.end());
-  if (points.size() < 3) return points;
+  if (points.size() < 3) {
+    hull.assign(points.begin(), points.end());
+    return;
+  }
   const auto cross = [](const Vec2d& o, const Vec2d& a, const Vec2d& b) {
     return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
   };
-  std::vector<Vec2d> hull(2 * points.size());
+  detail::reserve_with_headroom(hull, 2 * points.size());
+  hull.resize(2 * points.size());
   std::size_t k = 0;
   for (const Vec2d& p : points) {  // lower hull
     while (k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
@@ -36,10 +42,15 @@ std::vector<Vec2d> convex_hull(std::vector<Vec2d> points) {
     hull[k++] = points[i];
   }
   hull.resize(k - 1);
+}
+
+std::vector<Vec2d> convex_hull(std::vector<Vec2d> points) {
+  std::vector<Vec2d> hull;
+  convex_hull(points, hull);
   return hull;
 }
 
-std::vector<Vec2d> simplify_convex_polygon(std::vector<Vec2d> polygon, double tolerance) {
+void simplify_convex_polygon(std::vector<Vec2d>& polygon, double tolerance) {
   bool changed = true;
   while (changed && polygon.size() > 3) {
     changed = false;
@@ -56,12 +67,17 @@ std::vector<Vec2d> simplify_convex_polygon(std::vector<Vec2d> polygon, double to
       }
     }
   }
-  return polygon;
 }
 
 ConvexRegion::ConvexRegion(const std::vector<Vec2d>& hull, double margin, const std::vector<std::uint8_t>& skip_edge) {
-  if (hull.size() < 3) return;
-  valid_ = true;
+  assign(hull, margin, skip_edge);
+}
+
+void ConvexRegion::assign(const std::vector<Vec2d>& hull, double margin, const std::vector<std::uint8_t>& skip_edge) {
+  edges_.clear();
+  valid_ = hull.size() >= 3;
+  if (!valid_) return;
+  detail::reserve_with_headroom(edges_, hull.size());
   for (std::size_t i = 0; i < hull.size(); ++i) {
     if (i < skip_edge.size() && skip_edge[i]) continue;
     const Vec2d& a = hull[i];

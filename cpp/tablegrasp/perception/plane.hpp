@@ -57,10 +57,13 @@ class PlaneAccumulator {
 
 // Convex hull of 2D points (Andrew's monotone chain), counter-clockwise, without collinear points.
 std::vector<Vec2d> convex_hull(std::vector<Vec2d> points);
+// The same into `hull`, reusing its storage; `points` is sorted and deduplicated on the way.
+void convex_hull(std::vector<Vec2d>& points, std::vector<Vec2d>& hull);
 
 // Drops the vertices of a convex polygon that lie within `tolerance` of the line through their
 // neighbours (the polygon shrinks by less than that), so that inside tests have fewer edges.
-std::vector<Vec2d> simplify_convex_polygon(std::vector<Vec2d> polygon, double tolerance);
+// In place.
+void simplify_convex_polygon(std::vector<Vec2d>& polygon, double tolerance);
 
 // A convex polygon shrunk by `margin` (> 0 inwards) for inside tests. With `skip_edge` (one flag
 // per edge, hull[i] to hull[i + 1]) the flagged edges bound nothing: the region is the
@@ -69,6 +72,8 @@ class ConvexRegion {
  public:
   ConvexRegion() = default;
   ConvexRegion(const std::vector<Vec2d>& hull_ccw, double margin, const std::vector<std::uint8_t>& skip_edge = {});
+  // The same in place (its storage reused).
+  void assign(const std::vector<Vec2d>& hull_ccw, double margin, const std::vector<std::uint8_t>& skip_edge = {});
   bool contains(const Vec2d& p) const {
     for (const Edge& e : edges_)
       if (e.normal.dot(p) < e.limit) return false;

@@ -1,4 +1,5 @@
 #include "tablegrasp/perception/support_plane.hpp"
+#include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/math.hpp"
 
 #include <algorithm>
@@ -133,6 +134,7 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   // Score on an evenly strided subset: deterministic and cheap.
   sample_.clear();
   const int step = std::max(1, n / params_.score_sample_points);
+  sample_.reserve(2 * std::size_t(params_.score_sample_points) + 1);  // n / step < 2 score_sample_points
   for (int k = 0; k < n; k += step) sample_.push_back(candidates_[k]);
   const float threshold = float(params_.inlier_distance_m);
 
@@ -186,6 +188,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   const float min_z = apply_min_height ? float(params_.min_height_m) : -std::numeric_limits<float>::infinity();
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
   candidates_.clear();
+  candidates_.reserve(std::size_t(cloud.size()));
   for (int i = 0; i < cloud.size(); ++i) {
     if (!horizontal[i]) continue;
     const Vec3f& p = cloud.points[i];
@@ -254,9 +257,15 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   hull_points_.clear();
   hull_sides_.clear();
   edge_support_.clear();
+  // Both ends of every row and column at most.
+  const std::size_t max_ends = 2 * std::size_t(cloud.width + cloud.height);
+  hull_points_.reserve(max_ends), hull_sides_.reserve(max_ends), edge_support_.reserve(max_ends);
+  hull_input_.reserve(max_ends), vertex_sides_.reserve(max_ends);
   collect_row_ends(cloud, boundary);
   collect_column_ends(cloud, boundary, cw, ch, region);
-  out.hull = simplify_convex_polygon(convex_hull(hull_points_), kHullTolerance_m);
+  hull_input_ = hull_points_;  // sorted by the hull; hull_sides_ follows hull_points_' order
+  convex_hull(hull_input_, out.hull);
+  simplify_convex_polygon(out.hull, kHullTolerance_m);
   classify_hull_edges(out);
 }
 
@@ -353,6 +362,7 @@ void SupportPlaneFinder::classify_hull_edges(SupportPlane& out) {
   for (const Vec2d& h : out.hull)
     vertex_sides_.push_back(hull_sides_[std::find(hull_points_.begin(), hull_points_.end(), h) - hull_points_.begin()]);
   const std::size_t n = out.hull.size();
+  detail::reserve_with_headroom(out.hull_edge_open, n);
   out.hull_edge_open.assign(n, 0);
   for (std::size_t e = 0; e < n; ++e) {
     if (vertex_sides_[e] & vertex_sides_[(e + 1) % n]) {
@@ -377,10 +387,23 @@ void SupportPlaneFinder::classify_hull_edges(SupportPlane& out) {
   }
 }
 
+void copy_support_plane(const SupportPlane& from, SupportPlane& to) {
+  to.found = from.found;
+  to.reason = from.reason;
+  to.plane = from.plane;
+  to.height_m = from.height_m;
+  detail::assign_with_headroom(to.hull, from.hull.begin(), from.hull.end());
+  detail::assign_with_headroom(to.hull_edge_open, from.hull_edge_open.begin(), from.hull_edge_open.end());
+  to.num_inliers = from.num_inliers;
+  to.num_horizontal = from.num_horizontal;
+  to.ransac_inliers = from.ransac_inliers;
+}
+
 bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up,
                                         const Vec3d& up, double max_angle_rad, Plane& plane, int& support) {
   const float min_cos = float(std::cos(max_angle_rad));
   candidates_.clear();
+  candidates_.reserve(std::size_t(cloud.size()));
   for (int i = 0; i < cloud.size(); ++i)
     if (facing_up[i]) candidates_.push_back(i);
   support = 0;

@@ -45,6 +45,10 @@ struct SupportPlane {
   int ransac_inliers = 0;  // horizontal points on the best hypothesis
 };
 
+// `to = from`, reusing (with headroom) the storage `to` has: a copy per frame allocates nothing
+// once warm.
+void copy_support_plane(const SupportPlane& from, SupportPlane& to);
+
 class SupportPlaneFinder {
  public:
   explicit SupportPlaneFinder(const SupportPlaneParams& params);
@@ -77,7 +81,7 @@ class SupportPlaneFinder {
   SupportPlaneParams params_;
   std::vector<int> candidates_, sample_;                      // reused per frame
   std::vector<int> cell_parent_, cell_count_, region_count_;  // union-find over the coarse inlier grid
-  std::vector<Vec2d> hull_points_;
+  std::vector<Vec2d> hull_points_, hull_input_;
   std::vector<std::uint8_t> hull_sides_, vertex_sides_;  // image borders a hull point's pixel is at
   std::vector<Vec2d> edge_support_;                      // region boundary points away from the image border
   std::vector<int> top_cell_, bottom_cell_;              // per cell column: first and last cell row of the region

@@ -157,14 +157,18 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
 
 grasping::Frame Pipeline::grasp_frame() const {
   grasping::Frame frame;
+  grasp_frame(frame);
+  return frame;
+}
+
+void Pipeline::grasp_frame(grasping::Frame& frame) const {
   frame.width = cloud_.width;
   frame.height = cloud_.height;
   frame.points = cloud_.points;
   frame.labels = result_.labels;
-  frame.plane = result_.plane;
-  if (result_.plane.found) frame.heights = height_;  // without a plane the planner needs none
+  perception::copy_support_plane(result_.plane, frame.plane);
+  frame.heights = result_.plane.found ? View<float>(height_) : View<float>();  // without a plane the planner needs none
   frame.objects = result_.objects;
-  return frame;
 }
 
 }  // namespace tablegrasp

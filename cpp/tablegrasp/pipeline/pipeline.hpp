@@ -66,6 +66,7 @@ class Pipeline {
   // The last frame as the grasp planner takes it (GraspPlanner::set_frame): views of this
   // pipeline's buffers, valid until the next segment call.
   grasping::Frame grasp_frame() const;
+  void grasp_frame(grasping::Frame& out) const;  // the same into `out`, its plane's storage reused
 
  private:
   void run(bool pose_known, double focal_px, const Stopwatch& total);

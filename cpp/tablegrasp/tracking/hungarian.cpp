@@ -3,18 +3,30 @@
 #include <algorithm>
 #include <limits>
 
+#include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/errors.hpp"
 
 namespace tablegrasp::tracking {
 
 std::vector<int> solve_assignment(const std::vector<double>& cost, int rows, int cols, double forbidden) {
+  AssignmentSolver solver;
+  return solver.solve(cost, rows, cols, forbidden);
+}
+
+const std::vector<int>& AssignmentSolver::solve(const std::vector<double>& cost, int rows, int cols, double forbidden) {
   if (rows < 0 || cols < 0 || cost.size() != std::size_t(rows) * std::size_t(cols))
     throw InvalidArgument("assignment cost matrix does not have rows x cols entries");
-  std::vector<int> assignment(rows, -1);
-  if (rows == 0 || cols == 0) return assignment;
   // Square problem of size n; padding and forbidden pairs cost `big`, so that a real pair is
-  // always preferred to them.
+  // always preferred to them. The buffers are sized before the trivial cases return: a tracker's
+  // first frame (no tracks yet) prepares them for its second.
   const int n = std::max(rows, cols);
+  const std::size_t size = std::size_t(n) + 1;
+  for (auto* b : {&u_, &v_, &min_to_}) detail::reserve_with_headroom(*b, size);
+  for (auto* b : {&match_, &way_, &assignment_}) detail::reserve_with_headroom(*b, size);
+  detail::reserve_with_headroom(used_, size);
+  std::vector<int>& assignment = assignment_;
+  assignment.assign(std::size_t(rows), -1);
+  if (rows == 0 || cols == 0) return assignment;
   double largest = 0.0;
   for (double c : cost)
     if (c < forbidden) largest = std::max(largest, std::abs(c));
@@ -27,9 +39,11 @@ std::vector<int> solve_assignment(const std::vector<double>& cost, int rows, int
   // Potentials u (rows), v (columns); way[j]: previous column on the augmenting path; match[j]:
   // row matched to column j. Indices are 1-based with 0 as the virtual start.
   const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(n + 1, 0.0), v(n + 1, 0.0), min_to(n + 1);
-  std::vector<int> match(n + 1, 0), way(n + 1, 0);
-  std::vector<char> used(n + 1);
+  u_.assign(size, 0.0), v_.assign(size, 0.0), min_to_.resize(size);
+  match_.assign(size, 0), way_.assign(size, 0), used_.resize(size);
+  std::vector<double>&u = u_, &v = v_, &min_to = min_to_;
+  std::vector<int>&match = match_, &way = way_;
+  std::vector<char>& used = used_;
   for (int r = 1; r <= n; ++r) {
     match[0] = r;
     int j0 = 0;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/tracking/hungarian.hpp"
 
@@ -208,6 +209,7 @@ Mat3d innovation_covariance(const TrackerParams& p, const Track& t, const Detect
 // the innovations corrects the velocities.
 void Tracker::correct_odometry(const std::vector<Detection>& detections, const std::vector<int>& match, double dt) {
   landmarks_.clear();
+  detail::reserve_with_headroom(landmarks_, std::max(tracks_.size(), detections.size()));
   for (int a = 0; a < int(tracks_.size()); ++a)
     if (match[a] >= 0 && !detection_cut_[match[a]] && tracks_[a].hits >= kMinLandmarkHits) landmarks_.push_back(a);
   const auto still = [&](int a) -> Vec2d { return (tracks_[a].position - tracks_[a].velocity * dt).head<2>(); };
@@ -260,7 +262,7 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   const Pose T_camera_base = view ? Pose(view->T_base_camera->inverse()) : Pose::Identity();
   mark_cut_detections(detections, view, T_camera_base);
   association_costs(detections);
-  const std::vector<int> match = solve_assignment(cost_, int(tracks_.size()), int(detections.size()), kForbiddenCost);
+  const std::vector<int>& match = assignment_.solve(cost_, int(tracks_.size()), int(detections.size()), kForbiddenCost);
   if (params_.correct_odometry) correct_odometry(detections, match, dt_s);
   correct_tracks(detections, match, view, T_camera_base);
   drop_lost_tracks();
@@ -284,6 +286,7 @@ double Tracker::checked_time_step(const std::vector<Detection>& detections, cons
 // Detections cut by the image border (part of the footprint outside it).
 void Tracker::mark_cut_detections(const std::vector<Detection>& detections, const Camera* view,
                                   const Pose& T_camera_base) {
+  detail::reserve_with_headroom(detection_cut_, detections.size());
   detection_cut_.assign(detections.size(), 0);
   if (!view) return;
   for (std::size_t b = 0; b < detections.size(); ++b) {
@@ -296,6 +299,9 @@ void Tracker::mark_cut_detections(const std::vector<Detection>& detections, cons
 // the frames the track went unseen; gated pairs are forbidden.
 void Tracker::association_costs(const std::vector<Detection>& detections) {
   const int n = int(tracks_.size()), m = int(detections.size());
+  // Room for the next frame too: its tracks will be about as many as this frame's detections.
+  const std::size_t side = std::size_t(std::max(n, m));
+  detail::reserve_with_headroom(cost_, side * side);
   cost_.assign(std::size_t(n) * m, kForbiddenCost);
   for (int a = 0; a < n; ++a) {
     const Track& t = tracks_[a];
@@ -317,6 +323,7 @@ void Tracker::association_costs(const std::vector<Detection>& detections) {
 // view and not last seen cut, else unseen).
 void Tracker::correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match,
                              const Camera* view, const Pose& T_camera_base) {
+  detail::reserve_with_headroom(detection_used_, detections.size());
   detection_used_.assign(detections.size(), 0);
   for (int a = 0; a < int(tracks_.size()); ++a) {
     Track& t = tracks_[a];
@@ -365,6 +372,8 @@ void Tracker::drop_lost_tracks() {
 
 // A new track per unmatched detection, unless it is a piece of an object a confirmed track follows.
 void Tracker::start_tracks(const std::vector<Detection>& detections) {
+  detail::reserve_with_headroom(
+      tracks_, tracks_.size() + std::size_t(std::count(detection_used_.begin(), detection_used_.end(), 0)));
   for (std::size_t b = 0; b < detections.size(); ++b) {
     if (detection_used_[b]) continue;
     const Detection& d = detections[b];

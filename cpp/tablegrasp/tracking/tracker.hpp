@@ -10,6 +10,7 @@
 #include "tablegrasp/core/camera.hpp"
 #include "tablegrasp/core/params.hpp"
 #include "tablegrasp/core/types.hpp"
+#include "tablegrasp/tracking/hungarian.hpp"
 
 namespace tablegrasp::tracking {
 
@@ -107,6 +108,7 @@ class Tracker {
   std::vector<Track> tracks_;
   int next_id_ = 1;
   std::vector<double> cost_;  // reused per frame
+  AssignmentSolver assignment_;
   std::vector<char> detection_used_, detection_cut_;
   std::vector<int> landmarks_;  // tracks whose detections align the odometry this frame
 };

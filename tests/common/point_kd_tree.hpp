@@ -1,6 +1,7 @@
 #pragma once
-// The one nanoflann adaptor of the library (internal, not installed: nanoflann stays out of the
-// public headers). A kd-tree over a vector of 3D float points, pinned to nanoflann's 1.4 API.
+// The tests' nanoflann adaptor (the reference clustering): a kd-tree over a vector of 3D float
+// points, pinned to nanoflann's 1.4 API. The library itself uses none (a kd-tree allocates its
+// nodes on every build; the planner's neighbour grid reuses its buffers).
 #include <cstdint>
 #include <nanoflann.hpp>
 #include <vector>
