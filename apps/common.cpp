@@ -18,20 +18,7 @@ void add_param_options(CLI::App& command, ParamOptions& options) {
 bool resolve_params(const ParamOptions& options, AppParams& params) {
   const auto visit = [&params](ParamVisitor& v) { params.visit(v); };
   if (!options.params_file.empty()) io::load_params_file(options.params_file, visit);
-  for (const std::string& assignment : options.set) {
-    const auto eq = assignment.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw InvalidArgument("--set '" + assignment + "' must look like section.name=value");
-    // Build the nested JSON object {"a":{"b":value}} from "a.b=value".
-    std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1), open, close;
-    std::size_t start = 0;
-    for (std::size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) {
-      open += "{\"" + key.substr(start, dot - start) + "\":";
-      close += "}";
-    }
-    io::load_params_text(open + "{\"" + key.substr(start) + "\":" + text + "}" + close, false, visit,
-                         "--set " + assignment);
-  }
+  for (const std::string& assignment : options.set) io::apply_param_assignment(assignment, visit);
   params.validate();
   if (options.dump_params) {
     std::cout << io::params_to_json(visit);

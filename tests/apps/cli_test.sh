@@ -153,5 +153,24 @@ expect 2 "error" -- "$bin" plan --depth "$tmp/missing.png" --camera "$tmp/g/arti
 expect 0 "cup +2 +2 +2 +0 +0 +2 +1.000" -- "$bin" grasp-eval --family article --first 40 --count 2
 expect 2 "unknown scene family" -- "$bin" grasp-eval --family kitchen
 
+# Determinism: every sample frame, segmented and planned twice in separate runs, gives the same
+# JSON byte for byte (all but timing_ms, which is measured).
+without_timing() { /usr/bin/python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); r.pop("timing_ms"); print(json.dumps(r, sort_keys=True))' "$1"; }
+for camera in "$data"/samples/*_camera.json; do
+  frame="${camera%_camera.json}"
+  for command in segment plan; do
+    for run in 1 2; do
+      "$bin" "$command" --depth "${frame}_depth.png" --camera "$camera" --json "$tmp/det$run.json" >/dev/null 2>&1
+      without_timing "$tmp/det$run.json" >"$tmp/det$run.txt" 2>/dev/null || echo "no result" >"$tmp/det$run.txt"
+    done
+    if cmp -s "$tmp/det1.txt" "$tmp/det2.txt" && ! grep -q "no result" "$tmp/det1.txt"; then
+      passed=$((passed + 1))
+    else
+      failed=$((failed + 1))
+      echo "FAIL: $command $(basename "$frame"): the JSON differs between two runs"
+    fi
+  done
+done
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

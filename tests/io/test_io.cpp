@@ -139,7 +139,14 @@ TEST_F(IoTest, PcdAscii) {
   write("short.pcd",
         "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\nPOINTS 4\nDATA ascii\n0 0 "
         "1\n");
-  EXPECT_NE(error_of([&] { read_pcd(path("short.pcd")); }).find("ends after"), std::string::npos);
+  // Too few bytes for the points the header claims: refused before reading; enough bytes but too
+  // few values: refused where they end.
+  EXPECT_NE(error_of([&] { read_pcd(path("short.pcd")); }).find("claims 4 points, but the file holds only"),
+            std::string::npos);
+  write("short_values.pcd",
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\nPOINTS 4\nDATA ascii\n"
+        "0.000 0.000 1.000 0.000 0.000 1.000 0.000 0.000 1.000 0.000 0.000\n");
+  EXPECT_NE(error_of([&] { read_pcd(path("short_values.pcd")); }).find("ends after 3 of 4"), std::string::npos);
 }
 
 // LZF stream with literal runs and one back reference, as PCL's binary_compressed holds it.

@@ -191,8 +191,7 @@ TEST(Limits, ParametersAtTheEdgesOfTheirRanges) {
       EXPECT_EQ(r.labels.size(), std::size_t(r.width) * r.height);
       grasping::GraspPlanner planner(grasping::RobotParams::cosero(), grasp_params);
       planner.set_frame(pipeline.grasp_frame());
-      for (const auto& g : planner.plan_all())
-        if (g.chosen() == nullptr) EXPECT_FALSE(g.reason.empty());
+      for (const auto& g : planner.plan_all()) EXPECT_TRUE(g.chosen() != nullptr || !g.reason.empty());
     }
   }
 }

@@ -63,14 +63,15 @@ json yaml_to_json(const YAML::Node& node) {
 
 }  // namespace
 
-json parse_json_file(const std::string& path) {
-  const std::string text = read_text_file(path);
+json parse_json_text(const std::string& text, const std::string& where) {
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw IoError(path + ": invalid JSON (" + e.what() + ")");
+  } catch (const json::exception& e) {  // a syntax error, or a number out of range (1e400)
+    throw IoError(where + ": invalid JSON (" + e.what() + ")");
   }
 }
+
+json parse_json_file(const std::string& path) { return parse_json_text(read_text_file(path), path); }
 
 json yaml_text_to_json(const std::string& text, const std::string& where) {
   try {

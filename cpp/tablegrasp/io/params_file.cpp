@@ -1,5 +1,6 @@
 #include "tablegrasp/io/params_file.hpp"
 
+#include <algorithm>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -168,13 +169,32 @@ void load_params_text(const std::string& text, bool yaml, const VisitParams& vis
   if (yaml) {
     root = detail::yaml_text_to_json(text, where);
   } else {
-    try {
-      root = json::parse(text);
-    } catch (const json::parse_error& e) {
-      throw IoError(where + ": invalid JSON (" + e.what() + ")");
-    }
+    root = detail::parse_json_text(text, where);
   }
   apply(root, visit, where);
+}
+
+void apply_param_assignment(const std::string& assignment, const VisitParams& visit) {
+  const std::string where = "--set " + assignment;
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InvalidArgument("--set '" + assignment + "' must look like section.name=value");
+  json value = detail::parse_json_text(assignment.substr(eq + 1), where + ": the value");
+  // "a.b=value" is the file {"a": {"b": value}}: wrapped from the innermost key outwards.
+  const std::string key = assignment.substr(0, eq);
+  constexpr long kMaxDepth = 8;  // sections nest a few levels deep
+  if (std::count(key.begin(), key.end(), '.') >= kMaxDepth)
+    throw InvalidArgument("--set '" + assignment.substr(0, 80) + "': no parameter is nested that deep");
+  for (std::size_t end = key.size();;) {
+    if (end == 0) throw InvalidArgument("--set '" + assignment + "': an empty name in '" + key + "'");
+    const std::size_t dot = key.rfind('.', end - 1);
+    const std::size_t start = dot == std::string::npos ? 0 : dot + 1;
+    if (start == end) throw InvalidArgument("--set '" + assignment + "': an empty name in '" + key + "'");
+    value = json{{key.substr(start, end - start), std::move(value)}};
+    if (dot == std::string::npos) break;
+    end = dot;
+  }
+  apply(value, visit, where);
 }
 
 void load_params_file(const std::string& path, const VisitParams& visit) {

@@ -15,6 +15,9 @@ using VisitParams = std::function<void(ParamVisitor&)>;
 void load_params_file(const std::string& path, const VisitParams& visit);
 // The same from text: JSON, or YAML when `yaml` is true.
 void load_params_text(const std::string& text, bool yaml, const VisitParams& visit, const std::string& where);
+// One override `section.name=value` (the value in JSON, e.g. `objects.min_points=12`), as the
+// CLI's --set gives it; InvalidArgument for a malformed one, the loader's errors for the rest.
+void apply_param_assignment(const std::string& assignment, const VisitParams& visit);
 // The current values as indented JSON.
 std::string params_to_json(const VisitParams& visit);
 // The current values as YAML, each field with its doc string as a comment.

@@ -213,11 +213,25 @@ PcdCloud read_pcd(const std::string& path) {
   const Field* flabel = find_field(header, "label");
   if (frgb && frgb->size != 4) fail(path, "PCD rgb field must be 4 bytes");
 
+  // The header's point count is a claim: checked against the bytes the file holds before any buffer
+  // is sized by it (ascii needs at least two characters per value; LZF expands at most about
+  // 100 times).
+  const std::size_t n = std::size_t(header.width) * header.height;
+  const std::streamoff data_start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::size_t left = std::size_t(std::max<std::streamoff>(0, in.tellg() - data_start));
+  in.seekg(data_start);
+  const std::size_t least = header.data == "ascii"    ? n * std::size_t(header.tokens_per_point) * 2
+                            : header.data == "binary" ? n * header.point_size
+                                                      : n * header.point_size / 128;
+  if (least > left)
+    fail(path, "PCD header claims " + std::to_string(n) + " points, but the file holds only " + std::to_string(left) +
+                   " bytes of data");
+
   PcdCloud cloud;
   cloud.width = header.width;
   cloud.height = header.height;
   cloud.sensor_pose = header.viewpoint;
-  const std::size_t n = std::size_t(header.width) * header.height;
   cloud.points.resize(n);
   if (frgb) cloud.rgba.resize(n);
   if (flabel) cloud.labels.resize(n);
@@ -263,6 +277,8 @@ PcdCloud read_pcd(const std::string& path) {
     if (in.gcount() != 8) fail(path, "PCD compressed data truncated (no size header)");
     if (sizes[1] != total)
       fail(path, "PCD compressed data holds " + std::to_string(sizes[1]) + " bytes, expected " + std::to_string(total));
+    if (left < 8 || sizes[0] > left - 8)
+      fail(path, "PCD compressed data truncated (" + std::to_string(sizes[0]) + " bytes claimed)");
     std::vector<unsigned char> compressed(sizes[0]);
     in.read(reinterpret_cast<char*>(compressed.data()), sizes[0]);
     if (std::size_t(in.gcount()) != sizes[0]) fail(path, "PCD compressed data truncated");

@@ -2,6 +2,7 @@
 
 #include <png.h>
 
+#include <algorithm>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
@@ -111,6 +112,17 @@ Image<T> read_png(const std::string& path, Want want) {
   }
   png_read_update_info(png, info);
   const std::size_t row_bytes = png_get_rowbytes(png, info);
+  // Deflate packs at most 1032 bytes into one: a size no file this long can hold is refused before
+  // a buffer is sized by it (a 100-byte file claiming 65535 x 65535).
+  const long position = std::ftell(file.get());
+  std::fseek(file.get(), 0, SEEK_END);
+  const std::size_t file_bytes = std::size_t(std::max(0L, std::ftell(file.get())));
+  std::fseek(file.get(), position, SEEK_SET);
+  if ((row_bytes + 1) * header.height > 1032 * file_bytes + 4096) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw IoError(path + ": PNG claims " + std::to_string(header.width) + " x " + std::to_string(header.height) +
+                  " pixels, more than its " + std::to_string(file_bytes) + " bytes can hold");
+  }
   const bool widen = want == Want::kGrayAny && header.bit_depth <= 8;  // 8-bit labels into uint16
 
   Image<T> image;

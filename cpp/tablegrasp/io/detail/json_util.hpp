@@ -10,6 +10,8 @@ namespace tablegrasp::io::detail {
 
 using nlohmann::json;
 
+// Text as JSON; IoError naming `where` for malformed JSON or a number out of range.
+json parse_json_text(const std::string& text, const std::string& where);
 json parse_json_file(const std::string& path);
 json parse_json_or_yaml_file(const std::string& path);  // by extension: .yaml/.yml is YAML
 json yaml_text_to_json(const std::string& text, const std::string& where);

@@ -1,0 +1,15 @@
+# libFuzzer targets, one per input the library reads (scripts/fuzz builds and runs them; seed
+# corpora in corpus/<name>/). `fuzz_targets` builds them all.
+set(fuzz_libraries_png tablegrasp::io)
+set(fuzz_libraries_pcd tablegrasp::io)
+set(fuzz_libraries_camera tablegrasp::io)
+set(fuzz_libraries_params tablegrasp::io tablegrasp::pipeline tablegrasp::tracking tablegrasp::grasping tablegrasp::sim)
+set(fuzz_libraries_sequence tablegrasp::io)
+set(fuzz_libraries_pipeline tablegrasp::pipeline tablegrasp::tracking tablegrasp::grasping)
+add_custom_target(fuzz_targets)
+foreach(name png pcd camera params sequence pipeline)
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} PRIVATE tablegrasp_warnings ${fuzz_libraries_${name}})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  add_dependencies(fuzz_targets fuzz_${name})
+endforeach()
