@@ -20,6 +20,11 @@ struct Field {
   int offset = 0;  // byte offset within a point (binary) or first token index (ascii)
 };
 
+// Far beyond any real field (PCL's largest descriptors have a few hundred values): the sizes stay
+// well inside int.
+constexpr int kMaxFieldCount = 65536;
+constexpr int kMaxPointBytes = 1 << 20;
+
 struct Header {
   std::vector<Field> fields;
   int width = 0, height = 0;
@@ -87,9 +92,11 @@ Header parse_header(std::istream& in, const std::string& path) {
     if ((f.size != 1 && f.size != 2 && f.size != 4 && f.size != 8) || f.count < 1 ||
         (f.type != 'F' && f.type != 'I' && f.type != 'U'))
       fail(path, "unsupported PCD field '" + f.name + "' (size " + sizes[i] + ", type " + types[i] + ")");
+    if (f.count > kMaxFieldCount) fail(path, "PCD field '" + f.name + "' has COUNT " + counts[i] + " (at most 65536)");
     f.offset = header.data == "ascii" ? token : offset;
     offset += f.size * f.count;
     token += f.count;
+    if (offset > kMaxPointBytes) fail(path, "PCD points larger than 1 MiB each");
   }
   header.point_size = offset;
   header.tokens_per_point = token;
