@@ -129,7 +129,8 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
     for (int gu = 0; gu < GW; ++gu) {
       const float z = cloud.depth_m[pixel(gu, gv)];
       if (!(z == z)) continue;
-      const int r = std::clamp(int(radius_scale / z + 0.5f), 1, max_r);
+      // Clamped as a float: a depth of a few nanometres (a float image says anything) gives inf.
+      const int r = int(std::clamp(radius_scale / z + 0.5f, 1.0f, float(max_r)));
       const Cell* top = window_top_[r];
       const Cell* bottom = window_bottom_[r];
       if (gu - r < 0 || gu + r >= GW || !top || !bottom) continue;
