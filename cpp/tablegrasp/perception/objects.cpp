@@ -62,7 +62,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   labels.assign(n, 0);
   num_candidates = 0;
   if (!support.found) {
-    objects.clear();
+    keep_spare_objects(objects, 0);
     return;
   }
   const Plane& plane = support.plane;
@@ -142,7 +142,12 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
     for (int i : object.pixels) labels[i] = std::uint16_t(object.id);
     describe(cloud, plane, object);
   }
-  while (objects.size() > kept) {  // fewer than the last frame: keep the buffers for the next one
+  keep_spare_objects(objects, kept);
+}
+
+// Fewer objects than the last frame: the ones beyond `kept` go to the spares, buffers and all.
+void ObjectExtractor::keep_spare_objects(std::vector<ObjectSegment>& objects, std::size_t kept) {
+  while (objects.size() > kept) {
     spare_objects_.push_back(std::move(objects.back()));
     objects.pop_back();
   }

@@ -60,6 +60,7 @@ class ObjectExtractor {
   void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
 
  private:
+  void keep_spare_objects(std::vector<ObjectSegment>& objects, std::size_t kept);
   void merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance);
   static std::optional<Eigen::Vector4d> fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
                                                            const ObjectSegment& object);
