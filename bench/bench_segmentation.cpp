@@ -82,9 +82,12 @@ void BM_Normals(benchmark::State& state) {
 BENCHMARK(BM_Normals)->Args({640, 0})->Args({640, 1})->Args({160, 0})->Unit(benchmark::kMillisecond);
 
 // The per-stage figures as the pipeline measures them inside one run, medians over iterations.
-void BM_Stages(benchmark::State& state) {
+// BM_Stages runs on one thread, BM_StagesThreads on the second argument's number of threads.
+void run_stages(benchmark::State& state, int threads) {
   const BenchFrame& f = frame(int(state.range(0)));
-  Pipeline pipeline;
+  PipelineParams params;
+  params.threads = threads;
+  Pipeline pipeline(params);
   std::vector<double> cloud, normals, plane, objects;
   for (auto _ : state) {
     const StageTimings& t = pipeline.segment(f.depth, f.camera).timing;
@@ -100,7 +103,10 @@ void BM_Stages(benchmark::State& state) {
   state.counters["plane_ms"] = median(plane);
   state.counters["objects_ms"] = median(objects);
 }
+void BM_Stages(benchmark::State& state) { run_stages(state, 1); }
 BENCHMARK(BM_Stages)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
+void BM_StagesThreads(benchmark::State& state) { run_stages(state, int(state.range(1))); }
+BENCHMARK(BM_StagesThreads)->Args({640, 2})->Args({160, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 #ifdef TABLEGRASP_WITH_PCL
 // The same stages with PCL: integral-image normals, horizontal points, RANSAC plane, convex hull,

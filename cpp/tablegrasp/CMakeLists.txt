@@ -15,6 +15,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
 
 # Compiler warnings for our own sources only (never exported to users).
 if(NOT TARGET tablegrasp_warnings)
@@ -48,8 +49,9 @@ endfunction()
 
 # core <- perception <- grasping <- pipeline; tracking on perception; io, sim and viz on core.
 tablegrasp_module(core
-  SOURCES core/types.cpp core/camera.cpp core/depth_image.cpp core/organized_cloud.cpp
-  PUBLIC Eigen3::Eigen)
+  SOURCES core/types.cpp core/camera.cpp core/depth_image.cpp core/organized_cloud.cpp core/thread_pool.cpp
+  PUBLIC Eigen3::Eigen
+  PRIVATE_LINKED Threads::Threads)
 
 tablegrasp_module(perception
   SOURCES perception/normals.cpp perception/plane.cpp perception/support_plane.cpp perception/clustering.cpp

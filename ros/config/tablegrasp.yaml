@@ -33,6 +33,8 @@ objects:  # object candidates, clustering and shape
   min_size_m: 0.015  # clusters covering less visible surface than a square of this side are dropped
   fragment_merge_factor: 2.0  # a cluster 4x smaller than a neighbour within this times the tolerance joins it (0: never)
 max_up_angle_deg: 60.0  # unknown camera pose: the support plane's normal is within this angle of the image's up direction
+pipeline:  # how a frame is run
+  threads: 1  # threads a frame runs on, the caller's included (0: every core); the result does not depend on it
 tracker:  # multi-object tracker
   acceleration_noise_m_per_s2: 0.2  # white-noise acceleration of the objects
   measurement_noise_m: 0.01  # position noise of a detection

@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <vector>
 
 #include "tablegrasp/core/camera.hpp"
 #include "tablegrasp/core/depth_image.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/organized_cloud.hpp"
+#include "tablegrasp/core/thread_pool.hpp"
 
 namespace tablegrasp {
 namespace {
@@ -85,6 +88,64 @@ TEST(BackProjection, RejectsMismatchedSizeAndNonRigidPose) {
   Pose mirrored = Pose::Identity();
   mirrored.linear()(0, 0) = -1;
   EXPECT_THROW(check_rigid(mirrored, "pose"), InvalidArgument);
+}
+
+TEST(ThreadPool, RunsEveryTaskOnceAndPassesErrorsOn) {
+  for (int threads : {1, 2, 4}) {
+    ThreadPool pool(threads);
+    EXPECT_EQ(pool.size(), threads);
+    for (int count : {0, 1, 2, 3, 17, 1000}) {
+      std::vector<std::atomic<int>> runs(std::size_t(count) + 1);
+      for (int round = 0; round < 3; ++round) pool.run(count, [&](int k) { runs[std::size_t(k)]++; });
+      for (int k = 0; k < count; ++k) EXPECT_EQ(runs[std::size_t(k)].load(), 3) << threads << " threads, task " << k;
+      EXPECT_EQ(runs[std::size_t(count)].load(), 0);
+    }
+    // A task's error comes out of run, after the others; the pool goes on working.
+    std::atomic<int> done{0};
+    EXPECT_THROW(pool.run(50,
+                          [&](int k) {
+                            if (k == 7) throw InvalidArgument("task 7");
+                            ++done;
+                          }),
+                 InvalidArgument);
+    EXPECT_EQ(done.load(), 49);
+    pool.run(10, [&](int) { ++done; });
+    EXPECT_EQ(done.load(), 59);
+  }
+  EXPECT_GE(ThreadPool(0).size(), 1);  // every core
+  EXPECT_THROW(ThreadPool(-1), InvalidArgument);
+  EXPECT_THROW(ThreadPool(ThreadPool::kMaxThreads + 1), InvalidArgument);
+}
+
+TEST(ThreadPool, RowBandsCoverTheRowsOnceOnAlignedStarts) {
+  for (int rows : {1, 7, 120, 481})
+    for (int bands : {1, 2, 3, 8})
+      for (int align : {1, 4}) {
+        int next = 0;
+        for (int k = 0; k < bands; ++k) {
+          const RowBand b = row_band(rows, bands, k, align);
+          EXPECT_EQ(b.begin, next);
+          EXPECT_LE(b.begin, b.end);
+          if (b.begin < rows) EXPECT_EQ(b.begin % align, 0);
+          next = b.end;
+        }
+        EXPECT_EQ(next, rows) << rows << " rows, " << bands << " bands";
+      }
+}
+
+TEST(BackProjection, SameCloudOnSeveralThreads) {
+  const CameraIntrinsics k = kinect(64, 48);
+  std::vector<std::uint16_t> raw(64 * 48);
+  for (std::size_t i = 0; i < raw.size(); ++i) raw[i] = i % 13 ? std::uint16_t(700 + i % 300) : 0;
+  const DepthImage depth = DepthImage::from_uint16(64, 48, raw, 0.001);
+  OrganizedCloud one, three;
+  back_project(depth, k, looking_down(1.2, 0.6), one);
+  ThreadPool pool(3);
+  back_project(depth, k, looking_down(1.2, 0.6), three, &pool);
+  EXPECT_EQ(one.num_valid, three.num_valid);
+  EXPECT_EQ(one.num_valid, int(raw.size()) - int((raw.size() + 12) / 13));
+  for (int i = 0; i < one.size(); ++i)
+    EXPECT_TRUE(one.points[std::size_t(i)] == three.points[std::size_t(i)] || !one.valid(i)) << i;
 }
 
 TEST(DepthImage, ChecksSizeAndScale) {

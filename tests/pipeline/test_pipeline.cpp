@@ -152,6 +152,65 @@ TEST(Pipeline, DeterministicAndReusesBuffers) {
   EXPECT_EQ(other.segment(f.rendering.depth, f.scene.camera).labels, labels);
 }
 
+// Row bands on several threads: the same frame gives the very same result, pixel for pixel and
+// bit for bit, whatever the thread count (and the integral-image normals start each band anew).
+TEST(Pipeline, SameResultWhateverTheThreadCount) {
+  std::vector<Pipeline> pipelines;
+  for (int threads : {1, 2, 3, 7}) {
+    PipelineParams params;
+    params.threads = threads;
+    pipelines.emplace_back(params);
+  }
+  int objects = 0;
+  for (const auto family : {sim::Family::kTabletop, sim::Family::kClutter, sim::Family::kShelf}) {
+    for (const int width : {640, 160}) {
+      for (const bool pose_known : {true, false}) {
+        const auto f = render_scene(family, 12, 0, false, width);
+        Camera camera = f.scene.camera;
+        if (!pose_known) camera.T_base_camera.reset();
+        const SegmentationResult& one = pipelines[0].segment(f.rendering.depth, camera);
+        for (std::size_t p = 1; p < pipelines.size(); ++p) {
+          const SegmentationResult& r = pipelines[p].segment(f.rendering.depth, camera);
+          SCOPED_TRACE(std::to_string(pipelines[p].params().threads) + " threads, " + std::to_string(width) +
+                       (pose_known ? " wide, pose known" : " wide, pose unknown"));
+          EXPECT_EQ(r.labels, one.labels);
+          EXPECT_EQ(r.plane_mask, one.plane_mask);
+          EXPECT_EQ(r.plane.hull, one.plane.hull);
+          EXPECT_EQ(r.plane.plane.normal, one.plane.plane.normal);
+          EXPECT_EQ(r.T_base_camera.matrix(), one.T_base_camera.matrix());
+          EXPECT_EQ(r.num_valid, one.num_valid);
+          EXPECT_EQ(r.num_candidates, one.num_candidates);
+          EXPECT_EQ(r.plane.num_inliers, one.plane.num_inliers);
+          EXPECT_EQ(r.plane.num_horizontal, one.plane.num_horizontal);
+          ASSERT_EQ(r.objects.size(), one.objects.size());
+          for (std::size_t k = 0; k < r.objects.size(); ++k) {
+            EXPECT_EQ(r.objects[k].pixels, one.objects[k].pixels);
+            EXPECT_EQ(r.objects[k].box_pose.matrix(), one.objects[k].box_pose.matrix());
+            EXPECT_EQ(r.objects[k].extent_m, one.objects[k].extent_m);
+          }
+          const auto same_or_both_nan = [](const Vec3f& a, const Vec3f& b) { return a == b || (a != a && b != b); };
+          const auto& n1 = pipelines[0].normals();
+          const auto& np = pipelines[p].normals();
+          ASSERT_EQ(n1.size(), np.size());
+          EXPECT_TRUE(std::equal(n1.begin(), n1.end(), np.begin(), same_or_both_nan));
+        }
+        objects += int(one.objects.size());
+      }
+    }
+  }
+  EXPECT_GT(objects, 20);  // the frames had objects to agree on
+}
+
+TEST(Pipeline, ThreadCountIsChecked) {
+  PipelineParams params;
+  params.threads = -1;
+  EXPECT_NE(test::error_of([&] { Pipeline{params}; }).find("pipeline.threads"), std::string::npos);
+  params.threads = ThreadPool::kMaxThreads + 1;
+  EXPECT_THROW(Pipeline{params}, InvalidArgument);
+  params.threads = 0;  // every core
+  EXPECT_GE(Pipeline(params).thread_pool().size(), 1);
+}
+
 TEST(Pipeline, EstimatesAnUnknownCameraPose) {
   const auto f = render_scene(sim::Family::kTabletop, 9, 0);
   Camera camera = f.scene.camera;

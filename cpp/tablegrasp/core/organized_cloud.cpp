@@ -7,7 +7,7 @@
 namespace tablegrasp {
 
 void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, const Pose& T_base_camera,
-                  OrganizedCloud& cloud) {
+                  OrganizedCloud& cloud, ThreadPool* pool) {
   intrinsics.validate();
   check_rigid(T_base_camera, "T_base_camera");
   if (depth.width() != intrinsics.width || depth.height() != intrinsics.height)
@@ -29,22 +29,26 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, c
   const float inv_fx = float(1.0 / intrinsics.fx), cx = float(intrinsics.cx);
 
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  int num_valid = 0;
+  int valid_per_band[ThreadPool::kMaxThreads] = {};
   // One loop per encoding; `metres(k)` gives pixel k's depth or NaN.
   const auto project_all = [&](auto metres) {
-    for (int v = 0; v < height; ++v) {
-      const Vec3f row_term = R.col(1) * float((v - intrinsics.cy) / intrinsics.fy) + R.col(2);
-      const int row = v * width;
-      Vec3f* out = cloud.points.data() + row;
-      float* out_z = cloud.depth_m.data() + row;
-      for (int u = 0; u < width; ++u) {
-        const float z = metres(row + u);
-        out_z[u] = z;
-        const bool ok = z == z;
-        num_valid += ok;
-        out[u] = ok ? Vec3f(t + z * (((float(u) - cx) * inv_fx) * col_axis + row_term)) : Vec3f::Constant(nan);
+    for_each_row_band(pool, height, [&](int first_row, int end_row, int band) {
+      int num_valid = 0;
+      for (int v = first_row; v < end_row; ++v) {
+        const Vec3f row_term = R.col(1) * float((v - intrinsics.cy) / intrinsics.fy) + R.col(2);
+        const int row = v * width;
+        Vec3f* out = cloud.points.data() + row;
+        float* out_z = cloud.depth_m.data() + row;
+        for (int u = 0; u < width; ++u) {
+          const float z = metres(row + u);
+          out_z[u] = z;
+          const bool ok = z == z;
+          num_valid += ok;
+          out[u] = ok ? Vec3f(t + z * (((float(u) - cx) * inv_fx) * col_axis + row_term)) : Vec3f::Constant(nan);
+        }
       }
-    }
+      valid_per_band[band] = num_valid;
+    });
   };
   if (depth.encoding() == DepthEncoding::kUint16) {
     const std::uint16_t* raw = depth.uint16_data().data();
@@ -54,7 +58,8 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, c
     const float* metres = depth.float_data().data();
     project_all([&](int k) { return metres[k] > 0.0f ? metres[k] : nan; });
   }
-  cloud.num_valid = num_valid;
+  cloud.num_valid = 0;
+  for (int n : valid_per_band) cloud.num_valid += n;
 }
 
 }  // namespace tablegrasp

@@ -6,6 +6,7 @@
 
 #include "tablegrasp/core/camera.hpp"
 #include "tablegrasp/core/depth_image.hpp"
+#include "tablegrasp/core/thread_pool.hpp"
 #include "tablegrasp/core/types.hpp"
 
 namespace tablegrasp {
@@ -23,8 +24,9 @@ struct OrganizedCloud {
 
 // Back-projects every pixel into the base frame: p_base = T_base_camera * (z (u-cx)/fx, z (v-cy)/fy, z).
 // Reuses `cloud`'s buffers, so a stream of same-sized frames allocates nothing. Throws
-// InvalidArgument when the image size differs from the intrinsics or the pose is not rigid.
+// InvalidArgument when the image size differs from the intrinsics or the pose is not rigid. With a
+// pool, row bands run on its threads.
 void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, const Pose& T_base_camera,
-                  OrganizedCloud& cloud);
+                  OrganizedCloud& cloud, ThreadPool* pool = nullptr);
 
 }  // namespace tablegrasp

@@ -27,114 +27,183 @@ void NormalParams::validate() const {
 
 NormalEstimator::NormalEstimator(const NormalParams& params) : params_(params) { params_.validate(); }
 
-void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<Vec3f>& normals,
-                              std::vector<std::uint8_t>& facing, double focal_px) {
-  const int W = cloud.width, H = cloud.height;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  normals.assign(std::size_t(W) * H, Vec3f::Constant(nan));
-  facing.assign(std::size_t(W) * H, 0);
+namespace {
+constexpr float kUnitsPerM = 1e6f;             // integral sums count tangents in micrometres
+constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: x + shift - shift rounds |x| < 2^22 to an integer
+}  // namespace
 
+// The frame's constants, shared by every band.
+struct NormalEstimator::Frame {
+  const OrganizedCloud& cloud;
+  Vec3f up, eye;
+  float min_cos;
+  Vec3f* normals;
+  std::uint8_t* facing;
+  int W, H, s, GW, GH;
+  float factor;  // max_depth_change_factor
+  bool adaptive;
+  float radius_scale;  // adaptive window: radius in grid cells = radius_scale / depth
+  int fixed_r, max_r;
+  float max_units;  // a tangent's components are clamped to this many units: no window sum can overflow
+
+  std::size_t pixel(int gu, int gv) const { return std::size_t(gv) * s * W + std::size_t(gu) * s; }
+  // Clamped as a float: a depth of a few nanometres (a float image says anything) gives inf.
+  int radius(float z) const { return int(std::clamp(radius_scale / z + 0.5f, 1.0f, float(max_r))); }
+};
+
+void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<Vec3f>& normals,
+                              std::vector<std::uint8_t>& facing, double focal_px, ThreadPool* pool) {
+  const int W = cloud.width, H = cloud.height;
+  // Every pixel is written by its band (NaN where there is no normal).
+  normals.resize(std::size_t(W) * H);
+  facing.resize(std::size_t(W) * H);
   // The grid the normals are computed on: every s-th pixel of every s-th row. Each grid normal
   // serves its s x s block of pixels.
   const int s = params_.stride_px > 0 ? params_.stride_px : (W >= 320 ? 2 : 1);
-  const int GW = (W + s - 1) / s, GH = (H + s - 1) / s, stride = GW + 1;
-  const auto pixel = [&](int gu, int gv) { return std::size_t(gv) * s * W + std::size_t(gu) * s; };
-  const float factor = float(params_.max_depth_change_factor);
   const bool adaptive = params_.depth_dependent_window && focal_px > 0.0;
-  const float radius_scale = float(params_.smoothing_radius_m * focal_px / s);
   const int fixed_r = std::max(1, (params_.smoothing_radius_px + s / 2) / s);
   const int max_r = adaptive ? std::max(1, 100 / s) : fixed_r;
-  const int ring_rows = std::min(2 * max_r + 2, GH + 1);
-  ring_.resize(std::size_t(stride) * ring_rows);
-  tangents_.resize(GW);
-  window_top_.assign(max_r + 1, nullptr);
-  window_bottom_.assign(max_r + 1, nullptr);
-  const auto ring_row = [&](int integral_row) { return ring_.data() + std::size_t(integral_row % ring_rows) * stride; };
-  std::fill_n(ring_row(0), stride, Cell::Zero());  // integral row 0: above the image
+  // A window holds (2 r)^2 tangents; wrapping sums stay exact while the true sum fits in int32.
+  const float max_units = std::min(4194304.0f, std::floor(2147483647.0f / float(4 * max_r * max_r)));
+  const Frame frame{cloud,
+                    up,
+                    cloud.viewpoint.cast<float>(),
+                    min_cos,
+                    normals.data(),
+                    facing.data(),
+                    W,
+                    H,
+                    s,
+                    (W + s - 1) / s,
+                    (H + s - 1) / s,
+                    float(params_.max_depth_change_factor),
+                    adaptive,
+                    float(params_.smoothing_radius_m * focal_px / s),
+                    fixed_r,
+                    max_r,
+                    max_units};
+  const int bands = pool ? pool->size() : 1;
+  if (int(bands_.size()) < bands) bands_.resize(std::size_t(bands));
+  const auto run_band = [&](int k) {
+    const RowBand rows = row_band(frame.GH, bands, k);
+    compute_band(frame, rows.begin, rows.end, bands_[std::size_t(k)]);
+  };
+  if (pool)
+    pool->run(bands, run_band);
+  else
+    run_band(0);
+}
 
-  // Integral row k + 1 holds the sums over grid rows 0..k. It is built just before the first grid
-  // row whose window reaches it: grid row v needs integral rows v - r .. v + r.
+// Grid rows [g0, g1). The band's integral image starts r rows above it (r: the largest window
+// radius its pixels use), so it needs nothing from the other bands.
+void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) const {
+  const OrganizedCloud& cloud = f.cloud;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  int R = f.fixed_r;
+  if (f.adaptive) {
+    float nearest = std::numeric_limits<float>::infinity();
+    for (int gv = g0; gv < g1; ++gv)
+      for (int gu = 0; gu < f.GW; ++gu) nearest = std::min(nearest, cloud.depth_m[f.pixel(gu, gv)]);  // NaN is skipped
+    R = nearest < std::numeric_limits<float>::infinity() ? f.radius(nearest) : 1;
+  }
+  const int stride = f.GW + 1;
+  const int ring_rows = std::min(2 * R + 2, f.GH + 1);
+  band.ring.resize(std::size_t(stride) * ring_rows);
+  band.tangents.resize(std::size_t(f.GW) * kLanes);
+  band.units.resize(std::size_t(f.GW) * kLanes);
+  band.window_top.assign(std::size_t(R) + 1, nullptr);
+  band.window_bottom.assign(std::size_t(R) + 1, nullptr);
+  const auto ring_row = [&](int integral_row) {
+    return band.ring.data() + std::size_t(integral_row % ring_rows) * stride;
+  };
+  const int base = std::max(0, g0 - R);  // integral row `base` is zero: sums start at grid row `base`
+  std::fill_n(ring_row(base), stride, Cell{});
+
+  // Integral row k + 1 holds the sums over grid rows base..k. It is built just before the first
+  // grid row whose window reaches it: grid row v needs integral rows v - r .. v + r.
   const auto build_row = [&](int gv) {
-    const bool last_row = gv + 1 == GH;
-    // First the row's tangents as whole cells, then their running sum as vector adds. (Mixing
-    // scalar lane writes and vector reads of the same cell stalls store forwarding.)
-    for (int gu = 0; gu < GW; ++gu) {
-      const std::size_t i = pixel(gu, gv), right = i + s, down = i + std::size_t(s) * W;
+    const bool last_row = gv + 1 == f.GH;
+    float* t = band.tangents.data();
+    for (int gu = 0; gu < f.GW; ++gu, t += kLanes) {
+      const std::size_t i = f.pixel(gu, gv), right = i + f.s, down = i + std::size_t(f.s) * f.W;
       const float zc = cloud.depth_m[i];
-      const float zr = gu + 1 < GW ? cloud.depth_m[right] : nan;
+      const float zr = gu + 1 < f.GW ? cloud.depth_m[right] : nan;
       const float zd = last_row ? nan : cloud.depth_m[down];
-      const float limit = factor * zc;
-      Cell& t = tangents_[gu];
+      const float limit = f.factor * zc;
       // NaN compares false, so an invalid pixel or neighbour counts as broken.
-      if (std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit) {
-        const Vec3f tr = cloud.points[right] - cloud.points[i], tc = cloud.points[down] - cloud.points[i];
-        t << tr.x(), tr.y(), tr.z(), tc.x(), tc.y(), tc.z(), 0.0f, 0.0f;
-      } else {
-        t << 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f;
-      }
+      const bool whole = std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit;
+      const Vec3f& p = cloud.points[i];
+      const Vec3f& pr = cloud.points[whole ? right : i];
+      const Vec3f& pd = cloud.points[whole ? down : i];
+      t[0] = pr.x() - p.x(), t[1] = pr.y() - p.y(), t[2] = pr.z() - p.z();
+      t[3] = pd.x() - p.x(), t[4] = pd.y() - p.y(), t[5] = pd.z() - p.z();
+      t[6] = whole ? 0.0f : 1.0f / kUnitsPerM;  // one broken pixel, once scaled
+      t[7] = 0.0f;
+    }
+    // To integer units in one vectorizable pass; NaN (an invalid pixel's own tangent) becomes 0.
+    const float* metres = band.tangents.data();
+    std::uint32_t* units = band.units.data();
+    const int lanes = f.GW * kLanes;
+    for (int k = 0; k < lanes; ++k) {
+      float x = metres[k] * kUnitsPerM;
+      x = x == x ? x : 0.0f;
+      x = std::min(std::max(x, -f.max_units), f.max_units);
+      units[k] = std::uint32_t(std::int32_t((x + kRoundingShift) - kRoundingShift));
     }
     const Cell* above = ring_row(gv);
     Cell* here = ring_row(gv + 1);
-    here[0].setZero();
-    Cell run = Cell::Zero();
-    for (int gu = 0; gu < GW; ++gu) {
-      run += tangents_[gu];
-      here[gu + 1] = above[gu + 1] + run;
-    }
-  };
-
-  const Vec3f eye = cloud.viewpoint.cast<float>();
-  // The normal of grid point (gu, gv) from the window whose integral corners are a, b (top) and c,
-  // d (bottom), written to the valid pixels of its block.
-  const auto normal_at = [&](int gu, int gv, const Cell& a, const Cell& b, const Cell& c, const Cell& d) {
-    // The window's sums: 2 x 4 x 3 reads for the tangents, 4 for the broken count, as vectors.
-    const Cell w = (d - b) - (c - a);
-    if (w[6] > 0.5f) return;
-    const Vec3f tr(w[0], w[1], w[2]), tc(w[3], w[4], w[5]);
-    Vec3f n = tr.cross(tc);
-    const float length = n.norm();
-    if (!(length > 0.0f)) return;
-    n /= length;
-    const std::size_t i = pixel(gu, gv);
-    if (n.dot(eye - cloud.points[i]) < 0.0f) n = -n;
-    const std::uint8_t up_facing = n.dot(up) >= min_cos;
-    for (int dv = 0; dv < s && gv * s + dv < H; ++dv)
-      for (int du = 0; du < s && gu * s + du < W; ++du) {
-        const std::size_t j = i + std::size_t(dv) * W + du;
-        if (!cloud.valid(int(j))) continue;
-        normals[j] = n;
-        facing[j] = up_facing;
+    here[0] = Cell{};
+    std::uint32_t run[kLanes] = {};
+    for (int gu = 0; gu < f.GW; ++gu)
+      for (int l = 0; l < kLanes; ++l) {
+        run[l] += units[gu * kLanes + l];
+        here[gu + 1].lane[l] = above[gu + 1].lane[l] + run[l];
       }
   };
 
-  int built = 0;  // integral rows 0..built exist
-  for (int gv = 0; gv < GH; ++gv) {
-    while (built < std::min(GH - 1, gv + max_r)) build_row(built++);
-    if (!adaptive) {
-      // Window [gu - r, gu + r) x [gv - r, gv + r): those tangents reach one grid step further.
-      const int r = fixed_r;
-      if (gv - r < 0 || gv + r >= GH) continue;
-      const Cell* top = ring_row(gv - r);
-      const Cell* bottom = ring_row(gv + r);
-      for (int gu = r; gu + r < GW; ++gu)
-        if (cloud.valid(int(pixel(gu, gv))))
-          normal_at(gu, gv, top[gu - r], top[gu + r], bottom[gu - r], bottom[gu + r]);
-      continue;
+  int built = base;  // integral rows base..built exist
+  for (int gv = g0; gv < g1; ++gv) {
+    // The block rows of this grid row start without normals.
+    const std::size_t first = std::size_t(gv) * f.s * f.W;
+    const std::size_t last = std::min(std::size_t(gv + 1) * f.s, std::size_t(f.H)) * f.W;
+    std::fill(f.normals + first, f.normals + last, Vec3f::Constant(nan));
+    std::fill(f.facing + first, f.facing + last, std::uint8_t(0));
+    while (built < std::min(f.GH - 1, gv + R)) build_row(built++);
+    // The ring rows of every radius this grid row may use, looked up once.
+    for (int r = 1; r <= R; ++r) {
+      band.window_top[std::size_t(r)] = gv - r >= 0 ? ring_row(gv - r) : nullptr;
+      band.window_bottom[std::size_t(r)] = gv + r < f.GH ? ring_row(gv + r) : nullptr;
     }
-    // Depth-dependent window: the ring rows of every radius this grid row may use, looked up once.
-    for (int r = 1; r <= max_r; ++r) {
-      window_top_[r] = gv - r >= 0 ? ring_row(gv - r) : nullptr;
-      window_bottom_[r] = gv + r < GH ? ring_row(gv + r) : nullptr;
-    }
-    for (int gu = 0; gu < GW; ++gu) {
-      const float z = cloud.depth_m[pixel(gu, gv)];
+    for (int gu = 0; gu < f.GW; ++gu) {
+      const std::size_t i = f.pixel(gu, gv);
+      const float z = cloud.depth_m[i];
       if (!(z == z)) continue;
-      // Clamped as a float: a depth of a few nanometres (a float image says anything) gives inf.
-      const int r = int(std::clamp(radius_scale / z + 0.5f, 1.0f, float(max_r)));
-      const Cell* top = window_top_[r];
-      const Cell* bottom = window_bottom_[r];
-      if (gu - r < 0 || gu + r >= GW || !top || !bottom) continue;
-      normal_at(gu, gv, top[gu - r], top[gu + r], bottom[gu - r], bottom[gu + r]);
+      // Window [gu - r, gu + r) x [gv - r, gv + r): those tangents reach one grid step further.
+      const int r = f.adaptive ? f.radius(z) : R;
+      const Cell* top = band.window_top[std::size_t(r)];
+      const Cell* bottom = band.window_bottom[std::size_t(r)];
+      if (gu - r < 0 || gu + r >= f.GW || !top || !bottom) continue;
+      // The window's sums: 2 x 4 x 3 reads for the tangents, 4 for the broken count, as vectors.
+      const Cell &a = top[gu - r], &b = top[gu + r], &c = bottom[gu - r], &d = bottom[gu + r];
+      std::int32_t w[kLanes];
+      for (int l = 0; l < kLanes; ++l) w[l] = std::int32_t((d.lane[l] - b.lane[l]) - (c.lane[l] - a.lane[l]));
+      if (w[6] > 0) continue;
+      const Vec3f tr{float(w[0]), float(w[1]), float(w[2])};
+      const Vec3f tc{float(w[3]), float(w[4]), float(w[5])};
+      Vec3f n = tr.cross(tc);
+      const float length = n.norm();
+      if (!(length > 0.0f)) continue;
+      n /= length;
+      if (n.dot(f.eye - cloud.points[i]) < 0.0f) n = -n;
+      const std::uint8_t up_facing = n.dot(f.up) >= f.min_cos;
+      // Written to the valid pixels of its block.
+      for (int dv = 0; dv < f.s && gv * f.s + dv < f.H; ++dv)
+        for (int du = 0; du < f.s && gu * f.s + du < f.W; ++du) {
+          const std::size_t j = i + std::size_t(dv) * f.W + du;
+          if (!cloud.valid(int(j))) continue;
+          f.normals[j] = n;
+          f.facing[j] = up_facing;
+        }
     }
   }
 }

@@ -5,13 +5,14 @@
 // cross product, oriented towards the camera. A seventh integral image counts the "broken" pixels
 // (invalid, or a depth jump larger than max_depth_change_factor * depth) so that no normal is
 // computed across a discontinuity. Cost linear in the number of pixels, whatever the window.
+// The sums are integers (tangents in micrometres): a window's sum is then exact whichever row
+// the integral image starts from, so row bands on several threads give the very same normals.
 #include <cstdint>
 #include <vector>
 
-#include <Eigen/StdVector>
-
 #include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/params.hpp"
+#include "tablegrasp/core/thread_pool.hpp"
 
 namespace tablegrasp::perception {
 
@@ -35,21 +36,32 @@ class NormalEstimator {
   // Writes one normal per pixel into `normals` (NaN where there is none), reusing its buffer, and
   // into `facing` 1 where the normal is within acos(min_cos) of `up` (the horizontal points, in
   // the same pass so that nobody reads the normals again for it). `focal_px` is needed for the
-  // depth-dependent window only.
+  // depth-dependent window only. With a pool, row bands run on its threads.
   void compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<Vec3f>& normals,
-               std::vector<std::uint8_t>& facing, double focal_px = 0.0);
+               std::vector<std::uint8_t>& facing, double focal_px = 0.0, ThreadPool* pool = nullptr);
 
  private:
   // One integral-image cell, eight lanes so that whole cells add as vectors: the sums of the row
-  // tangent (lanes 0-2), of the column tangent (3-5) and the count of broken pixels (6).
-  using Cell = Eigen::Array<float, 8, 1>;
+  // tangent (lanes 0-2), of the column tangent (3-5) and the count of broken pixels (6). Unsigned,
+  // so that sums wrap (defined) instead of overflowing: differences of them are still exact.
+  static constexpr int kLanes = 8;
+  struct alignas(32) Cell {
+    std::uint32_t lane[kLanes];
+  };
+  // What one row band works in, reused across frames. The integral image's rows live in a ring of
+  // (2 r + 2) rows: a pixel's window needs the rows r above and r below it only, and a ring that
+  // fits in cache is much faster than the whole (width + 1) x (height + 1) image.
+  struct Band {
+    std::vector<Cell> ring;
+    std::vector<float> tangents;                         // one row of tangents, metres, kLanes per grid pixel
+    std::vector<std::uint32_t> units;                    // the same row in integer units
+    std::vector<const Cell*> window_top, window_bottom;  // ring rows per window radius
+  };
+  struct Frame;  // the frame's constants, shared by the bands (normals.cpp)
+  void compute_band(const Frame& frame, int first_grid_row, int end_grid_row, Band& band) const;
+
   NormalParams params_;
-  // The integral image's rows live in a ring of (2 r_max + 2) rows: a pixel's window needs the
-  // rows r above and r below it only, and a ring that fits in cache is much faster than the whole
-  // (width + 1) x (height + 1) image. Reused across frames.
-  std::vector<Cell, Eigen::aligned_allocator<Cell>> ring_;
-  std::vector<Cell, Eigen::aligned_allocator<Cell>> tangents_;  // one row of tangents
-  std::vector<const Cell*> window_top_, window_bottom_;         // ring rows per window radius
+  std::vector<Band> bands_;
 };
 
 }  // namespace tablegrasp::perception

@@ -57,14 +57,15 @@ ObjectExtractor::ObjectExtractor(const ObjectParams& params) : params_(params) {
 void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& support,
                               const std::vector<float>& height, double max_distance_m, double focal_px,
                               std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels,
-                              int& num_candidates) {
+                              int& num_candidates, ThreadPool* pool) {
   const int W = cloud.width, H = cloud.height, n = cloud.size();
-  labels.assign(n, 0);
   num_candidates = 0;
   if (!support.found) {
+    labels.assign(n, 0);
     keep_spare_objects(objects, 0);
     return;
   }
+  labels.resize(std::size_t(n));  // zeroed row by row in the candidate pass
   const Plane& plane = support.plane;
   // A candidate needs its raw height above half the minimum and
   // its 3 x 3 mean height above the minimum: a pen 1 cm high stands out of sensor noise and
@@ -83,32 +84,40 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
   const float raw_min = 0.5f * min_h;
   const float max_r2 = float(max_distance_m * max_distance_m);
-  mask_.assign(n, 0);
-  for (int v = 1; v + 1 < H; ++v)
-    for (int u = 1; u + 1 < W; ++u) {
-      const std::size_t i = std::size_t(v) * W + u;
-      const float h = height[i];
-      if (!(h >= raw_min && h <= max_h)) continue;
-      float sum = 0;
-      int count = 0;
-      for (int dv = -1; dv <= 1; ++dv) {
-        const float* row = height.data() + i + std::ptrdiff_t(dv) * W;
-        for (int du = -1; du <= 1; ++du)
-          if (row[du] == row[du]) sum += row[du], ++count;
+  mask_.resize(std::size_t(n));
+  int candidates_per_band[ThreadPool::kMaxThreads] = {};
+  for_each_row_band(pool, H, [&](int first_row, int end_row, int band) {
+    int candidates = 0;
+    std::fill(labels.begin() + std::ptrdiff_t(first_row) * W, labels.begin() + std::ptrdiff_t(end_row) * W, 0);
+    std::fill(mask_.begin() + std::ptrdiff_t(first_row) * W, mask_.begin() + std::ptrdiff_t(end_row) * W, 0);
+    for (int v = std::max(1, first_row); v < std::min(H - 1, end_row); ++v)
+      for (int u = 1; u + 1 < W; ++u) {
+        const std::size_t i = std::size_t(v) * W + u;
+        const float h = height[i];
+        if (!(h >= raw_min && h <= max_h)) continue;
+        float sum = 0;
+        int count = 0;
+        for (int dv = -1; dv <= 1; ++dv) {
+          const float* row = height.data() + i + std::ptrdiff_t(dv) * W;
+          for (int du = -1; du <= 1; ++du)
+            if (row[du] == row[du]) sum += row[du], ++count;
+        }
+        if (sum < min_h * float(count)) continue;
+        const Vec3f& p = cloud.points[i];
+        if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
+        const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
+        const Vec2d xy = foot.head<2>();
+        if (core_region.contains(xy))
+          mask_[i] = kCore;
+        else if (outer_region.contains(xy))
+          mask_[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
+        else
+          continue;
+        ++candidates;
       }
-      if (sum < min_h * float(count)) continue;
-      const Vec3f& p = cloud.points[i];
-      if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
-      const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
-      const Vec2d xy = foot.head<2>();
-      if (core_region.contains(xy))
-        mask_[i] = kCore;
-      else if (outer_region.contains(xy))
-        mask_[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
-      else
-        continue;
-      ++num_candidates;
-    }
+    candidates_per_band[band] = candidates;
+  });
+  for (int c : candidates_per_band) num_candidates += c;
 
   const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
                                                  params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
@@ -140,9 +149,19 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
     detail::reserve_with_headroom(object.pixels, largest);
     object.pixels.assign(cluster.begin(), cluster.end());
     for (int i : object.pixels) labels[i] = std::uint16_t(object.id);
-    describe(cloud, plane, object);
   }
   keep_spare_objects(objects, kept);
+  // Their shapes, each from its own pixels and with its own scratch buffer (sized for the largest,
+  // as the pixel buffers are).
+  if (object_heights_.size() < kept) object_heights_.resize(kept);
+  for (std::size_t k = 0; k < kept; ++k) detail::reserve_with_headroom(object_heights_[k], largest);
+  const auto describe_one = [&](int k) {
+    describe(cloud, plane, objects[std::size_t(k)], object_heights_[std::size_t(k)]);
+  };
+  if (pool)
+    pool->run(int(kept), describe_one);
+  else
+    for (std::size_t k = 0; k < kept; ++k) describe_one(int(k));
 }
 
 // Fewer objects than the last frame: the ones beyond `kept` go to the spares, buffers and all.
@@ -209,6 +228,11 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
 }
 
 void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object) {
+  describe(cloud, plane, object, scratch_);
+}
+
+void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object,
+                               std::vector<float>& heights) const {
   if (object.pixels.empty()) throw InvalidArgument("object " + std::to_string(object.id) + " has no pixels");
   for (int i : object.pixels)
     if (i < 0 || i >= cloud.size() || !cloud.valid(i))
@@ -236,19 +260,19 @@ void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, 
   object.minor_axis = up.cross(object.major_axis);
 
   double lo_a = 1e300, hi_a = -1e300, lo_b = 1e300, hi_b = -1e300;
-  scratch_.clear();
-  detail::reserve_with_headroom(scratch_, object.pixels.size());
+  heights.clear();
+  detail::reserve_with_headroom(heights, object.pixels.size());
   for (int i : object.pixels) {
     const Vec3d d = cloud.points[i].cast<double>() - object.centroid;
     const double a = d.dot(object.major_axis), b = d.dot(object.minor_axis);
     lo_a = std::min(lo_a, a), hi_a = std::max(hi_a, a);
     lo_b = std::min(lo_b, b), hi_b = std::max(hi_b, b);
-    scratch_.push_back(plane.signed_distance(cloud.points[i]));
+    heights.push_back(plane.signed_distance(cloud.points[i]));
   }
   // The top: the highest point after dropping the top 0.5 % (flying pixels at silhouettes).
-  const std::size_t top = scratch_.size() - 1 - scratch_.size() / 200;
-  std::nth_element(scratch_.begin(), scratch_.begin() + std::ptrdiff_t(top), scratch_.end());
-  object.height_m = scratch_[top];
+  const std::size_t top = heights.size() - 1 - heights.size() / 200;
+  std::nth_element(heights.begin(), heights.begin() + std::ptrdiff_t(top), heights.end());
+  object.height_m = heights[top];
   object.extent_m = Vec3d(hi_a - lo_a, hi_b - lo_b, object.height_m);
 
   Vec3d centre_2d = object.centroid + object.major_axis * (lo_a + hi_a) / 2 + object.minor_axis * (lo_b + hi_b) / 2;

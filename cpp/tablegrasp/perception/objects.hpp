@@ -50,9 +50,10 @@ class ObjectExtractor {
   // `max_distance_m` is the search space's horizontal limit. `labels` (reused) receives the object
   // id per pixel, 0 elsewhere. `num_candidates` counts candidate points before clustering.
   // `focal_px`: the camera's focal length, for the pixel-footprint part of the cluster tolerance.
+  // With a pool, the candidate pass runs in row bands and the objects' shapes in parallel on it.
   void extract(const OrganizedCloud& cloud, const SupportPlane& plane, const std::vector<float>& height,
                double max_distance_m, double focal_px, std::vector<ObjectSegment>& objects,
-               std::vector<std::uint16_t>& labels, int& num_candidates);
+               std::vector<std::uint16_t>& labels, int& num_candidates, ThreadPool* pool = nullptr);
 
   // The shape of an object from its pixels (object.pixels, indices into `cloud`): centroid,
   // principal axes on the plane, extent, height above the plane, box pose (a ball's from its
@@ -60,6 +61,8 @@ class ObjectExtractor {
   void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
 
  private:
+  void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object,
+                std::vector<float>& heights) const;
   void keep_spare_objects(std::vector<ObjectSegment>& objects, std::size_t kept);
   void merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance);
   static std::optional<Eigen::Vector4d> fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
@@ -71,9 +74,10 @@ class ObjectExtractor {
   ConvexRegion core_region_, outer_region_, seen_edges_region_;  // the hull's regions (see extract)
   std::vector<std::vector<int>> clusters_;  // the first num_clusters_ are this frame's, the rest spare
   int num_clusters_ = 0;
-  std::vector<ObjectSegment> spare_objects_;  // objects the last frames had beyond this one's (their buffers)
-  std::vector<int> cluster_of_;               // cluster index per pixel, for merging fragments
-  std::vector<float> scratch_;
+  std::vector<ObjectSegment> spare_objects_;        // objects the last frames had beyond this one's (their buffers)
+  std::vector<int> cluster_of_;                     // cluster index per pixel, for merging fragments
+  std::vector<float> scratch_;                      // heights, for the public describe
+  std::vector<std::vector<float>> object_heights_;  // the same per object, for extract's parallel describe
 };
 
 }  // namespace tablegrasp::perception

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 namespace tablegrasp::perception {
 
@@ -126,10 +127,33 @@ void SupportPlaneParams::validate() const {
 
 SupportPlaneFinder::SupportPlaneFinder(const SupportPlaneParams& params) : params_(params) { params_.validate(); }
 
+template <class Keep>
+void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
+                                            ThreadPool* pool, const Keep& keep) {
+  // Each band writes from its first pixel's index on; the bands' lists then close up in order.
+  const int W = cloud.width;
+  candidates_.resize(std::size_t(cloud.size()));
+  int found_per_band[ThreadPool::kMaxThreads] = {};
+  for_each_row_band(pool, cloud.height, [&](int first_row, int end_row, int band) {
+    int* out = candidates_.data() + std::size_t(first_row) * W;
+    int found = 0;
+    for (int i = first_row * W, end = end_row * W; i < end; ++i)
+      if (mask[i] && keep(i)) out[found++] = i;
+    found_per_band[band] = found;
+  });
+  num_candidates_ = found_per_band[0];
+  for (int band = 1; band < band_count(pool, cloud.height); ++band) {
+    const RowBand rows = row_band(cloud.height, band_count(pool, cloud.height), band);
+    std::copy_n(candidates_.data() + std::size_t(rows.begin) * W, found_per_band[band],
+                candidates_.data() + num_candidates_);
+    num_candidates_ += found_per_band[band];
+  }
+}
+
 bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& best,
                                 int& best_support) {
   best_support = 0;
-  const int n = int(candidates_.size());
+  const int n = num_candidates_;
   if (n < 3) return false;
   // Score on an evenly strided subset: deterministic and cheap.
   sample_.clear();
@@ -161,10 +185,11 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   if (best_support == 0) return false;
   // Refine by least squares: first on the scoring sample, then on all candidates near the plane.
   PlaneAccumulator accumulator;
-  for (const std::vector<int>* points : {&sample_, &candidates_}) {
-    accumulator.reset(cloud.points[(*points)[0]].cast<double>());
+  const std::span<const int> all(candidates_.data(), std::size_t(n));
+  for (const std::span<const int> points : {std::span<const int>(sample_), all}) {
+    accumulator.reset(cloud.points[points[0]].cast<double>());
     const PlaneF plane(best);
-    for (int i : *points)
+    for (int i : points)
       if (std::abs(plane.signed_distance(cloud.points[i])) <= threshold) accumulator.add(cloud.points[i]);
     if (accumulator.count() < 3) return false;
     best = accumulator.fit(up);
@@ -175,28 +200,26 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
 
 void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal,
                               bool apply_min_height, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
-                              std::vector<float>& height) {
+                              std::vector<float>& height, ThreadPool* pool) {
   out.found = false;
   out.reason.clear();
   out.hull.clear();
   out.hull_edge_open.clear();
   out.num_inliers = out.num_horizontal = out.ransac_inliers = 0;
-  inlier_mask.assign(cloud.size(), 0);
+  inlier_mask.resize(std::size_t(cloud.size()));  // every pixel written below, or zeroed when there is no plane
 
   const float cos_tilt = float(std::cos(deg_to_rad(params_.max_tilt_deg)));
   const float max_z = float(params_.max_height_m);
   const float min_z = apply_min_height ? float(params_.min_height_m) : -std::numeric_limits<float>::infinity();
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
-  candidates_.clear();
-  candidates_.reserve(std::size_t(cloud.size()));
-  for (int i = 0; i < cloud.size(); ++i) {
-    if (!horizontal[i]) continue;
+  collect_candidates(cloud, horizontal, pool, [&](int i) {
     const Vec3f& p = cloud.points[i];
-    if (p.z() > max_z || p.z() < min_z || p.x() * p.x() + p.y() * p.y() > max_r2) continue;
-    candidates_.push_back(i);
-  }
-  out.num_horizontal = int(candidates_.size());
+    return p.z() <= max_z && p.z() >= min_z && p.x() * p.x() + p.y() * p.y() <= max_r2;
+  });
+  out.num_horizontal = num_candidates_;
+  const auto no_plane = [&] { std::fill(inlier_mask.begin(), inlier_mask.end(), std::uint8_t(0)); };
   if (out.num_horizontal < params_.min_inliers) {
+    no_plane();
     out.reason = "too few horizontal points in the search space (" + std::to_string(out.num_horizontal) + " < " +
                  std::to_string(params_.min_inliers) + ")";
     return;
@@ -204,6 +227,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   Plane plane;
   int support = 0;
   if (!ransac(cloud, Vec3d::UnitZ(), cos_tilt, plane, support) || support < params_.min_inliers) {
+    no_plane();
     out.reason = "no horizontal plane with enough inliers (" + std::to_string(support) + " < " +
                  std::to_string(params_.min_inliers) + ")";
     return;
@@ -220,21 +244,30 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   const int W = cloud.width, H = cloud.height;
   const int cw = (W + kCell - 1) / kCell, ch = (H + kCell - 1) / kCell;
   cell_count_.assign(std::size_t(cw) * ch, 0);
-  for (int v = 0; v < H; ++v) {
-    int* counts = cell_count_.data() + std::size_t(v / kCell) * cw;
-    for (int u = 0; u < W; ++u) {
-      const int i = v * W + u;
-      const Vec3f& p = cloud.points[i];
-      const float h = height[i] = plane_f.signed_distance(p);  // NaN for invalid points
-      if (!(std::abs(h) <= threshold)) continue;
-      if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
-      // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near the
-      // plane but not horizontal, and would stretch it.
-      inlier_mask[i] = horizontal[i] ? 2 : 1;
-      ++out.num_inliers;
-      ++counts[u / kCell];
-    }
-  }
+  int inliers_per_band[ThreadPool::kMaxThreads] = {};
+  // Bands of whole cell rows, so that each band counts into its own cells.
+  for_each_row_band(
+      pool, H,
+      [&](int first_row, int end_row, int band) {
+        int inliers = 0;
+        for (int v = first_row; v < end_row; ++v) {
+          int* counts = cell_count_.data() + std::size_t(v / kCell) * cw;
+          for (int u = 0; u < W; ++u) {
+            const int i = v * W + u;
+            const Vec3f& p = cloud.points[i];
+            const float h = height[i] = plane_f.signed_distance(p);  // NaN for invalid points
+            // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near
+            // the plane but not horizontal, and would stretch it.
+            const bool inlier = std::abs(h) <= threshold && p.x() * p.x() + p.y() * p.y() <= max_r2;
+            inlier_mask[i] = inlier ? (horizontal[i] ? 2 : 1) : 0;
+            inliers += inlier;
+            counts[u / kCell] += inlier;
+          }
+        }
+        inliers_per_band[band] = inliers;
+      },
+      kCell);
+  for (int n : inliers_per_band) out.num_inliers += n;
   hull_of_largest_region(cloud, inlier_mask, height, out);
   if (out.hull.size() < 3) {
     out.reason = "the plane's inliers span no area";
@@ -400,14 +433,12 @@ void copy_support_plane(const SupportPlane& from, SupportPlane& to) {
 }
 
 bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up,
-                                        const Vec3d& up, double max_angle_rad, Plane& plane, int& support) {
+                                        const Vec3d& up, double max_angle_rad, Plane& plane, int& support,
+                                        ThreadPool* pool) {
   const float min_cos = float(std::cos(max_angle_rad));
-  candidates_.clear();
-  candidates_.reserve(std::size_t(cloud.size()));
-  for (int i = 0; i < cloud.size(); ++i)
-    if (facing_up[i]) candidates_.push_back(i);
+  collect_candidates(cloud, facing_up, pool, [](int) { return true; });
   support = 0;
-  if (int(candidates_.size()) < params_.min_inliers) return false;
+  if (num_candidates_ < params_.min_inliers) return false;
   return ransac(cloud, up, min_cos, plane, support) && support >= params_.min_inliers;
 }
 

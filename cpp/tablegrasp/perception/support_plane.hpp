@@ -9,6 +9,7 @@
 
 #include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/params.hpp"
+#include "tablegrasp/core/thread_pool.hpp"
 #include "tablegrasp/perception/plane.hpp"
 
 namespace tablegrasp::perception {
@@ -57,17 +58,24 @@ class SupportPlaneFinder {
   // base frame's z = 0 is the floor (or the dominant plane below), so points lower than
   // min_height_m are ignored. Reused outputs: `inlier_mask`
   // 1 for plane inliers, 2 for those that are horizontal too; `height` the signed distance of
-  // every point to the plane (NaN for invalid points) when a plane was found.
+  // every point to the plane (NaN for invalid points) when a plane was found. With a pool, the
+  // per-pixel passes run in row bands on its threads.
   void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, bool apply_min_height,
-            SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height);
+            SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height,
+            ThreadPool* pool = nullptr);
 
   // The dominant plane among the points marked in `facing_up` (normal within `max_angle_rad` of
   // `up`; any height, any distance), and how many of them it holds. Used to estimate the camera
   // pose when it is unknown.
   bool dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up, const Vec3d& up,
-                      double max_angle_rad, Plane& plane, int& support);
+                      double max_angle_rad, Plane& plane, int& support, ThreadPool* pool = nullptr);
 
  private:
+  // The pixels i with mask[i] set that keep(i) accepts, in row order, into the first
+  // num_candidates_ entries of candidates_.
+  template <class Keep>
+  void collect_candidates(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, ThreadPool* pool,
+                          const Keep& keep);
   bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);
   // The hull and its open edges: the largest connected inlier region, its rows' and columns' ends.
   void hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
@@ -79,7 +87,8 @@ class SupportPlaneFinder {
   void classify_hull_edges(SupportPlane& out);
 
   SupportPlaneParams params_;
-  std::vector<int> candidates_, sample_;                      // reused per frame
+  std::vector<int> candidates_, sample_;  // reused per frame; candidates_ stays image-sized
+  int num_candidates_ = 0;
   std::vector<int> cell_parent_, cell_count_, region_count_;  // union-find over the coarse inlier grid
   std::vector<Vec2d> hull_points_, hull_input_;
   std::vector<std::uint8_t> hull_sides_, vertex_sides_;  // image borders a hull point's pixel is at

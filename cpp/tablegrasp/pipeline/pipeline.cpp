@@ -15,6 +15,10 @@ void PipelineParams::visit(ParamVisitor& v) {
   v.section("objects", "object candidates, clustering and shape", [this](ParamVisitor& s) { objects.visit(s); });
   v.field("max_up_angle_deg", max_up_angle_deg,
           "unknown camera pose: the support plane's normal is within this angle of the image's up direction");
+  v.section("pipeline", "how a frame is run", [this](ParamVisitor& s) {
+    s.field("threads", threads,
+            "threads a frame runs on, the caller's included (0: every core); the result does not depend on it");
+  });
 }
 
 void PipelineParams::validate() const {
@@ -22,6 +26,9 @@ void PipelineParams::validate() const {
   support_plane.validate();
   objects.validate();
   check::in_range("max_up_angle_deg", max_up_angle_deg, 1.0, 89.0);
+  if (threads < 0 || threads > ThreadPool::kMaxThreads)
+    check::fail("pipeline.threads", threads,
+                "must be in [0, " + std::to_string(ThreadPool::kMaxThreads) + "] (0: every core)");
 }
 
 namespace {
@@ -43,28 +50,29 @@ void check_plausible_depth(const OrganizedCloud& cloud, std::vector<float>& samp
                           " m); is depth_scale_m right (0.001 for millimetres, 0.0002 for TUM RGB-D)?");
 }
 
-void transform_cloud(const Pose& T, OrganizedCloud& cloud) {
+void transform_cloud(const Pose& T, OrganizedCloud& cloud, ThreadPool& pool) {
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Vec3f t = T.translation().cast<float>();
-  for (int i = 0; i < cloud.size(); ++i)
-    if (cloud.valid(i)) cloud.points[i] = R * cloud.points[i] + t;
+  for_each_row_band(&pool, cloud.height, [&](int first_row, int end_row, int) {
+    for (int i = first_row * cloud.width; i < end_row * cloud.width; ++i)
+      if (cloud.valid(i)) cloud.points[i] = R * cloud.points[i] + t;
+  });
   cloud.viewpoint = T * cloud.viewpoint;
 }
 
 }  // namespace
 
 Pipeline::Pipeline(const PipelineParams& params)
-    : params_(params),
+    : params_((params.validate(), params)),
+      pool_(params.threads),
       normal_estimator_(params.normals),
       plane_finder_(params.support_plane),
-      object_extractor_(params.objects) {
-  params_.validate();
-}
+      object_extractor_(params.objects) {}
 
 const SegmentationResult& Pipeline::segment(const DepthImage& depth, const Camera& camera) {
   const Stopwatch total;
   camera.validate();
-  back_project(depth, camera.intrinsics, camera.T_base_camera.value_or(Pose::Identity()), cloud_);
+  back_project(depth, camera.intrinsics, camera.T_base_camera.value_or(Pose::Identity()), cloud_, &pool_);
   check_plausible_depth(cloud_, depth_sample_);
   if (camera.T_base_camera) result_.T_base_camera = *camera.T_base_camera;
   run(camera.T_base_camera.has_value(), camera.intrinsics.fx, total);
@@ -82,7 +90,7 @@ const SegmentationResult& Pipeline::segment_cloud(const OrganizedCloud& cloud_in
   cloud_ = cloud_in_camera;
   check_plausible_depth(cloud_, depth_sample_);
   if (T_base_camera) {
-    transform_cloud(*T_base_camera, cloud_);
+    transform_cloud(*T_base_camera, cloud_, pool_);
     result_.T_base_camera = *T_base_camera;
   }
   run(T_base_camera.has_value(), focal_px, total);
@@ -106,7 +114,8 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
   const float cos_tilt = float(std::cos(deg_to_rad(params_.support_plane.max_tilt_deg)));
   Stopwatch stage;
   normal_estimator_.compute(cloud_, pose_known ? Vec3f(Vec3f::UnitZ()) : Vec3f(-Vec3f::UnitY()),
-                            pose_known ? cos_tilt : float(std::cos(max_up_angle)), normals_, facing_up_, focal_px);
+                            pose_known ? cos_tilt : float(std::cos(max_up_angle)), normals_, facing_up_, focal_px,
+                            &pool_);
   r.timing.normals_ms = stage.elapsed_ms();
 
   if (!pose_known) {
@@ -116,16 +125,19 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
     stage.restart();
     perception::Plane plane;
     int dominant_support = 0;
-    if (plane_finder_.dominant_plane(cloud_, facing_up_, -Vec3d::UnitY(), max_up_angle, plane, dominant_support)) {
+    if (plane_finder_.dominant_plane(cloud_, facing_up_, -Vec3d::UnitY(), max_up_angle, plane, dominant_support,
+                                     &pool_)) {
       r.T_base_camera = perception::base_from_plane(plane);
       r.pose_estimated = true;
-      transform_cloud(r.T_base_camera, cloud_);
+      transform_cloud(r.T_base_camera, cloud_, pool_);
       const Eigen::Matrix3f R = r.T_base_camera.linear().cast<float>();
-      for (std::size_t i = 0; i < normals_.size(); ++i) {
-        Vec3f& n = normals_[i];
-        if (n == n) n = R * n;
-        facing_up_[i] = n.z() >= cos_tilt;  // NaN compares false
-      }
+      for_each_row_band(&pool_, cloud_.height, [&](int first_row, int end_row, int) {
+        for (int i = first_row * cloud_.width; i < end_row * cloud_.width; ++i) {
+          Vec3f& n = normals_[std::size_t(i)];
+          if (n == n) n = R * n;
+          facing_up_[std::size_t(i)] = n.z() >= cos_tilt;  // NaN compares false
+        }
+      });
     } else {
       r.T_base_camera = Pose::Identity();
       r.pose_reason = "no plane facing up in the image: the camera pose cannot be estimated";
@@ -133,9 +145,9 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
     r.timing.pose_ms = stage.elapsed_ms();
     stage.restart();
     if (r.pose_estimated) {
-      plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_);
+      plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_, &pool_);
       if (!r.plane.found || r.plane.ransac_inliers < kShareAboveDominant * dominant_support)
-        plane_finder_.find(cloud_, facing_up_, false, r.plane, r.plane_mask, height_);
+        plane_finder_.find(cloud_, facing_up_, false, r.plane, r.plane_mask, height_, &pool_);
     } else {
       r.plane = perception::SupportPlane{};
       r.plane.reason = r.pose_reason;
@@ -143,14 +155,14 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
     }
   } else {
     stage.restart();
-    plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_);
+    plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_, &pool_);
   }
   if (cloud_.num_valid == 0) r.plane.reason = "no valid depth in the frame";
   r.timing.plane_ms = stage.elapsed_ms();
 
   stage.restart();
   object_extractor_.extract(cloud_, r.plane, height_, params_.support_plane.max_distance_m, focal_px, r.objects,
-                            r.labels, r.num_candidates);
+                            r.labels, r.num_candidates, &pool_);
   r.timing.objects_ms = stage.elapsed_ms();
   r.timing.total_ms = total.elapsed_ms();
 }

@@ -1,6 +1,8 @@
 #pragma once
 // One object that runs a frame end to end: depth -> organized cloud -> normals -> support plane ->
-// objects with shapes. It owns every buffer, so a stream of same-sized frames allocates nothing.
+// objects with shapes. It owns every buffer, so a stream of same-sized frames allocates nothing,
+// and its threads (params.threads), which wait between frames. The result is the same whatever
+// the thread count.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -23,6 +25,7 @@ struct PipelineParams {
   perception::SupportPlaneParams support_plane;
   perception::ObjectParams objects;
   double max_up_angle_deg = 60.0;  // unknown pose: the support plane's normal is within this of the image's up
+  int threads = 1;                 // threads a frame runs on (the caller's included); 0: every core
 
   void visit(ParamVisitor& v);
   void validate() const;
@@ -63,6 +66,8 @@ class Pipeline {
   // Every point's signed distance to the last frame's support plane (NaN without a plane).
   const std::vector<float>& heights() const { return height_; }
   const PipelineParams& params() const { return params_; }
+  // The pipeline's threads, for the caller's own per-frame work (the grasp planner's objects).
+  ThreadPool& thread_pool() { return pool_; }
   // The last frame as the grasp planner takes it (GraspPlanner::set_frame): views of this
   // pipeline's buffers, valid until the next segment call.
   grasping::Frame grasp_frame() const;
@@ -72,6 +77,7 @@ class Pipeline {
   void run(bool pose_known, double focal_px, const Stopwatch& total);
 
   PipelineParams params_;
+  ThreadPool pool_;
   perception::NormalEstimator normal_estimator_;
   perception::SupportPlaneFinder plane_finder_;
   perception::ObjectExtractor object_extractor_;

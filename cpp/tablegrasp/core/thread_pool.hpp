@@ -1,0 +1,87 @@
+#pragma once
+// A fixed set of worker threads that the pipeline's stages hand row bands (or objects) to. The
+// threads start once and wait between frames, so a frame costs no thread creation and no
+// allocation. Results never depend on the thread count: every stage splits its work so that each
+// piece is computed the same way whichever thread runs it.
+#include <algorithm>
+#include <exception>
+#include <memory>
+#include <type_traits>
+
+namespace tablegrasp {
+
+class ThreadPool {
+ public:
+  // `threads` counts the caller: 1 runs everything on the calling thread, 0 takes every core.
+  // Throws InvalidArgument outside [0, kMaxThreads].
+  explicit ThreadPool(int threads = 1);
+  ~ThreadPool();
+  ThreadPool(ThreadPool&&) noexcept;
+  ThreadPool& operator=(ThreadPool&&) noexcept;
+
+  static constexpr int kMaxThreads = 256;
+  static int resolve(int threads);  // 0 -> the cores this machine has, else `threads`
+  int size() const { return size_; }
+
+  // Calls task(k) once for every k in [0, count), spread over the threads (the caller takes part),
+  // and returns when all are done. The first exception a task throws is rethrown here, after the
+  // others have finished.
+  template <class Task>
+  void run(int count, Task&& task) {
+    if (count <= 0) return;
+    if (size_ == 1 || count == 1) {
+      std::exception_ptr error;
+      for (int k = 0; k < count; ++k) {
+        try {
+          task(k);
+        } catch (...) {
+          if (!error) error = std::current_exception();
+        }
+      }
+      if (error) std::rethrow_exception(error);
+      return;
+    }
+    using Stored = std::remove_reference_t<Task>;
+    run_erased(
+        count, [](void* t, int k) { (*static_cast<Stored*>(t))(k); },
+        const_cast<void*>(static_cast<const void*>(&task)));
+  }
+
+ private:
+  struct Shared;
+  void run_erased(int count, void (*call)(void*, int), void* task);
+
+  int size_ = 1;
+  std::unique_ptr<Shared> shared_;
+};
+
+// The rows [begin, end) of band k when `rows` are split into `bands` bands whose starts are
+// multiples of `align` (so that a band owns whole cells or normal-grid rows).
+struct RowBand {
+  int begin = 0, end = 0;
+};
+inline RowBand row_band(int rows, int bands, int k, int align = 1) {
+  const int units = (rows + align - 1) / align;
+  const auto start = [&](int b) { return std::min(rows, int((long long)(units)*b / bands) * align); };
+  return RowBand{start(k), start(k + 1)};
+}
+
+// How many row bands a stage splits its rows into on `pool` (one without a pool).
+inline int band_count(const ThreadPool* pool, int rows) { return pool ? std::max(1, std::min(pool->size(), rows)) : 1; }
+
+// Calls body(begin_row, end_row, band) for each of band_count(pool, rows) row bands, on the pool's
+// threads when there is one.
+template <class Body>
+void for_each_row_band(ThreadPool* pool, int rows, Body&& body, int align = 1) {
+  const int bands = band_count(pool, rows);
+  if (bands == 1) {
+    body(0, rows, 0);
+    return;
+  }
+  pool->run(bands, [&](int k) {
+    const RowBand band = row_band(rows, bands, k, align);
+    body(band.begin, band.end, k);
+  });
+}
+
+}  // namespace tablegrasp
