@@ -73,7 +73,7 @@ void run_grasp_eval(const GraspEvalOptions& options) {
           sim::render(scene, params.synth.sensor, options.seed * 7919 + std::uint64_t(index));
       const SegmentationResult& seg = pipeline.segment(rendering.depth, scene.camera);
       planner.set_frame(pipeline.grasp_frame());
-      const std::vector<grasping::ObjectGrasps> plans = planner.plan_all();
+      const std::vector<grasping::ObjectGrasps> plans = planner.plan_all(&pipeline.thread_pool());
       plan_ms.push_back(planner.timings().planning_ms);
       const auto trials = eval::grasp_trials(scene, rendering.labels, seg, plans, params.robot);
       bool noteworthy = false;

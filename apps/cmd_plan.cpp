@@ -36,7 +36,7 @@ void run_plan(const PlanOptions& options) {
   planner.set_frame(pipeline.grasp_frame());
   std::vector<grasping::ObjectGrasps> plans;
   if (options.object_id == 0) {
-    plans = planner.plan_all();
+    plans = planner.plan_all(&pipeline.thread_pool());
   } else {
     plans.push_back(planner.plan_object(options.object_id));
   }

@@ -1,4 +1,4 @@
-add_executable(tablegrasp_bench bench_segmentation.cpp bench_tracking.cpp bench_grasping.cpp)
+add_executable(tablegrasp_bench bench_segmentation.cpp bench_tracking.cpp bench_grasping.cpp bench_loop.cpp)
 target_link_libraries(tablegrasp_bench PRIVATE tablegrasp_pipeline tablegrasp_grasping tablegrasp_tracking tablegrasp_sim benchmark::benchmark)
 if(TABLEGRASP_WITH_PCL)
   # PCL's CMake config drags in VTK, whose Debian config fails without MPI; the stages compared

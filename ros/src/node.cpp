@@ -108,7 +108,7 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
   if (plan_every_frame_) {
     planner_.set_frame(pipeline_.grasp_frame());
     planner_has_frame_ = true;
-    plans = planner_.plan_all();
+    plans = planner_.plan_all(&pipeline_.thread_pool());
   }
   timings_.library_ms = library.wall_ms();
   timings_.library_cpu_ms = library.cpu_ms();
@@ -239,7 +239,8 @@ bool FrameProcessor::plan_grasps(int track_id, tablegrasp_msgs::GraspArray& out,
     planner_has_frame_ = true;
   }
   const std::vector<grasping::ObjectGrasps> plans =
-      object_id > 0 ? std::vector<grasping::ObjectGrasps>{planner_.plan_object(object_id)} : planner_.plan_all();
+      object_id > 0 ? std::vector<grasping::ObjectGrasps>{planner_.plan_object(object_id)}
+                    : planner_.plan_all(&pipeline_.thread_pool());
   fill_grasps(plans, out);
   grasps_ = out;  // for the markers
   return true;

@@ -184,6 +184,33 @@ TEST(GraspPlanner, PlansFromAFrameBuiltByHand) {
   EXPECT_EQ(near_truth, chosen);
 }
 
+// Objects planned in parallel on a pool get the very plans they get one after the other.
+TEST(GraspPlanner, SamePlansWhenObjectsArePlannedInParallel) {
+  HandFrame h;
+  for (int index = 0; h.objects.size() < 4; ++index) h = hand_frame(sim::Family::kClutter, index);
+  GraspPlanner serial, parallel;
+  serial.set_frame(h.frame());
+  parallel.set_frame(h.frame());
+  const std::vector<ObjectGrasps> one = serial.plan_all();
+  ThreadPool pool(3);
+  std::vector<ObjectGrasps> many;
+  for (int round = 0; round < 2; ++round) {  // the second round reuses the buffers
+    parallel.plan_all(many, &pool);
+    ASSERT_EQ(many.size(), one.size());
+    for (std::size_t k = 0; k < one.size(); ++k) {
+      EXPECT_EQ(many[k].object_id, one[k].object_id);
+      EXPECT_EQ(many[k].ranked, one[k].ranked);
+      EXPECT_EQ(many[k].rejections, one[k].rejections);
+      EXPECT_EQ(many[k].reason, one[k].reason);
+      ASSERT_EQ(many[k].candidates.size(), one[k].candidates.size());
+      for (std::size_t c = 0; c < one[k].candidates.size(); ++c) {
+        EXPECT_EQ(many[k].candidates[c].pose.matrix(), one[k].candidates[c].pose.matrix());
+        EXPECT_EQ(many[k].candidates[c].score, one[k].candidates[c].score);
+      }
+    }
+  }
+}
+
 TEST(GraspPlanner, ALabelledFrameDescribesItsObjectsAsByHand) {
   const HandFrame h = hand_frame(sim::Family::kArticle, 2 * 12 + 5);
   const LabelledFrame labelled(h.cloud.width, h.cloud.height, h.cloud.points, h.labels, h.plane.plane,

@@ -323,8 +323,7 @@ struct GraspPlanner::Work {
   std::vector<std::uint32_t> cell_of;
   std::vector<Vec2d> extremes;
   std::vector<std::uint32_t> found;
-  std::vector<Vec2d> cone;   // the forearm cone's corners (collision test)
-  CollisionRegions regions;  // ... the regions of the candidate being tested
+  CollisionRegions regions;  // the collision test's regions of the candidate being tested
 
   // Room for an object of `num_points` points in every buffer that holds at most one entry per
   // point (with headroom: objects' point counts change with the noise from frame to frame).
@@ -338,19 +337,20 @@ struct GraspPlanner::Work {
 
 // What the sampling, filtering and scoring steps share about the object being planned for.
 struct GraspPlanner::Target {
-  explicit Target(const perception::ObjectSegment& o) : object(o) {}
+  Target(const perception::ObjectSegment& o, Work& w) : object(o), work(w) {}
   const perception::ObjectSegment& object;
-  Vec2d centre_xy = Vec2d::Zero();            // box centre, base x-y
-  double surface_z = 0.0;                     // the plane's height under it
-  float top_z = -HUGE_VALF;                   // its highest point
-  double extent = 0.0;                        // its larger horizontal extent
-  double max_width = 0.0;                     // widest object the open fingers close around
-  TargetExclusion exclude;                    // points that are no obstacles for it
+  Work& work;                       // the buffers planning for it uses (one set per object planned at the same time)
+  Vec2d centre_xy = Vec2d::Zero();  // box centre, base x-y
+  double surface_z = 0.0;           // the plane's height under it
+  float top_z = -HUGE_VALF;         // its highest point
+  double extent = 0.0;              // its larger horizontal extent
+  double max_width = 0.0;           // widest object the open fingers close around
+  TargetExclusion exclude;          // points that are no obstacles for it
   std::array<int, 2> shoulder_state{-1, -1};  // per arm: -1 untested, 0 blocked, 1 free
 };
 
-GraspPlanner::GraspPlanner(const RobotParams& robot, const GraspParams& params)
-    : robot_(robot), params_(params), work_(std::make_unique<Work>()) {
+GraspPlanner::GraspPlanner(const RobotParams& robot, const GraspParams& params) : robot_(robot), params_(params) {
+  works_.push_back(std::make_unique<Work>());
   robot_.validate();
   params_.validate();
 }
@@ -457,7 +457,7 @@ void GraspPlanner::collision_regions(const GraspCandidate& c, CollisionRegions& 
   const Vec2d side = perpendicular(back) * r.gripper_radius;
   const double length = robot_.gripper.finger_length_m + robot_.arm.forearm_length_m;
   const double half = deg_to_rad(params_.cone_opening_deg) / 2;
-  std::vector<Vec2d>& points = work_->cone;
+  std::vector<Vec2d>& points = r.cone_corners;
   points.assign({r.grasp + side, r.grasp - side, workspace_centre()});
   for (int k = 0; k <= kConeArcSteps; ++k) {
     const double a = -half + 2 * half * k / kConeArcSteps;
@@ -477,7 +477,11 @@ void GraspPlanner::plan(int index, ObjectGrasps& out) {
   if (index < 0 || index >= int(objects_.size()))
     throw InvalidArgument("grasp planner: no object at index " + std::to_string(index) + " (the frame has " +
                           std::to_string(objects_.size()) + ")");
-  Target target = make_target(index);
+  plan(index, out, *works_.front());
+}
+
+void GraspPlanner::plan(int index, ObjectGrasps& out, Work& work) {
+  Target target = make_target(index, work);
   out.object_id = target.object.id;
   out.candidates.clear();
   out.ranked.clear();
@@ -505,13 +509,12 @@ ObjectGrasps GraspPlanner::plan_object(int object_id) {
 }
 
 // The object's points, and the plane's height under its centre.
-GraspPlanner::Target GraspPlanner::make_target(int index) {
+GraspPlanner::Target GraspPlanner::make_target(int index, Work& w) {
   const perception::ObjectSegment& object = objects_[std::size_t(index)];
-  Work& w = *work_;
   w.reserve(object_start_[std::size_t(index) + 1] - object_start_[std::size_t(index)]);
   w.points.assign(object_points_.begin() + std::ptrdiff_t(object_start_[std::size_t(index)]),
                   object_points_.begin() + std::ptrdiff_t(object_start_[std::size_t(index) + 1]));
-  Target t(object);
+  Target t(object, w);
   t.centre_xy = object.box_pose.translation().head<2>();
   const perception::Plane& plane = plane_.plane;
   t.surface_z = std::abs(plane.normal.z()) > kMinNormalZ ? plane.height_at(t.centre_xy) : surface_height_;
@@ -524,7 +527,7 @@ GraspPlanner::Target GraspPlanner::make_target(int index) {
 
 // Side grasps: pre-grasps on the ellipse around the box, approach through its centre.
 void GraspPlanner::sample_side_grasps(Target& t, ObjectGrasps& out) {
-  Work& w = *work_;
+  Work& w = t.work;
   const GripperParams& gripper = robot_.gripper;
   const perception::ObjectSegment& object = t.object;
   const double grasp_above = gripper.gripper_height_m / 2 + params_.side_height_padding_m;
@@ -580,7 +583,7 @@ void GraspPlanner::sample_side_grasps(Target& t, ObjectGrasps& out) {
 
 // Top grasps: one per top voxel, x along the local ridge, pitched down.
 void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
-  Work& w = *work_;
+  Work& w = t.work;
   const GripperParams& gripper = robot_.gripper;
   w.top_band.clear();
   for (const Vec3f& p : w.points)
@@ -640,7 +643,7 @@ void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
 // when the pitched fingers' lower edges would close beside the object, kNone otherwise.
 Rejection GraspPlanner::measure_top_width(const Target& t, const Vec2d& s, double yaw, double grasp_z, double pitch,
                                           double& width_m) const {
-  const Work& w = *work_;
+  const Work& w = t.work;
   const GripperParams& gripper = robot_.gripper;
   const Vec2d x(std::cos(yaw), std::sin(yaw)), y = perpendicular(x);
   const double radius = float(gripper.max_opening_m);
@@ -697,7 +700,7 @@ Rejection GraspPlanner::reach_rejection(const GraspCandidate& c) const {
 // The 2D collision test (article section 5.2.2): gripper circle, forearm cone, shoulder circle.
 // The shoulder circle is the same for every candidate of an arm: tested once per arm.
 Rejection GraspPlanner::collision_rejection(Target& t, const GraspCandidate& c) const {
-  CollisionRegions& regions = work_->regions;
+  CollisionRegions& regions = t.work.regions;
   collision_regions(c, regions);
   if (!obstacles_.circle_free(regions.grasp, regions.gripper_radius, t.exclude)) return Rejection::kGripperCollision;
   if (!obstacles_.polygon_free(regions.forearm, t.exclude)) return Rejection::kForearmCollision;
@@ -786,13 +789,27 @@ void GraspPlanner::waypoints(const GraspCandidate& chosen, std::vector<Waypoint>
   out.push_back({"retreat", rest, chosen.width_m});
 }
 
-std::vector<ObjectGrasps> GraspPlanner::plan_all() {
-  const Stopwatch clock;
+std::vector<ObjectGrasps> GraspPlanner::plan_all(ThreadPool* pool) {
   std::vector<ObjectGrasps> out;
-  if (has_frame_)
-    for (int i = 0; i < int(objects_.size()); ++i) out.push_back(plan(i));
-  timings_.planning_ms = clock.elapsed_ms();
+  plan_all(out, pool);
   return out;
+}
+
+void GraspPlanner::plan_all(std::vector<ObjectGrasps>& out, ThreadPool* pool) {
+  const Stopwatch clock;
+  const std::size_t n = has_frame_ ? objects_.size() : 0;
+  out.resize(n);  // the elements kept keep their buffers
+  // One set of buffers per object, each with room for the largest (the objects' order changes).
+  std::size_t largest = 0;
+  for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, object_start_[i + 1] - object_start_[i]);
+  while (works_.size() < n) works_.push_back(std::make_unique<Work>());
+  for (std::size_t i = 0; i < n; ++i) works_[i]->reserve(largest);
+  const auto plan_one = [&](int i) { plan(i, out[std::size_t(i)], *works_[std::size_t(i)]); };
+  if (pool)
+    pool->run(int(n), plan_one);
+  else
+    for (int i = 0; i < int(n); ++i) plan_one(i);
+  timings_.planning_ms = clock.elapsed_ms();
 }
 
 }  // namespace tablegrasp::grasping

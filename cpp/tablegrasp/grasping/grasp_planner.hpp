@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tablegrasp/core/params.hpp"
+#include "tablegrasp/core/thread_pool.hpp"
 #include "tablegrasp/core/view.hpp"
 #include "tablegrasp/grasping/frame.hpp"
 #include "tablegrasp/grasping/obstacle_map.hpp"
@@ -115,8 +116,11 @@ class GraspPlanner {
   void plan(int index, ObjectGrasps& out);
   // Plans for the object with id `object_id`; InvalidArgument naming the frame's ids when none has it.
   ObjectGrasps plan_object(int object_id);
-  // Plans for every object.
-  std::vector<ObjectGrasps> plan_all();
+  // Plans for every object; with a pool (Pipeline::thread_pool()), objects in parallel on its
+  // threads. The plans are the same either way.
+  std::vector<ObjectGrasps> plan_all(ThreadPool* pool = nullptr);
+  // The same into `out`, reusing its elements' buffers.
+  void plan_all(std::vector<ObjectGrasps>& out, ThreadPool* pool = nullptr);
 
   const RobotParams& robot() const { return robot_; }
   const GraspParams& params() const { return params_; }
@@ -134,7 +138,8 @@ class GraspPlanner {
   struct CollisionRegions {
     Vec2d shoulder, grasp;
     double shoulder_radius = 0, gripper_radius = 0;
-    std::vector<Vec2d> forearm;  // convex polygon, counter-clockwise
+    std::vector<Vec2d> forearm;       // convex polygon, counter-clockwise
+    std::vector<Vec2d> cone_corners;  // the forearm cone's corners before the hull (reused)
   };
   CollisionRegions collision_regions(const GraspCandidate& candidate) const;
   void collision_regions(const GraspCandidate& candidate, CollisionRegions& out) const;  // `out` reused
@@ -145,7 +150,8 @@ class GraspPlanner {
   // The steps of plan(): the target's points and measures, side and top sampling (the samplers
   // set the width, contact, height and yaw rejections), the reach and collision filters, the score,
   // the ranking with the no-grasp reason.
-  Target make_target(int index);
+  void plan(int index, ObjectGrasps& out, Work& work);
+  Target make_target(int index, Work& work);
   void sample_side_grasps(Target& target, ObjectGrasps& out);
   void sample_top_grasps(Target& target, ObjectGrasps& out);
   Rejection measure_top_width(const Target& target, const Vec2d& sample_xy, double yaw, double grasp_z, double pitch,
@@ -170,7 +176,7 @@ class GraspPlanner {
   std::vector<std::size_t> object_start_;           // ...object i's from object_start_[i]
   std::vector<float> heights_;                      // heights computed when the frame has none
   double surface_height_ = 0.0;
-  std::unique_ptr<Work> work_;  // per-object buffers (kd-tree input, samples), reused
+  std::vector<std::unique_ptr<Work>> works_;  // per-object buffers (samples, grids), reused; plan() uses the first
 };
 
 }  // namespace tablegrasp::grasping

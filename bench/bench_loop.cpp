@@ -1,0 +1,82 @@
+// The whole loop a robot runs per frame, at 640x480 on a table with ten objects: segment, track,
+// and plan a grasp for every object (obstacle map included), with the split per step. Four noisy
+// renderings of the scene take turns, as a standing robot sees it. Run: build/bench/tablegrasp_bench
+//   --benchmark_filter=Loop --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "tablegrasp/grasping/grasp_planner.hpp"
+#include "tablegrasp/pipeline/pipeline.hpp"
+#include "tablegrasp/sim/generator.hpp"
+#include "tablegrasp/sim/render.hpp"
+#include "tablegrasp/tracking/detections.hpp"
+#include "tablegrasp/tracking/tracker.hpp"
+
+namespace tablegrasp {
+namespace {
+
+struct LoopScene {
+  sim::Scene scene;
+  std::vector<DepthImage> frames;
+};
+
+// The first generated tabletop scene (robot at the table) with ten objects.
+const LoopScene& ten_object_scene() {
+  static LoopScene s;  // benchmark fixture only; the library has no statics
+  if (!s.frames.empty()) return s;
+  sim::SceneParams params;
+  params.robot_at_table = true;
+  for (int index = 0;; ++index) {
+    s.scene = sim::generate_scene(sim::Family::kTabletop, 2026, index, params);
+    if (s.scene.objects.size() == 10) break;
+  }
+  for (std::uint64_t noise = 1; noise <= 4; ++noise) s.frames.push_back(sim::render(s.scene, {}, noise).depth);
+  return s;
+}
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+void BM_Loop(benchmark::State& state) {
+  const LoopScene& s = ten_object_scene();
+  PipelineParams params;
+  params.threads = int(state.range(1));
+  Pipeline pipeline(params);
+  tracking::Tracker tracker;
+  grasping::GraspPlanner planner;
+  grasping::Frame frame;
+  std::vector<tracking::Detection> detections;
+  std::vector<grasping::ObjectGrasps> plans;
+  std::vector<double> segment_ms, track_ms, plan_ms;
+  std::size_t k = 0, objects = 0, planned = 0;
+  for (auto _ : state) {
+    Stopwatch clock;
+    const SegmentationResult& r = pipeline.segment(s.frames[k++ % s.frames.size()], s.scene.camera);
+    segment_ms.push_back(clock.elapsed_ms());
+    clock.restart();
+    tracking::detections_of(r.objects, detections);
+    tracker.update(detections, Pose::Identity(), 1.0 / 30, &s.scene.camera);
+    track_ms.push_back(clock.elapsed_ms());
+    clock.restart();
+    pipeline.grasp_frame(frame);
+    planner.set_frame(frame);
+    planner.plan_all(plans, &pipeline.thread_pool());
+    plan_ms.push_back(clock.elapsed_ms());
+    objects = r.objects.size();
+    planned = std::size_t(std::count_if(plans.begin(), plans.end(), [](const auto& p) { return p.chosen(); }));
+  }
+  state.counters["segment_ms"] = median(segment_ms);
+  state.counters["track_ms"] = median(track_ms);
+  state.counters["plan_ms"] = median(plan_ms);
+  state.counters["objects"] = double(objects);
+  state.counters["planned"] = double(planned);
+}
+// Arguments: width (640), threads.
+BENCHMARK(BM_Loop)->Args({640, 1})->Args({640, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace tablegrasp
