@@ -32,19 +32,23 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, c
   int valid_per_band[ThreadPool::kMaxThreads] = {};
   // One loop per encoding; `metres(k)` gives pixel k's depth or NaN.
   const auto project_all = [&](auto metres) {
-    for_each_row_band(pool, height, [&](int first_row, int end_row, int band) {
+    for_each_row_band(pool, height, [&, width, cx, inv_fx](int first_row, int end_row, int band) {
+      // Plain pointers and copies: through references every store would force reloads.
+      const Vec3f origin = t, axis = col_axis;
+      Vec3f* const points = cloud.points.data();
+      float* const depths = cloud.depth_m.data();
       int num_valid = 0;
       for (int v = first_row; v < end_row; ++v) {
         const Vec3f row_term = R.col(1) * float((v - intrinsics.cy) / intrinsics.fy) + R.col(2);
         const int row = v * width;
-        Vec3f* out = cloud.points.data() + row;
-        float* out_z = cloud.depth_m.data() + row;
+        Vec3f* out = points + row;
+        float* out_z = depths + row;
         for (int u = 0; u < width; ++u) {
           const float z = metres(row + u);
           out_z[u] = z;
           const bool ok = z == z;
           num_valid += ok;
-          out[u] = ok ? Vec3f(t + z * (((float(u) - cx) * inv_fx) * col_axis + row_term)) : Vec3f::Constant(nan);
+          out[u] = ok ? Vec3f(origin + z * (((float(u) - cx) * inv_fx) * axis + row_term)) : Vec3f::Constant(nan);
         }
       }
       valid_per_band[band] = num_valid;

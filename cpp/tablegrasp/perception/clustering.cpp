@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "tablegrasp/core/detail/buffers.hpp"
 
@@ -28,13 +30,26 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     else if (b < a)
       parent_[a] = b;
   };
+  // The members, by a scan that skips eight empty mask bytes at a time (candidates are sparse).
+  // parent_ is set for them only: every read of another pixel's entry checks its mask first.
   members_.clear();
-  for (int i = 0; i < n; ++i) {
-    parent_[i] = mask[i] ? i : -1;
-    if (mask[i]) members_.push_back(i);
+  int at = 0;
+  for (; at + 8 <= n; at += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, mask.data() + at, sizeof word);
+    if (!word) continue;
+    for (int j = at; j < at + 8; ++j)
+      if (mask[j]) members_.push_back(j);
   }
+  for (; at < n; ++at)
+    if (mask[at]) members_.push_back(at);
+  for (int m : members_) parent_[m] = m;
 
   const int k = window_px;
+  pixel_distance_.resize(std::size_t((k + 1) * (2 * k + 1)));  // rows dv = 0..k, columns du = -k..k
+  for (int dv = 0; dv <= k; ++dv)
+    for (int du = -k; du <= k; ++du)
+      pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)] = std::sqrt(float(du * du + dv * dv));
   {
     for (int i : members_) {
       const int v = i / W, u = i - v * W;
@@ -49,12 +64,12 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       // The forward half of the (2k+1)^2 window: the rest of this row, then k rows below.
       for (int du = 1; du <= k && u + du < W; ++du) {
         const int j = i + du;
-        if (parent_[j] >= 0 && close(j, float(du))) join(i, j);
+        if (mask[j] && close(j, float(du))) join(i, j);
       }
       for (int dv = 1; dv <= k && v + dv < H; ++dv)
         for (int du = std::max(-k, -u); du <= k && u + du < W; ++du) {
           const int j = i + dv * W + du;
-          if (parent_[j] >= 0 && close(j, std::sqrt(float(du * du + dv * dv)))) join(i, j);
+          if (mask[j] && close(j, pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)])) join(i, j);
         }
     }
   }
@@ -65,7 +80,7 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   // dropout line), so that no cluster that a 3D Euclidean clustering keeps whole is split.
   const float inv_focal = float(1.0 / tolerance.focal_px);
   for (int i : members_) first_root_[i] = root(i);  // labels after the first pass, flat
-  const auto first = [&](int j) { return parent_[j] < 0 ? -1 : first_root_[j]; };
+  const auto first = [&](int j) { return mask[j] ? first_root_[j] : -1; };
   for (int i : members_) {
     const int v = i / W, u = i - v * W;
     const int li = first_root_[i];
@@ -91,7 +106,8 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   }
 
   // Gather: count per root, keep the large ones, fill in row order.
-  slot_.assign(n, 0);
+  slot_.resize(std::size_t(n));  // only the members' entries are used: cleared here, not the whole image
+  for (int i : members_) slot_[i] = 0;
   for (int i : members_) ++slot_[root(i)];
   // Every cluster's buffer takes the largest cluster: the clusters' order changes when one comes or
   // goes, and then each buffer holds another cluster than the last frame's.

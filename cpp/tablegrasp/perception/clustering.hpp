@@ -31,6 +31,7 @@ class OrganizedClustering {
 
  private:
   std::vector<int> parent_, first_root_, slot_, members_;
+  std::vector<float> pixel_distance_;  // sqrt(du^2 + dv^2) over the forward window
 };
 
 }  // namespace tablegrasp::perception

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace tablegrasp::perception {
@@ -28,8 +29,33 @@ void NormalParams::validate() const {
 NormalEstimator::NormalEstimator(const NormalParams& params) : params_(params) { params_.validate(); }
 
 namespace {
+// Four lanes as one value (GCC and clang vector extensions: an SSE2 register on x86-64, NEON on
+// ARM); a cell is two of them. Unsigned lanes wrap, which is defined; casts between vector types
+// of one size keep the bits.
+using Lanes = std::uint32_t __attribute__((vector_size(16)));
+using SignedLanes = std::int32_t __attribute__((vector_size(16)));
+using FloatLanes = float __attribute__((vector_size(16)));
+
+inline Lanes half(const std::uint32_t* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(std::uint32_t* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
+
+// Metres to clamped integer units; NaN becomes 0.
+inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes shift);
+
 constexpr float kUnitsPerM = 1e6f;             // integral sums count tangents in micrometres
 constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: x + shift - shift rounds |x| < 2^22 to an integer
+inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes shift) {
+  t *= kUnitsPerM;
+  const SignedLanes finite = t == t, too_low = t<low, too_high = t> high;
+  SignedLanes bits = (SignedLanes)t & finite;
+  bits = (bits & ~too_low) | ((SignedLanes)low & too_low);
+  bits = (bits & ~too_high) | ((SignedLanes)high & too_high);
+  return (Lanes) __builtin_convertvector(((FloatLanes)bits + shift) - shift, SignedLanes);
+}
 }  // namespace
 
 // The frame's constants, shared by every band.
@@ -109,8 +135,6 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   const int stride = f.GW + 1;
   const int ring_rows = std::min(2 * R + 2, f.GH + 1);
   band.ring.resize(std::size_t(stride) * ring_rows);
-  band.tangents.resize(std::size_t(f.GW) * kLanes);
-  band.units.resize(std::size_t(f.GW) * kLanes);
   band.window_top.assign(std::size_t(R) + 1, nullptr);
   band.window_bottom.assign(std::size_t(R) + 1, nullptr);
   const auto ring_row = [&](int integral_row) {
@@ -120,89 +144,88 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   std::fill_n(ring_row(base), stride, Cell{});
 
   // Integral row k + 1 holds the sums over grid rows base..k. It is built just before the first
-  // grid row whose window reaches it: grid row v needs integral rows v - r .. v + r.
-  const auto build_row = [&](int gv) {
-    const bool last_row = gv + 1 == f.GH;
-    float* t = band.tangents.data();
-    for (int gu = 0; gu < f.GW; ++gu, t += kLanes) {
-      const std::size_t i = f.pixel(gu, gv), right = i + f.s, down = i + std::size_t(f.s) * f.W;
-      const float zc = cloud.depth_m[i];
-      const float zr = gu + 1 < f.GW ? cloud.depth_m[right] : nan;
-      const float zd = last_row ? nan : cloud.depth_m[down];
-      const float limit = f.factor * zc;
-      // NaN compares false, so an invalid pixel or neighbour counts as broken.
-      const bool whole = std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit;
-      const Vec3f& p = cloud.points[i];
-      const Vec3f& pr = cloud.points[whole ? right : i];
-      const Vec3f& pd = cloud.points[whole ? down : i];
-      t[0] = pr.x() - p.x(), t[1] = pr.y() - p.y(), t[2] = pr.z() - p.z();
-      t[3] = pd.x() - p.x(), t[4] = pd.y() - p.y(), t[5] = pd.z() - p.z();
-      t[6] = whole ? 0.0f : 1.0f / kUnitsPerM;  // one broken pixel, once scaled
-      t[7] = 0.0f;
-    }
-    // To integer units in one vectorizable pass; NaN (an invalid pixel's own tangent) becomes 0.
-    const float* metres = band.tangents.data();
-    std::uint32_t* units = band.units.data();
-    const int lanes = f.GW * kLanes;
-    for (int k = 0; k < lanes; ++k) {
-      float x = metres[k] * kUnitsPerM;
-      x = x == x ? x : 0.0f;
-      x = std::min(std::max(x, -f.max_units), f.max_units);
-      units[k] = std::uint32_t(std::int32_t((x + kRoundingShift) - kRoundingShift));
-    }
+  // grid row whose window reaches it: grid row v needs integral rows v - r .. v + r. Locals, not
+  // the frame's fields, in the loops: the compiler cannot know that stores do not change those.
+  const int W = f.W, H = f.H, s = f.s, GW = f.GW, GH = f.GH;
+  const float* depth = cloud.depth_m.data();
+  const Vec3f* points = cloud.points.data();
+  const float factor = f.factor, max_units = f.max_units;
+  Vec3f* const normals = f.normals;
+  std::uint8_t* const facing = f.facing;
+  const auto build_row = [&, depth, points](int gv) {
+    const bool last_row = gv + 1 == GH;
+    const FloatLanes high = FloatLanes{} + max_units, low = -high, shift = FloatLanes{} + kRoundingShift;
     const Cell* above = ring_row(gv);
     Cell* here = ring_row(gv + 1);
     here[0] = Cell{};
-    std::uint32_t run[kLanes] = {};
-    for (int gu = 0; gu < f.GW; ++gu)
-      for (int l = 0; l < kLanes; ++l) {
-        run[l] += units[gu * kLanes + l];
-        here[gu + 1].lane[l] = above[gu + 1].lane[l] + run[l];
-      }
+    Lanes run_row = {}, run_column = {};  // running sums: lanes 0-2 and 3-5 (+ 6 broken, 7 unused)
+    for (int gu = 0; gu < GW; ++gu) {
+      const std::size_t i = std::size_t(gv) * s * W + std::size_t(gu) * s, right = i + s, down = i + std::size_t(s) * W;
+      const float zc = depth[i];
+      const float zr = gu + 1 < GW ? depth[right] : nan;
+      const float zd = last_row ? nan : depth[down];
+      const float limit = factor * zc;
+      // NaN compares false, so an invalid pixel or neighbour counts as broken.
+      const bool whole = std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit;
+      const Vec3f& p = points[i];
+      const Vec3f& pr = points[whole ? right : i];
+      const Vec3f& pd = points[whole ? down : i];
+      const FloatLanes row_tangent = {pr.x() - p.x(), pr.y() - p.y(), pr.z() - p.z(), pd.x() - p.x()};
+      const FloatLanes column_tangent = {pd.y() - p.y(), pd.z() - p.z(), whole ? 0.0f : 1.0f / kUnitsPerM, 0.0f};
+      run_row += to_units(row_tangent, low, high, shift);
+      run_column += to_units(column_tangent, low, high, shift);  // lane 2: one broken pixel, once scaled
+      store(here[gu + 1].lane, half(above[gu + 1].lane) + run_row);
+      store(here[gu + 1].lane + 4, half(above[gu + 1].lane + 4) + run_column);
+    }
   };
 
   int built = base;  // integral rows base..built exist
   for (int gv = g0; gv < g1; ++gv) {
     // The block rows of this grid row start without normals.
-    const std::size_t first = std::size_t(gv) * f.s * f.W;
-    const std::size_t last = std::min(std::size_t(gv + 1) * f.s, std::size_t(f.H)) * f.W;
-    std::fill(f.normals + first, f.normals + last, Vec3f::Constant(nan));
-    std::fill(f.facing + first, f.facing + last, std::uint8_t(0));
-    while (built < std::min(f.GH - 1, gv + R)) build_row(built++);
+    const std::size_t first = std::size_t(gv) * s * W;
+    const int block_rows = std::min(s, H - gv * s);
+    const std::size_t last = first + std::size_t(block_rows) * W;
+    std::fill(normals + first, normals + last, Vec3f::Constant(nan));
+    std::fill(facing + first, facing + last, std::uint8_t(0));
+    while (built < std::min(GH - 1, gv + R)) build_row(built++);
     // The ring rows of every radius this grid row may use, looked up once.
     for (int r = 1; r <= R; ++r) {
       band.window_top[std::size_t(r)] = gv - r >= 0 ? ring_row(gv - r) : nullptr;
-      band.window_bottom[std::size_t(r)] = gv + r < f.GH ? ring_row(gv + r) : nullptr;
+      band.window_bottom[std::size_t(r)] = gv + r < GH ? ring_row(gv + r) : nullptr;
     }
-    for (int gu = 0; gu < f.GW; ++gu) {
-      const std::size_t i = f.pixel(gu, gv);
-      const float z = cloud.depth_m[i];
+    for (int gu = 0; gu < GW; ++gu) {
+      const std::size_t i = first + std::size_t(gu) * s;
+      const float z = depth[i];
       if (!(z == z)) continue;
       // Window [gu - r, gu + r) x [gv - r, gv + r): those tangents reach one grid step further.
       const int r = f.adaptive ? f.radius(z) : R;
       const Cell* top = band.window_top[std::size_t(r)];
       const Cell* bottom = band.window_bottom[std::size_t(r)];
-      if (gu - r < 0 || gu + r >= f.GW || !top || !bottom) continue;
+      if (gu - r < 0 || gu + r >= GW || !top || !bottom) continue;
       // The window's sums: 2 x 4 x 3 reads for the tangents, 4 for the broken count, as vectors.
       const Cell &a = top[gu - r], &b = top[gu + r], &c = bottom[gu - r], &d = bottom[gu + r];
-      std::int32_t w[kLanes];
-      for (int l = 0; l < kLanes; ++l) w[l] = std::int32_t((d.lane[l] - b.lane[l]) - (c.lane[l] - a.lane[l]));
-      if (w[6] > 0) continue;
-      const Vec3f tr{float(w[0]), float(w[1]), float(w[2])};
-      const Vec3f tc{float(w[3]), float(w[4]), float(w[5])};
+      const Lanes first_half = (half(d.lane) - half(b.lane)) - (half(c.lane) - half(a.lane));
+      const Lanes second_half = (half(d.lane + 4) - half(b.lane + 4)) - (half(c.lane + 4) - half(a.lane + 4));
+      const FloatLanes w0 = __builtin_convertvector((SignedLanes)first_half, FloatLanes);
+      const FloatLanes w1 = __builtin_convertvector((SignedLanes)second_half, FloatLanes);
+      if (w1[2] > 0.0f) continue;
+      const float w[6] = {w0[0], w0[1], w0[2], w0[3], w1[0], w1[1]};
+      const Vec3f tr{w[0], w[1], w[2]};
+      const Vec3f tc{w[3], w[4], w[5]};
       Vec3f n = tr.cross(tc);
       const float length = n.norm();
       if (!(length > 0.0f)) continue;
-      n /= length;
-      if (n.dot(f.eye - cloud.points[i]) < 0.0f) n = -n;
+      n *= 1.0f / length;
+      if (n.dot(f.eye - points[i]) < 0.0f) n = -n;
       const std::uint8_t up_facing = n.dot(f.up) >= f.min_cos;
       // Written to the valid pixels of its block.
-      for (int dv = 0; dv < f.s && gv * f.s + dv < f.H; ++dv)
-        for (int du = 0; du < f.s && gu * f.s + du < f.W; ++du) {
-          const std::size_t j = i + std::size_t(dv) * f.W + du;
-          if (!cloud.valid(int(j))) continue;
-          f.normals[j] = n;
-          f.facing[j] = up_facing;
+      const int block_cols = std::min(s, W - gu * s);
+      for (int dv = 0; dv < block_rows; ++dv)
+        for (int du = 0; du < block_cols; ++du) {
+          const std::size_t j = i + std::size_t(dv) * W + du;
+          if (!(depth[j] == depth[j])) continue;
+          normals[j] = n;
+          facing[j] = up_facing;
         }
     }
   }

@@ -86,31 +86,35 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const float max_r2 = float(max_distance_m * max_distance_m);
   mask_.resize(std::size_t(n));
   int candidates_per_band[ThreadPool::kMaxThreads] = {};
-  for_each_row_band(pool, H, [&](int first_row, int end_row, int band) {
+  for_each_row_band(pool, H, [&, W, H, raw_min, max_h, min_h, max_r2](int first_row, int end_row, int band) {
+    // Plain pointers: through the vectors' references every store would force reloads.
+    const float* heights = height.data();
+    const Vec3f* points = cloud.points.data();
+    std::uint8_t* mask = mask_.data();
     int candidates = 0;
     std::fill(labels.begin() + std::ptrdiff_t(first_row) * W, labels.begin() + std::ptrdiff_t(end_row) * W, 0);
-    std::fill(mask_.begin() + std::ptrdiff_t(first_row) * W, mask_.begin() + std::ptrdiff_t(end_row) * W, 0);
+    std::fill(mask + std::ptrdiff_t(first_row) * W, mask + std::ptrdiff_t(end_row) * W, 0);
     for (int v = std::max(1, first_row); v < std::min(H - 1, end_row); ++v)
       for (int u = 1; u + 1 < W; ++u) {
         const std::size_t i = std::size_t(v) * W + u;
-        const float h = height[i];
+        const float h = heights[i];
         if (!(h >= raw_min && h <= max_h)) continue;
         float sum = 0;
         int count = 0;
         for (int dv = -1; dv <= 1; ++dv) {
-          const float* row = height.data() + i + std::ptrdiff_t(dv) * W;
+          const float* row = heights + i + std::ptrdiff_t(dv) * W;
           for (int du = -1; du <= 1; ++du)
             if (row[du] == row[du]) sum += row[du], ++count;
         }
         if (sum < min_h * float(count)) continue;
-        const Vec3f& p = cloud.points[i];
+        const Vec3f& p = points[i];
         if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
         const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
         const Vec2d xy = foot.head<2>();
         if (core_region.contains(xy))
-          mask_[i] = kCore;
+          mask[i] = kCore;
         else if (outer_region.contains(xy))
-          mask_[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
+          mask[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
         else
           continue;
         ++candidates;
@@ -179,7 +183,8 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
   if (params_.fragment_merge_factor <= 0.0 || num_clusters_ < 2) return;
   const int W = cloud.width, H = cloud.height;
   const std::size_t num_clusters = std::size_t(num_clusters_);
-  cluster_of_.assign(std::size_t(W) * H, -1);
+  // -1 everywhere but under the clusters, which are set here and cleared again at the end.
+  if (cluster_of_.size() != std::size_t(W) * H) cluster_of_.assign(std::size_t(W) * H, -1);
   for (std::size_t c = 0; c < num_clusters; ++c)
     for (int i : clusters_[c]) cluster_of_[i] = int(c);
   constexpr double kReach_m = 0.01;
@@ -220,6 +225,8 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
     std::sort(large.begin(), large.end());
     small.clear();
   }
+  for (std::size_t c = 0; c < num_clusters; ++c)
+    for (int i : clusters_[c]) cluster_of_[i] = -1;
   // The merged (now empty) ones move behind the others, in order, buffers kept.
   std::size_t kept = 0;
   for (std::size_t c = 0; c < num_clusters; ++c)

@@ -134,11 +134,12 @@ void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const s
   const int W = cloud.width;
   candidates_.resize(std::size_t(cloud.size()));
   int found_per_band[ThreadPool::kMaxThreads] = {};
-  for_each_row_band(pool, cloud.height, [&](int first_row, int end_row, int band) {
+  for_each_row_band(pool, cloud.height, [&, W](int first_row, int end_row, int band) {
     int* out = candidates_.data() + std::size_t(first_row) * W;
+    const std::uint8_t* marked = mask.data();
     int found = 0;
     for (int i = first_row * W, end = end_row * W; i < end; ++i)
-      if (mask[i] && keep(i)) out[found++] = i;
+      if (marked[i] && keep(i)) out[found++] = i;
     found_per_band[band] = found;
   });
   num_candidates_ = found_per_band[0];
@@ -155,11 +156,20 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   best_support = 0;
   const int n = num_candidates_;
   if (n < 3) return false;
-  // Score on an evenly strided subset: deterministic and cheap.
+  // Score on an evenly strided subset: deterministic and cheap. Its coordinates are gathered into
+  // one array per axis, so that scoring a hypothesis is one vectorized pass.
   sample_.clear();
   const int step = std::max(1, n / params_.score_sample_points);
   sample_.reserve(2 * std::size_t(params_.score_sample_points) + 1);  // n / step < 2 score_sample_points
   for (int k = 0; k < n; k += step) sample_.push_back(candidates_[k]);
+  const std::size_t m = sample_.size();
+  sample_xyz_.reserve(3 * sample_.capacity());  // once: m < 2 score_sample_points + 1 always
+  sample_xyz_.resize(3 * m);
+  float *xs = sample_xyz_.data(), *ys = xs + m, *zs = ys + m;
+  for (std::size_t k = 0; k < m; ++k) {
+    const Vec3f& p = cloud.points[sample_[k]];
+    xs[k] = p.x(), ys[k] = p.y(), zs[k] = p.z();
+  }
   const float threshold = float(params_.inlier_distance_m);
 
   std::mt19937_64 rng(params_.seed);
@@ -174,9 +184,10 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
     normal /= length;
     if (normal.dot(up) < 0) normal = -normal;
     if (normal.dot(up) < min_cos_tilt) continue;
-    const PlaneF hypothesis(Plane{normal, -normal.dot(a)});
+    const PlaneF h(Plane{normal, -normal.dot(a)});
+    const float nx = h.normal.x(), ny = h.normal.y(), nz = h.normal.z(), d = h.offset;
     int support = 0;
-    for (int i : sample_) support += std::abs(hypothesis.signed_distance(cloud.points[i])) <= threshold;
+    for (std::size_t k = 0; k < m; ++k) support += std::abs(nx * xs[k] + ny * ys[k] + nz * zs[k] + d) <= threshold;
     if (support > best_support) {
       best_support = support;
       best = Plane{normal, -normal.dot(a)};
@@ -212,8 +223,8 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   const float max_z = float(params_.max_height_m);
   const float min_z = apply_min_height ? float(params_.min_height_m) : -std::numeric_limits<float>::infinity();
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
-  collect_candidates(cloud, horizontal, pool, [&](int i) {
-    const Vec3f& p = cloud.points[i];
+  collect_candidates(cloud, horizontal, pool, [points = cloud.points.data(), max_z, min_z, max_r2](int i) {
+    const Vec3f& p = points[i];
     return p.z() <= max_z && p.z() >= min_z && p.x() * p.x() + p.y() * p.y() <= max_r2;
   });
   out.num_horizontal = num_candidates_;
@@ -248,20 +259,27 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   // Bands of whole cell rows, so that each band counts into its own cells.
   for_each_row_band(
       pool, H,
-      [&](int first_row, int end_row, int band) {
+      [&, plane_f, threshold, max_r2, W, cw](int first_row, int end_row, int band) {
+        // Plain pointers: through the vectors' references every store would force reloads.
+        const Vec3f* points = cloud.points.data();
+        const std::uint8_t* is_horizontal = horizontal.data();
+        float* heights = height.data();
+        std::uint8_t* mask = inlier_mask.data();
+        int* cell_counts = cell_count_.data();
         int inliers = 0;
+        std::fill(mask + std::size_t(first_row) * W, mask + std::size_t(end_row) * W, std::uint8_t(0));
         for (int v = first_row; v < end_row; ++v) {
-          int* counts = cell_count_.data() + std::size_t(v / kCell) * cw;
+          int* counts = cell_counts + std::size_t(v / kCell) * cw;
           for (int u = 0; u < W; ++u) {
             const int i = v * W + u;
-            const Vec3f& p = cloud.points[i];
-            const float h = height[i] = plane_f.signed_distance(p);  // NaN for invalid points
+            const Vec3f& p = points[i];
+            const float h = heights[i] = plane_f.signed_distance(p);  // NaN for invalid points
+            if (!(std::abs(h) <= threshold) || p.x() * p.x() + p.y() * p.y() > max_r2) continue;
             // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near
             // the plane but not horizontal, and would stretch it.
-            const bool inlier = std::abs(h) <= threshold && p.x() * p.x() + p.y() * p.y() <= max_r2;
-            inlier_mask[i] = inlier ? (horizontal[i] ? 2 : 1) : 0;
-            inliers += inlier;
-            counts[u / kCell] += inlier;
+            mask[i] = is_horizontal[i] ? 2 : 1;
+            ++inliers;
+            ++counts[u / kCell];
           }
         }
         inliers_per_band[band] = inliers;

@@ -89,6 +89,7 @@ class SupportPlaneFinder {
   SupportPlaneParams params_;
   std::vector<int> candidates_, sample_;  // reused per frame; candidates_ stays image-sized
   int num_candidates_ = 0;
+  std::vector<float> sample_xyz_;                             // the sample's x, then y, then z coordinates
   std::vector<int> cell_parent_, cell_count_, region_count_;  // union-find over the coarse inlier grid
   std::vector<Vec2d> hull_points_, hull_input_;
   std::vector<std::uint8_t> hull_sides_, vertex_sides_;  // image borders a hull point's pixel is at
