@@ -5,9 +5,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <map>
+#include <optional>
+#include <string>
 
 #include "tablegrasp/core/math.hpp"
+#include "tablegrasp/io/pcd.hpp"
 #include "tablegrasp/pipeline/pipeline.hpp"
 #include "tablegrasp/sim/generator.hpp"
 #include "tablegrasp/sim/render.hpp"
@@ -50,6 +55,27 @@ const BenchFrame& frame(int width) {
     sim::Rendering r = sim::render(scene, sim::SensorParams{}, seed);
     return frames[width] = BenchFrame{std::move(r.depth), scene.camera};
   }
+}
+
+// PCL's stereo cloud of a mug on a table (a real frame, 640x480, camera frame: pose unknown), from
+// the shared data when present (TABLEGRASP_MUG_PCD overrides the path).
+// Its focal length estimated from the points, as `tablegrasp segment --pcd` does.
+struct MugCloud {
+  OrganizedCloud cloud;
+  double focal_px = 0.0;
+};
+const MugCloud* mug_cloud() {
+  static MugCloud mug;
+  static bool loaded = false;
+  if (loaded) return mug.cloud.size() ? &mug : nullptr;
+  loaded = true;
+  const char* env = std::getenv("TABLEGRASP_MUG_PCD");
+  const std::string path = env ? env : TABLEGRASP_MUG_PCD;
+  if (!std::ifstream(path)) return nullptr;
+  const io::PcdCloud pcd = io::read_pcd(path);
+  mug.cloud = io::to_organized_cloud(pcd);
+  mug.focal_px = io::estimate_intrinsics(pcd).fx;
+  return &mug;
 }
 
 void BM_Pipeline(benchmark::State& state) {
@@ -108,14 +134,60 @@ BENCHMARK(BM_Stages)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
 void BM_StagesThreads(benchmark::State& state) { run_stages(state, int(state.range(1))); }
 BENCHMARK(BM_StagesThreads)->Args({640, 2})->Args({160, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The mug cloud, pose unknown, on range(0) threads, with the stage split.
+void BM_MugStages(benchmark::State& state) {
+  const MugCloud* mug = mug_cloud();
+  if (!mug) {
+    state.SkipWithError("the mug cloud is not there (../shared/data/real or TABLEGRASP_MUG_PCD)");
+    return;
+  }
+  PipelineParams params;
+  params.threads = int(state.range(0));
+  Pipeline pipeline(params);
+  std::vector<double> cloud, normals, pose, plane, objects;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const SegmentationResult& r = pipeline.segment_cloud(mug->cloud, std::nullopt, mug->focal_px);
+    const StageTimings& t = r.timing;
+    cloud.push_back(t.cloud_ms), normals.push_back(t.normals_ms), pose.push_back(t.pose_ms),
+        plane.push_back(t.plane_ms), objects.push_back(t.objects_ms);
+    found = r.objects.size();
+  }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["cloud_ms"] = median(cloud);
+  state.counters["normals_ms"] = median(normals);
+  state.counters["pose_ms"] = median(pose);
+  state.counters["plane_ms"] = median(plane);
+  state.counters["objects_ms"] = median(objects);
+  state.counters["objects"] = double(found);
+}
+BENCHMARK(BM_MugStages)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 #ifdef TABLEGRASP_WITH_PCL
 // The same stages with PCL: integral-image normals, horizontal points, RANSAC plane, convex hull,
 // polygonal prism, then Euclidean (kd-tree) or organized connected-component clustering.
 struct PclStages {
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZ>};
+  // Horizontal points: the normal within this of `up`; and, with a known pose, 0.2-1 m high.
+  Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
+  float min_cos = float(std::cos(deg_to_rad(20.0)));
+  bool height_limits = true;
+
   explicit PclStages(const BenchFrame& f) {
     OrganizedCloud organized;
     back_project(f.depth, f.camera.intrinsics, *f.camera.T_base_camera, organized);
+    assign(organized);
+  }
+  // A cloud in the camera frame, pose unknown: the plane facing the image's up (as the pipeline's
+  // pose estimate), no height limits.
+  explicit PclStages(const OrganizedCloud& in_camera)
+      : up(-Eigen::Vector3f::UnitY()), min_cos(float(std::cos(deg_to_rad(60.0)))), height_limits(false) {
+    assign(in_camera);
+  }
+  void assign(const OrganizedCloud& organized) {
     cloud->width = organized.width;
     cloud->height = organized.height;
     cloud->is_dense = false;
@@ -139,11 +211,11 @@ struct PclStages {
     ne.setInputCloud(cloud);
     ne.compute(normals);
     pcl::PointIndices::Ptr horizontal(new pcl::PointIndices);
-    const float cos_tilt = float(std::cos(deg_to_rad(20.0)));
     for (std::size_t i = 0; i < cloud->size(); ++i) {
       const auto& n = normals[i];
       const auto& p = (*cloud)[i];
-      if (std::isfinite(n.normal_z) && std::abs(n.normal_z) >= cos_tilt && p.z >= 0.2f && p.z <= 1.0f)
+      const float facing = std::abs(n.normal_x * up.x() + n.normal_y * up.y() + n.normal_z * up.z());
+      if (std::isfinite(facing) && facing >= min_cos && (!height_limits || (p.z >= 0.2f && p.z <= 1.0f)))
         horizontal->indices.push_back(int(i));
     }
     pcl::SACSegmentation<pcl::PointXYZ> sac;
@@ -201,35 +273,53 @@ void BM_PclEuclidean(benchmark::State& state) {
 }
 BENCHMARK(BM_PclEuclidean)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
 
+// Organized connected components on PCL's candidates: PCL's fastest chain.
+std::size_t pcl_organized_clusters(PclStages& pcl_stages) {
+  const pcl::PointIndices::Ptr objects = pcl_stages.candidates();
+  pcl::PointCloud<pcl::Label>::Ptr labels(new pcl::PointCloud<pcl::Label>);
+  labels->width = pcl_stages.cloud->width;
+  labels->height = pcl_stages.cloud->height;
+  labels->resize(pcl_stages.cloud->size());
+  for (auto& l : *labels) l.label = 1;
+  for (int i : objects->indices) (*labels)[i].label = 0;
+  // PCL 1.13's comparator joins only points whose labels ARE in its "exclude" set.
+  auto exclude = std::make_shared<std::set<std::uint32_t>>(std::set<std::uint32_t>{0});
+  auto comparator = std::make_shared<pcl::EuclideanClusterComparator<pcl::PointXYZ, pcl::Label>>();
+  comparator->setInputCloud(pcl_stages.cloud);
+  comparator->setLabels(labels);
+  comparator->setExcludeLabels(exclude);
+  comparator->setDistanceThreshold(0.012f, false);
+  pcl::OrganizedConnectedComponentSegmentation<pcl::PointXYZ, pcl::Label> occ(comparator);
+  occ.setInputCloud(pcl_stages.cloud);
+  pcl::PointCloud<pcl::Label> out;
+  std::vector<pcl::PointIndices> found;
+  occ.segment(out, found);
+  std::size_t clusters = 0;
+  for (const auto& c : found) clusters += c.indices.size() >= 12;
+  return clusters;
+}
+
 void BM_PclOrganized(benchmark::State& state) {
   PclStages pcl_stages(frame(int(state.range(0))));
   std::size_t clusters = 0;
-  for (auto _ : state) {
-    const pcl::PointIndices::Ptr objects = pcl_stages.candidates();
-    pcl::PointCloud<pcl::Label>::Ptr labels(new pcl::PointCloud<pcl::Label>);
-    labels->width = pcl_stages.cloud->width;
-    labels->height = pcl_stages.cloud->height;
-    labels->resize(pcl_stages.cloud->size());
-    for (auto& l : *labels) l.label = 1;
-    for (int i : objects->indices) (*labels)[i].label = 0;
-    // PCL 1.13's comparator joins only points whose labels ARE in its "exclude" set.
-    auto exclude = std::make_shared<std::set<std::uint32_t>>(std::set<std::uint32_t>{0});
-    auto comparator = std::make_shared<pcl::EuclideanClusterComparator<pcl::PointXYZ, pcl::Label>>();
-    comparator->setInputCloud(pcl_stages.cloud);
-    comparator->setLabels(labels);
-    comparator->setExcludeLabels(exclude);
-    comparator->setDistanceThreshold(0.012f, false);
-    pcl::OrganizedConnectedComponentSegmentation<pcl::PointXYZ, pcl::Label> occ(comparator);
-    occ.setInputCloud(pcl_stages.cloud);
-    pcl::PointCloud<pcl::Label> out;
-    std::vector<pcl::PointIndices> found;
-    occ.segment(out, found);
-    clusters = 0;
-    for (const auto& c : found) clusters += c.indices.size() >= 12;
-  }
+  for (auto _ : state) clusters = pcl_organized_clusters(pcl_stages);
   state.counters["objects"] = double(clusters);
 }
 BENCHMARK(BM_PclOrganized)->Arg(640)->Arg(160)->Unit(benchmark::kMillisecond);
+
+// The same chain on the mug cloud, pose unknown (compare with BM_MugStages/1).
+void BM_PclMugOrganized(benchmark::State& state) {
+  const MugCloud* mug = mug_cloud();
+  if (!mug) {
+    state.SkipWithError("the mug cloud is not there (../shared/data/real or TABLEGRASP_MUG_PCD)");
+    return;
+  }
+  PclStages pcl_stages(mug->cloud);
+  std::size_t clusters = 0;
+  for (auto _ : state) clusters = pcl_organized_clusters(pcl_stages);
+  state.counters["objects"] = double(clusters);
+}
+BENCHMARK(BM_PclMugOrganized)->Unit(benchmark::kMillisecond);
 #endif
 
 }  // namespace

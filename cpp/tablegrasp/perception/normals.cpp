@@ -158,6 +158,7 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
     const Cell* above = ring_row(gv);
     Cell* here = ring_row(gv + 1);
     here[0] = Cell{};
+    const Lanes broken = {0, 0, 1, 0};
     Lanes run_row = {}, run_column = {};  // running sums: lanes 0-2 and 3-5 (+ 6 broken, 7 unused)
     for (int gu = 0; gu < GW; ++gu) {
       const std::size_t i = std::size_t(gv) * s * W + std::size_t(gu) * s, right = i + s, down = i + std::size_t(s) * W;
@@ -167,13 +168,15 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       const float limit = factor * zc;
       // NaN compares false, so an invalid pixel or neighbour counts as broken.
       const bool whole = std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit;
-      const Vec3f& p = points[i];
-      const Vec3f& pr = points[whole ? right : i];
-      const Vec3f& pd = points[whole ? down : i];
-      const FloatLanes row_tangent = {pr.x() - p.x(), pr.y() - p.y(), pr.z() - p.z(), pd.x() - p.x()};
-      const FloatLanes column_tangent = {pd.y() - p.y(), pd.z() - p.z(), whole ? 0.0f : 1.0f / kUnitsPerM, 0.0f};
-      run_row += to_units(row_tangent, low, high, shift);
-      run_column += to_units(column_tangent, low, high, shift);  // lane 2: one broken pixel, once scaled
+      if (whole) {
+        const Vec3f &p = points[i], &pr = points[right], &pd = points[down];
+        const FloatLanes row_tangent = {pr.x() - p.x(), pr.y() - p.y(), pr.z() - p.z(), pd.x() - p.x()};
+        const FloatLanes column_tangent = {pd.y() - p.y(), pd.z() - p.z(), 0.0f, 0.0f};
+        run_row += to_units(row_tangent, low, high, shift);
+        run_column += to_units(column_tangent, low, high, shift);
+      } else {
+        run_column += broken;  // lane 6 of the cell: one broken pixel
+      }
       store(here[gu + 1].lane, half(above[gu + 1].lane) + run_row);
       store(here[gu + 1].lane + 4, half(above[gu + 1].lane + 4) + run_column);
     }

@@ -53,9 +53,11 @@ void check_plausible_depth(const OrganizedCloud& cloud, std::vector<float>& samp
 void transform_cloud(const Pose& T, OrganizedCloud& cloud, ThreadPool& pool) {
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Vec3f t = T.translation().cast<float>();
-  for_each_row_band(&pool, cloud.height, [&](int first_row, int end_row, int) {
-    for (int i = first_row * cloud.width; i < end_row * cloud.width; ++i)
-      if (cloud.valid(i)) cloud.points[i] = R * cloud.points[i] + t;
+  Vec3f* const points = cloud.points.data();
+  const int width = cloud.width;
+  for_each_row_band(&pool, cloud.height, [R, t, points, width](int first_row, int end_row, int) {
+    for (int i = first_row * width; i < end_row * width; ++i)
+      if (points[i].x() == points[i].x()) points[i] = R * points[i] + t;  // NaN: no point
   });
   cloud.viewpoint = T * cloud.viewpoint;
 }
@@ -131,11 +133,13 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
       r.pose_estimated = true;
       transform_cloud(r.T_base_camera, cloud_, pool_);
       const Eigen::Matrix3f R = r.T_base_camera.linear().cast<float>();
-      for_each_row_band(&pool_, cloud_.height, [&](int first_row, int end_row, int) {
-        for (int i = first_row * cloud_.width; i < end_row * cloud_.width; ++i) {
-          Vec3f& n = normals_[std::size_t(i)];
-          if (n == n) n = R * n;
-          facing_up_[std::size_t(i)] = n.z() >= cos_tilt;  // NaN compares false
+      Vec3f* const normals = normals_.data();
+      std::uint8_t* const facing = facing_up_.data();
+      const int width = cloud_.width;
+      for_each_row_band(&pool_, cloud_.height, [R, cos_tilt, normals, facing, width](int first_row, int end_row, int) {
+        for (int i = first_row * width; i < end_row * width; ++i) {
+          if (normals[i].x() == normals[i].x()) normals[i] = R * normals[i];  // NaN: no normal...
+          facing[i] = normals[i].z() >= cos_tilt;                             // ...and compares false
         }
       });
     } else {
