@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -15,16 +16,34 @@
 
 namespace tablegrasp {
 
+namespace {
+// A frame's stages hand out jobs a fraction of a millisecond apart, and waking a sleeping thread
+// takes about as long on a virtual machine. So a worker watches for the next job this long before
+// it sleeps, and the caller watches for the workers' end as long before it sleeps.
+constexpr auto kSpin = std::chrono::microseconds(300);
+
+// Calls `ready` until it returns true or kSpin has passed; true when it did.
+template <class Ready>
+bool spin_until(const Ready& ready) {
+  const auto until = std::chrono::steady_clock::now() + kSpin;
+  for (int k = 0;; ++k) {
+    if (ready()) return true;
+    if ((k & 63) == 63 && std::chrono::steady_clock::now() > until) return false;
+  }
+}
+}  // namespace
+
 // What the caller and the workers share. A job is published under the mutex with a new
 // generation; each worker takes part in every generation once. The caller returns only when every
 // task is done and every worker has left the job, so the next job never meets a worker of the last.
+// generation and active change under the mutex only; they are atomic so that spinning may read them.
 struct ThreadPool::Shared {
   std::mutex mutex;
   std::condition_variable wake, finished;
   std::vector<std::thread> workers;
-  std::uint64_t generation = 0;
+  std::atomic<std::uint64_t> generation{0};
   bool stopping = false;
-  int active = 0;  // workers inside the current job
+  std::atomic<int> active{0};  // workers inside the current job
   // The current job.
   void (*call)(void*, int) = nullptr;
   void* task = nullptr;
@@ -48,6 +67,11 @@ struct ThreadPool::Shared {
     std::uint64_t seen = 0;
     std::unique_lock<std::mutex> lock(mutex);
     for (;;) {
+      if (generation == seen && !stopping) {
+        lock.unlock();
+        spin_until([&] { return generation.load(std::memory_order_acquire) != seen; });
+        lock.lock();
+      }
       wake.wait(lock, [&] { return stopping || generation != seen; });
       if (stopping) return;
       seen = generation;
@@ -109,6 +133,7 @@ void ThreadPool::run_erased(int count, void (*call)(void*, int), void* task) {
   }
   s.wake.notify_all();
   s.execute(call, task, count);
+  spin_until([&] { return s.active.load(std::memory_order_acquire) == 0; });
   std::unique_lock<std::mutex> lock(s.mutex);
   // Every task has been taken once the caller's execute returns; wait for the workers still in it.
   s.finished.wait(lock, [&] { return s.active == 0; });
