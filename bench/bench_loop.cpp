@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "median.hpp"
 #include "tablegrasp/grasping/grasp_planner.hpp"
 #include "tablegrasp/pipeline/pipeline.hpp"
 #include "tablegrasp/sim/generator.hpp"
@@ -16,6 +17,8 @@
 
 namespace tablegrasp {
 namespace {
+
+using bench::median;
 
 struct LoopScene {
   sim::Scene scene;
@@ -34,11 +37,6 @@ const LoopScene& ten_object_scene() {
   }
   for (std::uint64_t noise = 1; noise <= 4; ++noise) s.frames.push_back(sim::render(s.scene, {}, noise).depth);
   return s;
-}
-
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-  return v[v.size() / 2];
 }
 
 void BM_Loop(benchmark::State& state) {

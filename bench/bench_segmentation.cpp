@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "median.hpp"
 #include "tablegrasp/core/math.hpp"
 #include "tablegrasp/io/pcd.hpp"
 #include "tablegrasp/pipeline/pipeline.hpp"
@@ -35,6 +36,8 @@
 
 namespace tablegrasp {
 namespace {
+
+using bench::median;
 
 struct BenchFrame {
   DepthImage depth;
@@ -120,10 +123,6 @@ void run_stages(benchmark::State& state, int threads) {
     cloud.push_back(t.cloud_ms), normals.push_back(t.normals_ms), plane.push_back(t.plane_ms),
         objects.push_back(t.objects_ms);
   }
-  const auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   state.counters["cloud_ms"] = median(cloud);
   state.counters["normals_ms"] = median(normals);
   state.counters["plane_ms"] = median(plane);
@@ -153,10 +152,6 @@ void BM_MugStages(benchmark::State& state) {
         plane.push_back(t.plane_ms), objects.push_back(t.objects_ms);
     found = r.objects.size();
   }
-  const auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   state.counters["cloud_ms"] = median(cloud);
   state.counters["normals_ms"] = median(normals);
   state.counters["pose_ms"] = median(pose);

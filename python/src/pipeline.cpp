@@ -171,7 +171,7 @@ void bind_pipeline(py::module_& m) {
            }),
            py::arg("params") = py::none(),
            "params: a nested dict with the keys of the YAML files' pipeline sections (normals, support_plane,\n"
-           "objects, max_up_angle_deg); missing keys keep the defaults; an unknown key or a bad value raises\n"
+           "objects, max_up_angle_deg, pipeline: {threads}); missing keys keep the defaults; an unknown key or a bad value raises\n"
            "InvalidArgument (a ValueError) naming it.")
       .def(
           "segment",
