@@ -171,8 +171,8 @@ void bind_pipeline(py::module_& m) {
            }),
            py::arg("params") = py::none(),
            "params: a nested dict with the keys of the YAML files' pipeline sections (normals, support_plane,\n"
-           "objects, max_up_angle_deg, pipeline: {threads}); missing keys keep the defaults; an unknown key or a bad value raises\n"
-           "InvalidArgument (a ValueError) naming it.")
+           "objects, max_up_angle_deg, pipeline: {threads}); missing keys keep the defaults; an unknown key or\n"
+           "a bad value raises InvalidArgument (a ValueError) naming it.")
       .def(
           "segment",
           [](const std::shared_ptr<PyPipeline>& self, const py::array& depth, const Camera& camera) {

@@ -43,14 +43,15 @@ inline Lanes half(const std::uint32_t* p) {
 }
 inline void store(std::uint32_t* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
 
-// Metres to clamped integer units; NaN becomes 0.
-inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes shift);
-
 constexpr float kUnitsPerM = 1e6f;             // integral sums count tangents in micrometres
 constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: x + shift - shift rounds |x| < 2^22 to an integer
+
+// Metres to integer units, clamped to [low, high]; NaN becomes 0.
 inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes shift) {
   t *= kUnitsPerM;
-  const SignedLanes finite = t == t, too_low = t<low, too_high = t> high;
+  const SignedLanes finite = t == t;
+  const SignedLanes too_low = t < low;
+  const SignedLanes too_high = t > high;
   SignedLanes bits = (SignedLanes)t & finite;
   bits = (bits & ~too_low) | ((SignedLanes)low & too_low);
   bits = (bits & ~too_high) | ((SignedLanes)high & too_high);
@@ -70,7 +71,7 @@ struct NormalEstimator::Frame {
   bool adaptive;
   float radius_scale;  // adaptive window: radius in grid cells = radius_scale / depth
   int fixed_r, max_r;
-  float max_units;  // a tangent's components are clamped to this many units: no window sum can overflow
+  float max_units;  // a tangent's components are clamped to this many units: no window sum overflows
 
   std::size_t pixel(int gu, int gv) const { return std::size_t(gv) * s * W + std::size_t(gu) * s; }
   // Clamped as a float: a depth of a few nanometres (a float image says anything) gives inf.
@@ -89,25 +90,33 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
   const bool adaptive = params_.depth_dependent_window && focal_px > 0.0;
   const int fixed_r = std::max(1, (params_.smoothing_radius_px + s / 2) / s);
   const int max_r = adaptive ? std::max(1, 100 / s) : fixed_r;
-  // A window holds (2 r)^2 tangents; wrapping sums stay exact while the true sum fits in int32.
-  const float max_units = std::min(4194304.0f, std::floor(2147483647.0f / float(4 * max_r * max_r)));
-  const Frame frame{cloud,
-                    up,
-                    cloud.viewpoint.cast<float>(),
-                    min_cos,
-                    normals.data(),
-                    facing.data(),
-                    W,
-                    H,
-                    s,
-                    (W + s - 1) / s,
-                    (H + s - 1) / s,
-                    float(params_.max_depth_change_factor),
-                    adaptive,
-                    float(params_.smoothing_radius_m * focal_px / s),
-                    fixed_r,
-                    max_r,
-                    max_units};
+  Frame frame{cloud,
+              up,
+              cloud.viewpoint.cast<float>(),
+              min_cos,
+              normals.data(),
+              facing.data(),
+              W,
+              H,
+              s,
+              (W + s - 1) / s,
+              (H + s - 1) / s,
+              float(params_.max_depth_change_factor),
+              adaptive,
+              float(params_.smoothing_radius_m * focal_px / s),
+              fixed_r,
+              max_r,
+              0.0f};
+  // A window holds (2 r)^2 tangents; wrapping sums stay exact while the true sum fits in int32. The
+  // clamp follows the largest radius this frame uses (its nearest point's), the same for every band.
+  int largest_r = fixed_r;
+  if (adaptive) {
+    float nearest = std::numeric_limits<float>::infinity();
+    for (int gv = 0; gv < frame.GH; ++gv)
+      for (int gu = 0; gu < frame.GW; ++gu) nearest = std::min(nearest, cloud.depth_m[frame.pixel(gu, gv)]);
+    largest_r = nearest < std::numeric_limits<float>::infinity() ? frame.radius(nearest) : 1;
+  }
+  frame.max_units = std::min(4194304.0f, std::floor(2147483647.0f / float(4 * largest_r * largest_r)));
   const int bands = pool ? pool->size() : 1;
   if (int(bands_.size()) < bands) bands_.resize(std::size_t(bands));
   const auto run_band = [&](int k) {
