@@ -87,9 +87,9 @@ struct ThreadPool::Shared {
   }
 };
 
-int ThreadPool::resolve(int threads) {
+int ThreadPool::resolve(int threads, std::string_view name) {
   if (threads < 0 || threads > kMaxThreads)
-    check::fail("threads", threads, "must be in [0, " + std::to_string(kMaxThreads) + "] (0: every core)");
+    check::fail(name, threads, "must be in [0, " + std::to_string(kMaxThreads) + "] (0: every core)");
   if (threads > 0) return threads;
   return int(std::clamp(std::thread::hardware_concurrency(), 1u, unsigned(kMaxThreads)));
 }

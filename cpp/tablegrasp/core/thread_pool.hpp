@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <exception>
 #include <memory>
+#include <string_view>
 #include <type_traits>
 
 namespace tablegrasp {
@@ -20,7 +21,8 @@ class ThreadPool {
   ThreadPool& operator=(ThreadPool&&) noexcept;
 
   static constexpr int kMaxThreads = 256;
-  static int resolve(int threads);  // 0 -> the cores this machine has, else `threads`
+  // 0 -> the cores this machine has, else `threads`; InvalidArgument naming `name` outside [0, kMaxThreads].
+  static int resolve(int threads, std::string_view name = "threads");
   int size() const { return size_; }
 
   // Calls task(k) once for every k in [0, count), spread over the threads (the caller takes part),
@@ -64,6 +66,16 @@ inline RowBand row_band(int rows, int bands, int k, int align = 1) {
   const int units = (rows + align - 1) / align;
   const auto start = [&](int b) { return std::min(rows, int((long long)(units)*b / bands) * align); };
   return RowBand{start(k), start(k + 1)};
+}
+
+// Calls task(k) for every k in [0, count): on the pool's threads when there is one, else in order.
+template <class Task>
+void run_tasks(ThreadPool* pool, int count, Task&& task) {
+  if (pool) {
+    pool->run(count, task);
+    return;
+  }
+  for (int k = 0; k < count; ++k) task(k);
 }
 
 // How many row bands a stage splits its rows into on `pool` (one without a pool).

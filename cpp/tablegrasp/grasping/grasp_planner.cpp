@@ -805,10 +805,7 @@ void GraspPlanner::plan_all(std::vector<ObjectGrasps>& out, ThreadPool* pool) {
   while (works_.size() < n) works_.push_back(std::make_unique<Work>());
   for (std::size_t i = 0; i < n; ++i) works_[i]->reserve(largest);
   const auto plan_one = [&](int i) { plan(i, out[std::size_t(i)], *works_[std::size_t(i)]); };
-  if (pool)
-    pool->run(int(n), plan_one);
-  else
-    for (int i = 0; i < int(n); ++i) plan_one(i);
+  run_tasks(pool, int(n), plan_one);
   timings_.planning_ms = clock.elapsed_ms();
 }
 

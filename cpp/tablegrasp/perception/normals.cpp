@@ -123,10 +123,7 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
     const RowBand rows = row_band(frame.GH, bands, k);
     compute_band(frame, rows.begin, rows.end, bands_[std::size_t(k)]);
   };
-  if (pool)
-    pool->run(bands, run_band);
-  else
-    run_band(0);
+  run_tasks(pool, bands, run_band);
 }
 
 // Grid rows [g0, g1). The band's integral image starts r rows above it (r: the largest window

@@ -162,10 +162,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const auto describe_one = [&](int k) {
     describe(cloud, plane, objects[std::size_t(k)], object_heights_[std::size_t(k)]);
   };
-  if (pool)
-    pool->run(int(kept), describe_one);
-  else
-    for (std::size_t k = 0; k < kept; ++k) describe_one(int(k));
+  run_tasks(pool, int(kept), describe_one);
 }
 
 // Fewer objects than the last frame: the ones beyond `kept` go to the spares, buffers and all.

@@ -26,9 +26,7 @@ void PipelineParams::validate() const {
   support_plane.validate();
   objects.validate();
   check::in_range("max_up_angle_deg", max_up_angle_deg, 1.0, 89.0);
-  if (threads < 0 || threads > ThreadPool::kMaxThreads)
-    check::fail("pipeline.threads", threads,
-                "must be in [0, " + std::to_string(ThreadPool::kMaxThreads) + "] (0: every core)");
+  ThreadPool::resolve(threads, "pipeline.threads");
 }
 
 namespace {
