@@ -179,9 +179,61 @@ TEST(Tracker, LifecycleConfirmCoastDrop) {
   tracker.update({}, std::nullopt, 0.1);
   tracker.update({}, std::nullopt, 0.1);
   EXPECT_EQ(tracker.update({}, std::nullopt, 0.1).size(), 0u);  // third miss: dropped
-  // A tentative track that is missed once is dropped.
-  tracker.update({d}, std::nullopt, 0.1);
+  // A tentative track that is missed once is dropped (elsewhere: not the remembered object).
+  const Detection elsewhere{Vec3d(1, 0.5, 0.7), Vec3d(0.1, 0.1, 0.1)};
+  EXPECT_EQ(tracker.update({elsewhere}, std::nullopt, 0.1)[0].status, TrackStatus::kTentative);
   EXPECT_EQ(tracker.update({}, std::nullopt, 0.1).size(), 0u);
+}
+
+// A static object hidden behind another for 30 frames while the robot moves (longer than it
+// coasts) keeps its identity when it is seen again where it stood, even in part at first; an
+// object of another size there, or one seen after the memory ran out, is a new one.
+TEST(Tracker, HiddenStaticObjectKeepsItsIdentity) {
+  TrackerParams p;
+  p.memory_frames = 100;
+  const Detection hidden{Vec3d(1.2, 0.1, 0.8), Vec3d(0.08, 0.06, 0.1), 0.4};
+  const Detection in_front{Vec3d(0.9, 0.1, 0.85), Vec3d(0.2, 0.05, 0.2)};
+  const Pose step = planar(0.005, 0.002, deg_to_rad(0.3));  // the robot's motion per frame
+  // Runs 5 frames seeing both, `frames_hidden` seeing only the front one, then one seeing `seen`
+  // (positions in the first frame's base); returns the id of the track `seen` updated.
+  const auto reappearing_id = [&](const TrackerParams& params, int frames_hidden, const Detection& seen,
+                                  int* hidden_id) {
+    Tracker tracker(params);
+    Pose T_world_base = Pose::Identity();
+    const auto in_base = [&](Detection d) {
+      d.position = T_world_base.inverse() * d.position;
+      d.yaw_rad -= std::atan2(T_world_base.linear()(1, 0), T_world_base.linear()(0, 0));
+      return d;
+    };
+    for (int k = 0; k < 5; ++k) tracker.update({in_base(hidden), in_base(in_front)}, std::nullopt, 0.1);
+    *hidden_id = tracker.tracks()[0].id;
+    for (int k = 0; k < frames_hidden; ++k) {
+      T_world_base = T_world_base * step;
+      tracker.update({in_base(in_front)}, step, 0.1);
+    }
+    T_world_base = T_world_base * step;
+    const auto& tracks = tracker.update({in_base(in_front), in_base(seen)}, step, 0.1);
+    for (const Track& t : tracks)
+      if (t.detection == 1) return t.id;
+    return -1;
+  };
+  int id = 0;
+  EXPECT_EQ(reappearing_id(p, 30, hidden, &id), id);
+  Detection half = hidden;  // its left half is still hidden
+  half.extent_m.x() = 0.04;
+  half.position += Vec3d(0.02 * std::cos(0.4), 0.02 * std::sin(0.4), 0);
+  EXPECT_EQ(reappearing_id(p, 30, half, &id), id);
+  Detection larger = hidden;
+  larger.extent_m = Vec3d(0.25, 0.2, 0.1);
+  EXPECT_NE(reappearing_id(p, 30, larger, &id), id);
+  Detection beside = hidden;
+  beside.position.y() += 0.15;
+  EXPECT_NE(reappearing_id(p, 30, beside, &id), id);
+  EXPECT_NE(reappearing_id(p, 120, hidden, &id), id);  // remembered for 100 frames only
+  p.memory_frames = 0;
+  EXPECT_NE(reappearing_id(p, 30, hidden, &id), id);
+  p.memory_frames = -1;
+  EXPECT_THROW(Tracker{p}, InvalidArgument);
 }
 
 // A camera 1 m up looking along the base's +x, 640 x 480.

@@ -37,6 +37,10 @@ void TrackerParams::visit(ParamVisitor& v) {
           "misses after which a tentative track is dropped (more than this)");
   v.field("max_misses", max_misses, "frames in view a confirmed track coasts without detections before it is dropped");
   v.field("max_unseen_frames", max_unseen_frames, "frames out of the camera's view a track is kept");
+  v.field("memory_frames", memory_frames,
+          "frames a confirmed track is remembered where it stood after it was dropped (0: never)");
+  v.field("memory_distance_m", memory_distance_m,
+          "a new detection within this distance of a remembered track's footprint takes its identity");
   v.field("frame_period_s", frame_period_s, "time step when frames carry no time");
 }
 
@@ -59,6 +63,8 @@ void TrackerParams::validate() const {
   if (max_tentative_misses < 0) check::fail("tracker.max_tentative_misses", max_tentative_misses, "must be >= 0");
   if (max_misses < 0) check::fail("tracker.max_misses", max_misses, "must be >= 0");
   if (max_unseen_frames < 0) check::fail("tracker.max_unseen_frames", max_unseen_frames, "must be >= 0");
+  if (memory_frames < 0) check::fail("tracker.memory_frames", memory_frames, "must be >= 0");
+  check::in_range("tracker.memory_distance_m", memory_distance_m, 0.0, 1.0);
   check::positive("tracker.frame_period_s", frame_period_s);
 }
 
@@ -76,10 +82,14 @@ const char* track_status_name(TrackStatus status) {
   return "?";
 }
 
-Tracker::Tracker(const TrackerParams& params) : params_(params) { params_.validate(); }
+Tracker::Tracker(const TrackerParams& params) : params_(params) {
+  params_.validate();
+  memory_.reserve(kMaxRemembered);
+}
 
 void Tracker::reset() {
   tracks_.clear();
+  memory_.clear();
   next_id_ = 1;
 }
 
@@ -99,10 +109,16 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
     x = F * x;
     t.position = x.head<3>();
     t.velocity = x.tail<3>();
-    t.covariance = F * t.covariance * F.transpose() + Q;
+    // A track that went undetected is taken to stand still (objects on tables stop; its velocity
+    // decays): its uncertainty grows with the odometry's only, else after a long hiding it would
+    // take any neighbour's detection.
+    t.covariance = F * t.covariance * F.transpose();
+    if (t.misses + t.unseen == 0) t.covariance += Q;
     t.detection = -1;
     ++t.age;
   }
+  for (Track& m : memory_) ++m.unseen;
+  std::erase_if(memory_, [&](const Track& m) { return m.unseen > params_.memory_frames; });
   if (!T_prev_curr) return;
   // The robot moved by T_prev_curr: a point p_prev of the old base frame is T_curr_prev p_prev.
   move_tracks(Pose(T_prev_curr->inverse()));
@@ -115,18 +131,20 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
   }
 }
 
-// Every track into a new base frame: a point p of the old one is T_new_old p there.
+// Every track, the remembered ones too, into a new base frame: a point p of the old one is
+// T_new_old p there.
 void Tracker::move_tracks(const Pose& T_new_old) {
   const Mat3d R = T_new_old.linear();
   Mat6 J = Mat6::Zero();
   J.block<3, 3>(0, 0) = J.block<3, 3>(3, 3) = R;
   const double turn = std::atan2(R(1, 0), R(0, 0));
-  for (Track& t : tracks_) {
-    t.position = T_new_old * t.position;
-    t.velocity = R * t.velocity;
-    t.yaw_rad += turn;
-    t.covariance = J * t.covariance * J.transpose();
-  }
+  for (std::vector<Track>* tracks : {&tracks_, &memory_})
+    for (Track& t : *tracks) {
+      t.position = T_new_old * t.position;
+      t.velocity = R * t.velocity;
+      t.yaw_rad += turn;
+      t.covariance = J * t.covariance * J.transpose();
+    }
 }
 
 namespace {
@@ -169,8 +187,9 @@ bool wholly_in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d
   return true;
 }
 
-// Whether a detection is a piece of a track's object: its centre within the track's width and its
-// footprint overlapping the track's along the track's major axis (a pen split in two halves).
+// Whether a detection is a piece of a track's object: its centre within the track's width and
+// height, and its footprint overlapping the track's along the track's major axis (a pen split in
+// two halves).
 bool piece_of(const Track& t, const Detection& d) {
   const Vec2d offset = (d.position - t.position).head<2>();
   const double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
@@ -178,7 +197,8 @@ bool piece_of(const Track& t, const Detection& d) {
   const double turn = d.yaw_rad - t.yaw_rad;
   const double half_length =
       0.5 * (std::abs(std::cos(turn)) * d.extent_m.x() + std::abs(std::sin(turn)) * d.extent_m.y());
-  return std::abs(across) <= t.extent_m.y() / 2 && std::abs(along) <= t.extent_m.x() / 2 + half_length;
+  return std::abs(across) <= t.extent_m.y() / 2 && std::abs(along) <= t.extent_m.x() / 2 + half_length &&
+         std::abs(d.position.z() - t.position.z()) <= t.extent_m.z() / 2;  // not what stands on it
 }
 
 // The major axis is a line: the heading difference folded into [-pi/2, pi/2).
@@ -261,10 +281,17 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   predict(T_prev_curr, dt_s);
   const Pose T_camera_base = view ? Pose(view->T_base_camera->inverse()) : Pose::Identity();
   mark_cut_detections(detections, view, T_camera_base);
-  association_costs(detections);
+  // The remembered tracks take part in the association, as rows after the live ones: a detection
+  // where one stood is that object again, not a neighbour's track grown loose while hidden.
+  const std::size_t live = tracks_.size();
+  detail::reserve_with_headroom(tracks_, live + memory_.size());
+  tracks_.insert(tracks_.end(), memory_.begin(), memory_.end());
+  memory_.clear();
+  association_costs(detections, live);
   const std::vector<int>& match = assignment_.solve(cost_, int(tracks_.size()), int(detections.size()), kForbiddenCost);
   if (params_.correct_odometry) correct_odometry(detections, match, dt_s);
-  correct_tracks(detections, match, view, T_camera_base);
+  correct_tracks(detections, match, view, T_camera_base, live);
+  return_to_memory(match, live);
   drop_lost_tracks();
   start_tracks(detections);
   return tracks_;
@@ -296,8 +323,9 @@ void Tracker::mark_cut_detections(const std::vector<Detection>& detections, cons
 }
 
 // Cost of every (track, detection) pair: squared Mahalanobis distance plus extent difference plus
-// the frames the track went unseen; gated pairs are forbidden.
-void Tracker::association_costs(const std::vector<Detection>& detections) {
+// the frames the track went unseen; gated pairs are forbidden. Rows from `live` on are remembered
+// tracks (see remembered_cost).
+void Tracker::association_costs(const std::vector<Detection>& detections, std::size_t live) {
   const int n = int(tracks_.size()), m = int(detections.size());
   // Room for the next frame too: its tracks will be about as many as this frame's detections.
   const std::size_t side = std::size_t(std::max(n, m));
@@ -307,6 +335,10 @@ void Tracker::association_costs(const std::vector<Detection>& detections) {
     const Track& t = tracks_[a];
     for (int b = 0; b < m; ++b) {
       const Detection& d = detections[b];
+      if (std::size_t(a) >= live) {
+        cost_[std::size_t(a) * m + b] = remembered_cost(t, d);
+        continue;
+      }
       const Vec3d y = d.position - t.position;
       const double max_distance = params_.max_association_distance_m + cut_slack(t, detection_cut_[b]);
       if (y.squaredNorm() > max_distance * max_distance) continue;
@@ -322,12 +354,13 @@ void Tracker::association_costs(const std::vector<Detection>& detections) {
 // The Kalman update of the matched tracks; the unmatched ones coast (a miss when they were in
 // view and not last seen cut, else unseen).
 void Tracker::correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match,
-                             const Camera* view, const Pose& T_camera_base) {
+                             const Camera* view, const Pose& T_camera_base, std::size_t live) {
   detail::reserve_with_headroom(detection_used_, detections.size());
   detection_used_.assign(detections.size(), 0);
   for (int a = 0; a < int(tracks_.size()); ++a) {
     Track& t = tracks_[a];
     const int b = match[a];
+    if (std::size_t(a) >= live && b < 0) continue;  // still remembered
     if (b < 0) {
       if (view && (t.last_seen_cut || !wholly_in_view(*view, T_camera_base, t.position, t.extent_m, t.yaw_rad)))
         ++t.unseen;
@@ -340,17 +373,21 @@ void Tracker::correct_tracks(const std::vector<Detection>& detections, const std
     t.unseen = 0;
     detection_used_[b] = 1;
     const Detection& d = detections[b];
-    // H = [I 0]: P H^T is P's first three columns, H P its first three rows.
     const bool cut = t.last_seen_cut = detection_cut_[b];
-    const Eigen::Matrix<double, 6, 3> K =
-        t.covariance.block<6, 3>(0, 0) * innovation_covariance(params_, t, d, cut).inverse();
-    Eigen::Matrix<double, 6, 1> x;
-    x << t.position, t.velocity;
-    x += K * (d.position - t.position);
-    t.position = x.head<3>();
-    t.velocity = x.tail<3>();
-    t.covariance -= (K * t.covariance.block<3, 6>(0, 0)).eval();
-    t.covariance = 0.5 * (t.covariance + t.covariance.transpose()).eval();
+    if (std::size_t(a) >= live) {
+      restart_at(t, d);  // back where it stood: the detection tells where, as for a new track
+    } else {
+      // H = [I 0]: P H^T is P's first three columns, H P its first three rows.
+      const Eigen::Matrix<double, 6, 3> K =
+          t.covariance.block<6, 3>(0, 0) * innovation_covariance(params_, t, d, cut).inverse();
+      Eigen::Matrix<double, 6, 1> x;
+      x << t.position, t.velocity;
+      x += K * (d.position - t.position);
+      t.position = x.head<3>();
+      t.velocity = x.tail<3>();
+      t.covariance -= (K * t.covariance.block<3, 6>(0, 0)).eval();
+      t.covariance = 0.5 * (t.covariance + t.covariance.transpose()).eval();
+    }
     if (!cut) {  // a cut detection's box is the visible part's
       t.extent_m = (1 - params_.extent_smoothing) * t.extent_m + params_.extent_smoothing * d.extent_m;
       t.yaw_rad += params_.extent_smoothing * axis_difference(d.yaw_rad, t.yaw_rad);
@@ -363,11 +400,66 @@ void Tracker::correct_tracks(const std::vector<Detection>& detections, const std
   }
 }
 
+// The remembered tracks (rows from `live` on) that no detection took go back to the memory.
+void Tracker::return_to_memory(const std::vector<int>& match, std::size_t live) {
+  std::size_t kept = live;
+  for (std::size_t a = live; a < tracks_.size(); ++a) {
+    if (match[a] < 0)
+      memory_.push_back(tracks_[a]);
+    else
+      tracks_[kept++] = tracks_[a];
+  }
+  tracks_.resize(kept);
+}
+
+// Drops the tracks that went too long without detections; the confirmed ones are remembered where
+// they stood (a static object hidden behind another one for a while is still there).
 void Tracker::drop_lost_tracks() {
   std::erase_if(tracks_, [&](const Track& t) {
     if (t.status == TrackStatus::kTentative) return t.misses + t.unseen > params_.max_tentative_misses;
-    return t.misses > params_.max_misses || t.unseen > params_.max_unseen_frames;
+    if (t.misses <= params_.max_misses && t.unseen <= params_.max_unseen_frames) return false;
+    if (params_.memory_frames > 0) {  // a confirmed track: an object
+      if (memory_.size() >= kMaxRemembered)
+        memory_.erase(std::max_element(memory_.begin(), memory_.end(),
+                                       [](const Track& a, const Track& b) { return a.unseen < b.unseen; }));
+      Track& m = memory_.emplace_back(t);
+      m.unseen = 0;
+      m.velocity.setZero();
+    }
+    return true;
   });
+}
+
+// The association cost of a remembered track and a detection: allowed when the detection's centre
+// is within the track's footprint (widened by memory_distance_m) and half its height of where it
+// stood, and the detection is no larger than it (a part of it may still be hidden); then the cost
+// of a track lost for long plus the extent difference plus the squared offset in units of
+// memory_distance_m.
+double Tracker::remembered_cost(const Track& m, const Detection& d) const {
+  const double margin = params_.memory_distance_m;
+  const Vec3d offset = d.position - m.position;
+  const double c = std::cos(m.yaw_rad), s = std::sin(m.yaw_rad);
+  const double along = c * offset.x() + s * offset.y(), across = -s * offset.x() + c * offset.y();
+  if (std::abs(along) > m.extent_m.x() / 2 + margin || std::abs(across) > m.extent_m.y() / 2 + margin ||
+      std::abs(offset.z()) > std::max(margin, m.extent_m.z() / 2))
+    return kForbiddenCost;
+  if (d.extent_m.head<2>().maxCoeff() > m.extent_m.head<2>().maxCoeff() + 2 * margin ||
+      d.extent_m.z() > m.extent_m.z() + margin)
+    return kForbiddenCost;
+  return params_.lost_frame_cost * kMaxLostFramesCost +
+         params_.extent_weight * (d.extent_m - m.extent_m).cwiseAbs().sum() / kExtentCostUnit_m +
+         offset.squaredNorm() / std::max(margin * margin, 1e-6);
+}
+
+// A track's state from a detection alone: at its position, standing still, as uncertain as it.
+void Tracker::restart_at(Track& t, const Detection& d) const {
+  t.position = d.position;
+  t.velocity.setZero();
+  const double sigma = measurement_sigma(params_, d);
+  t.covariance.setZero();
+  t.covariance.block<3, 3>(0, 0) = Mat3d::Identity() * sigma * sigma;
+  t.covariance.block<3, 3>(3, 3) =
+      Mat3d::Identity() * params_.initial_speed_sigma_m_per_s * params_.initial_speed_sigma_m_per_s;
 }
 
 // A new track per unmatched detection, unless it is a piece of an object a confirmed track follows.
@@ -383,15 +475,10 @@ void Tracker::start_tracks(const std::vector<Detection>& detections) {
     if (std::any_of(tracks_.begin(), tracks_.end(), split_off)) continue;
     Track t;
     t.id = next_id_++;
-    t.position = d.position;
+    restart_at(t, d);
     t.extent_m = d.extent_m;
     t.yaw_rad = d.yaw_rad;
     t.last_seen_cut = detection_cut_[b];
-    const double sigma = measurement_sigma(params_, d);
-    t.covariance.setZero();
-    t.covariance.block<3, 3>(0, 0) = Mat3d::Identity() * sigma * sigma;
-    t.covariance.block<3, 3>(3, 3) =
-        Mat3d::Identity() * params_.initial_speed_sigma_m_per_s * params_.initial_speed_sigma_m_per_s;
     t.detection = int(b);
     t.hits = 1;
     if (params_.confirm_hits <= 1) t.status = TrackStatus::kConfirmed;

@@ -34,6 +34,8 @@ struct TrackerParams {
   int max_tentative_misses = 0;                 // a tentative track is dropped after more misses than this
   int max_misses = 10;                          // a confirmed track coasts up to this many missed frames in view
   int max_unseen_frames = 600;                  // ...and up to this many out of the camera's view
+  int memory_frames = 600;                      // a dropped confirmed track is remembered this long (0: never)
+  double memory_distance_m = 0.05;              // ...and a new detection this near its footprint takes its identity
   double frame_period_s = 0.1;                  // time step when the frames carry no time
 
   void visit(ParamVisitor& v);
@@ -88,6 +90,10 @@ class Tracker {
                                    double dt_s, const Camera* view = nullptr);
 
   const std::vector<Track>& tracks() const { return tracks_; }
+  // Confirmed tracks dropped for want of detections (an object hidden behind another for longer
+  // than max_misses), where they stood, in the current base frame; `unseen` counts the frames
+  // since they were dropped. A new detection at such a spot takes the remembered identity.
+  const std::vector<Track>& remembered() const { return memory_; }
   void reset();
 
  private:
@@ -96,16 +102,21 @@ class Tracker {
                            double dt_s) const;
   void predict(const std::optional<Pose>& T_prev_curr, double dt);
   void mark_cut_detections(const std::vector<Detection>& detections, const Camera* view, const Pose& T_camera_base);
-  void association_costs(const std::vector<Detection>& detections);
+  void association_costs(const std::vector<Detection>& detections, std::size_t live);
   void correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match, const Camera* view,
-                      const Pose& T_camera_base);
+                      const Pose& T_camera_base, std::size_t live);
+  void return_to_memory(const std::vector<int>& match, std::size_t live);
   void drop_lost_tracks();
   void start_tracks(const std::vector<Detection>& detections);
+  double remembered_cost(const Track& m, const Detection& d) const;
+  void restart_at(Track& t, const Detection& d) const;
   void move_tracks(const Pose& T_new_old);
   void correct_odometry(const std::vector<Detection>& detections, const std::vector<int>& match, double dt);
 
   TrackerParams params_;
   std::vector<Track> tracks_;
+  static constexpr std::size_t kMaxRemembered = 64;  // the oldest are forgotten first
+  std::vector<Track> memory_;                        // see remembered()
   int next_id_ = 1;
   std::vector<double> cost_;  // reused per frame
   AssignmentSolver assignment_;
