@@ -48,9 +48,10 @@ void write_scene(const std::string& base, const sim::Scene& scene, const sim::Re
 }
 
 // A tracking sequence: frame_NNN_* files and sequence.json listing them with their odometry.
-void write_sequence(const SynthOptions& options, const AppParams& params, const std::filesystem::path& dir) {
+void write_sequence(const SynthOptions& options, sim::Family family, const AppParams& params,
+                    const std::filesystem::path& dir) {
   std::vector<sim::SequenceFrame> frames =
-      sim::generate_sequence(options.seed, params.synth.scene, params.synth.sequence);
+      sim::generate_sequence(options.seed, params.synth.scene, params.synth.sequence, family);
   std::vector<io::SequenceEntry> entries;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     sim::SequenceFrame& f = frames[k];
@@ -109,7 +110,7 @@ void run_synth(const SynthOptions& options) {
       if (ec) throw IoError(dir.string() + ": cannot create directory (" + ec.message() + ")");
       SynthOptions one = options;
       one.seed = options.seed * 1000003 + std::uint64_t(options.first + k);
-      write_sequence(one, params, dir);
+      write_sequence(one, family, params, dir);
     }
     return;
   }
@@ -152,7 +153,8 @@ std::function<int()> add_synth_command(CLI::App& app) {
                     "also write NAME_truth.png: depth in false colour with the true labels");
   command->add_flag(
       "--sequence", options->sequence,
-      "write --count tracking sequences (folders sequence_NNN with sequence.json; see the sequence parameters)");
+      "write --count tracking sequences at tables of --family (folders sequence_NNN with sequence.json; see the "
+      "sequence parameters)");
   add_param_options(*command, options->params);
   return [command, options] {
     if (!command->parsed()) return -1;
