@@ -19,7 +19,7 @@ endif()
 # ---- tablegrasp_msgs: C++ headers (gencpp) and Python modules (genpy), without catkin ----------
 set(msg_dir ${CMAKE_CURRENT_SOURCE_DIR}/tablegrasp_msgs/msg)
 set(srv_dir ${CMAKE_CURRENT_SOURCE_DIR}/tablegrasp_msgs/srv)
-set(msg_names Table Object ObjectArray Track TrackArray NamedPose Grasp ObjectGrasps GraspArray)
+set(msg_names Table Object RejectedStructure ObjectArray Track TrackArray NamedPose Grasp ObjectGrasps GraspArray)
 set(srv_names PlanGrasps)
 set(gen_include ${CMAKE_CURRENT_BINARY_DIR}/include)
 set(gen_python ${CMAKE_CURRENT_BINARY_DIR}/python)

@@ -157,6 +157,12 @@ void FrameProcessor::fill_objects(const SegmentationResult& r) {
     m.height_m = float(o.height_m);
     m.num_points = int(o.pixels.size());
   }
+  objects_.rejected.resize(r.rejected.size());
+  for (std::size_t i = 0; i < r.rejected.size(); ++i) {
+    objects_.rejected[i].reason = r.rejected[i].reason;
+    objects_.rejected[i].num_points = r.rejected[i].num_points;
+    point_to_msg(r.rejected[i].centroid, objects_.rejected[i].centroid);
+  }
 }
 
 void FrameProcessor::fill_tracks(const SegmentationResult& r, const std::vector<tracking::Track>& tracks) {

@@ -72,6 +72,10 @@ def check_segmentation(table, objects, expected):
         assert close(xyz(o.size), e["extent_m"])
         assert close(xyz(o.pose.position), e["box"]["position"])
         assert math.isclose(o.height_m, e["height_m"], abs_tol=1e-5)  # float32 in the message
+    assert [(r.reason, r.num_points) for r in objects.rejected] == [
+        (e["reason"], e["num_points"]) for e in expected["rejected"]]
+    for r, e in zip(objects.rejected, expected["rejected"]):
+        assert close(xyz(r.centroid), e["centroid"])
 
 
 def test_replayed_sequence_equals_cli(roscore, sequence, tmp_path):
@@ -105,6 +109,26 @@ def test_replayed_sequence_equals_cli(roscore, sequence, tmp_path):
             assert close(xyz(t.velocity), e["velocity"])
         by_object = {t.object: t.id for t in trks.tracks if t.object >= 0}
         assert [o.track_id for o in objs.objects] == [by_object.get(o.id, -1) for o in objs.objects]
+
+
+def test_walls_are_published_as_rejected(roscore, tmp_path):
+    """A desk against a wall: the wall is no object; the node publishes it in `rejected`, with the
+    CLI's reason, points and centroid."""
+    out = tmp_path / "wall"
+    cli("synth", "--sequence", "--family", "against_wall", "--count", 1, "--seed", 3, "--out", out,
+        "--set", "synth.sequence.frames=6", "--set", "synth.sequence.blank_frame=false")
+    folder, bag = out / "sequence_000", out / "wall.bag"
+    cli("to-bag", "--dir", folder, "--out", bag)
+    frames = good_frames(folder)
+    messages, log, alive = run_node(tmp_path, bag, len(frames))
+    assert alive, log
+    tables, objects = messages["/tablegrasp/table"], messages["/tablegrasp/objects"]
+    assert len(objects) == len(frames), log
+    for (k, entry), table, objs in zip(frames, tables, objects):
+        segment = tmp_path / f"segment_{k:03d}.json"
+        cli("segment", "--depth", folder / entry["depth"], "--camera", folder / entry["camera"], "--json", segment)
+        check_segmentation(table, objs, json.loads(segment.read_text()))
+    assert any(objs.rejected for objs in objects)
 
 
 def test_organized_cloud_input(roscore, sequence, tmp_path):
