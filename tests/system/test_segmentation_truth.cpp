@@ -13,6 +13,7 @@
 #include "tablegrasp/io/camera_file.hpp"
 #include "tablegrasp/io/png.hpp"
 #include "tablegrasp/pipeline/pipeline.hpp"
+#include "tablegrasp/sim/sequence.hpp"
 
 namespace tablegrasp {
 namespace {
@@ -234,6 +235,27 @@ TEST(Pipeline, GeneratedStacksAreSeparated) {
   EXPECT_GE(recall, 0.85);
   EXPECT_GE(double(with.found_objects) / with.predicted_objects, 0.97);
   EXPECT_LE(double(without.found_objects) / without.true_objects, recall - 0.15);
+}
+
+// Two objects of one height far apart are not the pieces of one object hidden by what stands
+// between them in the image (here a cylinder on a flat box in front of a box of the flat box's
+// height, 0.45 m behind it, seen from a generated sequence's viewpoints).
+TEST(Pipeline, ObjectsOfOneHeightFarApartStaySeparate) {
+  const std::uint64_t seed = 2026 * 1000003ull + 8;  // `synth --sequence --family stacked --seed 2026`, the 9th
+  const std::vector<sim::SequenceFrame> frames =
+      sim::generate_sequence(seed, sim::SceneParams{}, sim::SequenceParams{}, sim::Family::kStacked);
+  eval::SegmentationScore total;
+  for (const int k : {10, 12, 14}) {
+    test::RenderedScene f{frames[std::size_t(k)].scene, {}};
+    f.rendering = sim::render(f.scene, sim::SensorParams{}, seed * 7919 + std::uint64_t(k));
+    const auto [truth, valid] = truth_and_valid(f);
+    Pipeline pipeline;
+    const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
+    total += eval::score_segmentation(truth, r.labels, valid);
+    for (const auto& o : r.objects) EXPECT_LT(o.extent_m.head<2>().maxCoeff(), 0.3) << "frame " << k;
+  }
+  ASSERT_GE(total.true_objects, 12);
+  EXPECT_GE(double(total.found_objects) / total.true_objects, 0.9);
 }
 
 // A desk against a wall, some with a cupboard beside it (family "against_wall"): neither is an

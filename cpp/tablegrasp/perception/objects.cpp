@@ -453,6 +453,15 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
     f.valid = true;
     return f;
   };
+  // A cluster's extent on the ground plane along `direction`, from `origin`.
+  const auto interval = [&](std::size_t c, const Vec2d& origin, const Vec2d& direction) {
+    double lo = 1e300, hi = -1e300;
+    for (int i : clusters_[c]) {
+      const double t = (cloud.points[std::size_t(i)].head<2>().cast<double>() - origin).dot(direction);
+      lo = std::min(lo, t), hi = std::max(hi, t);
+    }
+    return std::pair{lo, hi};
+  };
   // Two flat-topped pieces with the same cross-section across the line joining them.
   const auto one_cross_section = [&](std::size_t a, std::size_t b) {
     const Piece &pa = describe_piece(a), &pb = describe_piece(b);
@@ -460,17 +469,22 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
     const Vec2d along = pb.centre - pa.centre;
     if (along.norm() < 1e-6) return false;
     const Vec2d across = Vec2d(-along.y(), along.x()).normalized();
-    const auto interval = [&](std::size_t c, const Vec2d& origin) {
-      double lo = 1e300, hi = -1e300;
-      for (int i : clusters_[c]) {
-        const double t = (cloud.points[std::size_t(i)].head<2>().cast<double>() - origin).dot(across);
-        lo = std::min(lo, t), hi = std::max(hi, t);
-      }
-      return std::pair{lo, hi};
-    };
-    const auto [lo_a, hi_a] = interval(a, pa.centre);
-    const auto [lo_b, hi_b] = interval(b, pa.centre);
+    const auto [lo_a, hi_a] = interval(a, pa.centre, across);
+    const auto [lo_b, hi_b] = interval(b, pa.centre, across);
     return std::abs(lo_a - lo_b) <= kCrossSection_m && std::abs(hi_a - hi_b) <= kCrossSection_m;
+  };
+  // Whether what `u` can hide spans the gap between pieces `a` and `b` along the line joining them:
+  // at most twice its own length there (the hidden part lies farther from the camera than it)
+  // and 2 cm. Two objects of one height far apart are not pieces of one, whatever stands between.
+  const auto hides_the_gap = [&](std::size_t u, std::size_t a, std::size_t b) {
+    constexpr double kGapSlack_m = 0.02;
+    const Piece &pa = describe_piece(a), &pb = describe_piece(b);
+    const Vec2d along = pb.centre - pa.centre;
+    if (along.norm() < 1e-6) return true;
+    const Vec2d direction = along.normalized();
+    const auto [lo_u, hi_u] = interval(u, pa.centre, direction);
+    const double gap = interval(b, pa.centre, direction).first - interval(a, pa.centre, direction).second;
+    return gap <= 2 * (hi_u - lo_u) + kGapSlack_m;
   };
   if (cluster_of_.size() != std::size_t(W) * H) cluster_of_.assign(std::size_t(W) * H, -1);
   for (std::size_t c = 0; c < num_clusters; ++c)
@@ -510,6 +524,7 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
         if (std::abs(rim_tops_[a] - rim_tops_[b]) > kSameTop_m) continue;
         const bool rests = held && std::abs(rim_tops_[a] - bases_[u]) <= kRestTolerance_m;
         if (!rests && !one_cross_section(a, b)) continue;
+        if (!hides_the_gap(u, a, b)) continue;
         for (int i : clusters_[b]) cluster_of_[std::size_t(i)] = int(a);
         absorb(a, b);
         pieces_[a].valid = false;
