@@ -83,7 +83,9 @@ class Tracker {
   // that moved), which removes the odometry's per-frame error from every track.
   // A detection cut by the image border measures its track loosely (its box is the visible part).
   // A detection inside the footprint of a track another detection updated is a piece of that
-  // object (the segmentation split it) and starts no track. Throws InvalidArgument for a non-rigid
+  // object (the segmentation split it) and starts no track. A confirmed track dropped for want of
+  // detections is remembered where it stood (see remembered()): a later detection there, no
+  // larger than it, takes it back with its identity. Throws InvalidArgument for a non-rigid
   // or non-finite odometry, a negative dt (time going backwards) or a non-finite detection. Zero
   // detections are fine: the tracks coast.
   const std::vector<Track>& update(const std::vector<Detection>& detections, const std::optional<Pose>& T_prev_curr,
