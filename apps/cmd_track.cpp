@@ -29,10 +29,6 @@ struct TrackOptions {
   std::string dir, out_dir;
 };
 
-// A true object counts when this many of its pixels have depth; with fewer (at the image border,
-// hidden behind another) it is neither required nor a false positive when tracked.
-constexpr int kMinTruthPixels = 100;
-
 void run_track(const TrackOptions& options) {
   AppParams params;
   if (resolve_params(options.params, params)) return;
@@ -78,23 +74,15 @@ void run_track(const TrackOptions& options) {
     if (e.truth.empty()) continue;
     ++with_truth;
     if (e.moved_label >= 0) moved.insert(e.moved_label);
-    // The true objects in view (enough valid pixels), at their box centres.
-    const sim::Scene truth = io::read_truth_json(e.truth);
-    std::map<int, Vec3d> truth_positions, reported;
-    std::vector<Vec3d> barely_in_view;
-    for (const auto& o : truth.objects) {
-      const Vec3d centre = o.pose * Vec3d(0, 0, o.dimensions_m.z() / 2);
-      if (o.num_valid_pixels >= kMinTruthPixels)
-        truth_positions[o.label] = centre;
-      else if (o.num_valid_pixels > 0)
-        barely_in_view.push_back(centre);
-    }
+    const eval::MotTruth truth = eval::mot_truth_of(io::read_truth_json(e.truth));
+    const std::map<int, Vec3d>& truth_positions = truth.positions;
+    std::map<int, Vec3d> reported;
     for (const auto& t : tracks)
       if (t.status == tracking::TrackStatus::kConfirmed) reported[t.id] = t.position;
     std::map<int, std::pair<int, int>> before;  // truth label -> (switches, last track)
     for (const auto& [label, p] : truth_positions)
       before[label] = {mot.id_switches_of(label), mot.last_track_of(label)};
-    mot.add_frame(truth_positions, reported, barely_in_view);
+    mot.add_frame(truth_positions, reported, truth.dont_care);
     for (const auto& [label, b] : before)
       if (mot.id_switches_of(label) > b.first)
         std::cout << "frame " << k << ": identity switch of object " << label << ", track " << b.second << " -> "

@@ -41,23 +41,18 @@ TEST(MotScore, CountsMissesFalsePositivesAndSwitches) {
 // Segmentation and tracking on short generated sequences (the robot drives and turns, odometry
 // drifts, a box hides one object for 30 frames, one object is moved, one frame is blank): objects
 // that stand still keep their ids.
-struct SequenceFigures {
-  eval::MotScore total;
-  int static_switches = 0;
-  int hidden_frames = 0;  // frames in which a box hides an object
-};
-
-SequenceFigures track_generated_sequences(const TrackerParams& tracker_params) {
+TEST(Tracker, GeneratedSequencesEndToEnd) {
   sim::SceneParams scene;
   scene.image_width_px = 320;
   scene.image_height_px = 240;
   sim::SequenceParams sequence;
   sequence.frames = 40;
-  SequenceFigures figures;
+  eval::MotScore total;
+  int static_switches = 0, hidden_frames = 0;
   for (std::uint64_t seed : {11, 12, 13}) {
     std::vector<sim::SequenceFrame> frames = sim::generate_sequence(seed, scene, sequence);
     Pipeline pipeline;
-    Tracker tracker(tracker_params);
+    Tracker tracker;
     eval::MotAccumulator mot(0.1);
     std::set<int> moved;
     for (std::size_t k = 0; k < frames.size(); ++k) {
@@ -71,36 +66,22 @@ SequenceFigures track_generated_sequences(const TrackerParams& tracker_params) {
       const auto& tracks = tracker.update(detections, k ? std::optional<Pose>(f.odometry_T_prev_curr) : std::nullopt,
                                           sequence.frame_period_s, &f.scene.camera);
       if (f.moved_label >= 0) moved.insert(f.moved_label);
-      if (f.hidden_label >= 0) ++figures.hidden_frames;
-      // As `tablegrasp track` scores: objects with 1-99 valid pixels are "don't care".
-      std::map<int, Vec3d> truth, reported;
-      std::vector<Vec3d> barely_in_view;
-      for (const auto& o : f.scene.objects) {
-        const Vec3d centre = o.pose * Vec3d(0, 0, o.dimensions_m.z() / 2);
-        if (f.blank || o.num_valid_pixels == 0) continue;
-        if (o.num_valid_pixels >= 100)
-          truth[o.label] = centre;
-        else
-          barely_in_view.push_back(centre);
-      }
+      hidden_frames += f.hidden_label >= 0;
+      const eval::MotTruth truth = f.blank ? eval::MotTruth{} : eval::mot_truth_of(f.scene);  // as `track` scores
+      std::map<int, Vec3d> reported;
       for (const auto& t : tracks)
         if (t.status == TrackStatus::kConfirmed) reported[t.id] = t.position;
-      mot.add_frame(truth, reported, barely_in_view);
+      mot.add_frame(truth.positions, reported, truth.dont_care);
     }
-    figures.total += mot.score();
+    total += mot.score();
     for (int label = 0; label < 40; ++label)
-      if (!moved.count(label)) figures.static_switches += mot.id_switches_of(label);
+      if (!moved.count(label)) static_switches += mot.id_switches_of(label);
   }
-  return figures;
-}
-
-TEST(Tracker, GeneratedSequencesEndToEnd) {
-  const SequenceFigures figures = track_generated_sequences(TrackerParams{});
-  ASSERT_GT(figures.total.truth_count, 200);
-  EXPECT_GE(figures.hidden_frames, 60);  // at least two of the three sequences hide an object
-  EXPECT_GE(figures.total.mota(), 0.85);
-  EXPECT_EQ(figures.static_switches, 0);
-  EXPECT_LT(figures.total.motp_m(), 0.015);
+  ASSERT_GT(total.truth_count, 200);
+  EXPECT_GE(hidden_frames, 60);  // at least two of the three sequences hide an object
+  EXPECT_GE(total.mota(), 0.85);
+  EXPECT_EQ(static_switches, 0);
+  EXPECT_LT(total.motp_m(), 0.015);
 }
 
 }  // namespace

@@ -6,6 +6,18 @@
 
 namespace tablegrasp::eval {
 
+MotTruth mot_truth_of(const sim::Scene& scene) {
+  MotTruth truth;
+  for (const auto& o : scene.objects) {
+    const Vec3d centre = o.pose * Vec3d(0, 0, o.dimensions_m.z() / 2);
+    if (o.num_valid_pixels >= kMinTruthPixels)
+      truth.positions[o.label] = centre;
+    else if (o.num_valid_pixels > 0)
+      truth.dont_care.push_back(centre);
+  }
+  return truth;
+}
+
 void MotAccumulator::add_frame(const std::map<int, Vec3d>& truth, const std::map<int, Vec3d>& tracks,
                                const std::vector<Vec3d>& dont_care) {
   std::map<int, int> match;  // truth id -> track id

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tablegrasp/core/types.hpp"
+#include "tablegrasp/sim/scene.hpp"
 
 namespace tablegrasp::eval {
 
@@ -20,6 +21,17 @@ struct MotScore {
     return *this;
   }
 };
+
+// The true objects of a generated frame as the scores take them, at their box centres: those
+// with at least kMinTruthPixels valid pixels must be tracked; those with fewer but some (at the
+// image border, mostly hidden) are "don't care": a track on one is neither a match nor a false
+// positive.
+constexpr int kMinTruthPixels = 100;
+struct MotTruth {
+  std::map<int, Vec3d> positions;  // label -> box centre
+  std::vector<Vec3d> dont_care;
+};
+MotTruth mot_truth_of(const sim::Scene& scene);
 
 class MotAccumulator {
  public:

@@ -153,8 +153,7 @@ std::optional<std::pair<ObjectTruth, int>> box_hiding_an_object(const Scene& wor
     for (double t = -width / 2; t <= width / 2 && fits; t += kThickness_m / 2)
       fits = room_at(world, xy + t * across, kThickness_m / 2, target.label) >= 0;
     if (!fits) continue;
-    box.pose = planar(xy.x(), xy.y(), std::atan2(towards_camera.y(), towards_camera.x()));
-    box.pose.translation().z() = world.support.height_m;
+    box.pose = planar_pose(xy.x(), xy.y(), world.support.height_m, std::atan2(towards_camera.y(), towards_camera.x()));
     box.parts.push_back(Shape::box(box.pose * planar_pose(0, 0, height / 2, 0), box.dimensions_m / 2, box.label));
     return std::pair{box, int(target.label)};
   }
