@@ -330,6 +330,14 @@ TEST(Tracker, BadInput) {
   EXPECT_THROW(Tracker{p}, InvalidArgument);
 }
 
+TEST(Sequence, BadInput) {
+  sim::SequenceParams sequence;
+  EXPECT_THROW(sim::generate_sequence(1, sim::SceneParams{}, sequence, sim::Family::kEmptyTable), InvalidArgument);
+  EXPECT_THROW(sim::generate_sequence(1, sim::SceneParams{}, sequence, sim::Family::kNoTable), InvalidArgument);
+  sequence.hide_frames = -1;
+  EXPECT_THROW(sim::generate_sequence(1, sim::SceneParams{}, sequence), InvalidArgument);
+}
+
 // The hand puts the moved object down on a free spot: on the table, clear of the others.
 TEST(Sequence, MovedObjectLandsClearOfTheOthers) {
   sim::SequenceParams sequence;
