@@ -10,7 +10,9 @@ namespace tablegrasp::perception {
 
 Plane PlaneAccumulator::fit(const Vec3d& up) const {
   const Vec3d mean_rel = sum_ / count_;
-  const Mat3d covariance = outer_ / count_ - mean_rel * mean_rel.transpose();
+  Mat3d outer;
+  outer << outer_[0], outer_[1], outer_[2], outer_[1], outer_[3], outer_[4], outer_[2], outer_[4], outer_[5];
+  const Mat3d covariance = outer / count_ - mean_rel * mean_rel.transpose();
   const Eigen::SelfAdjointEigenSolver<Mat3d> solver(covariance);
   Plane plane;
   plane.normal = solver.eigenvectors().col(0);

@@ -1,6 +1,8 @@
 #pragma once
 // Planes, the least-squares plane fit and the 2D convex hull used by the support-plane stage.
+#include <algorithm>
 #include <cstdint>
+#include <iterator>
 #include <vector>
 
 #include "tablegrasp/core/types.hpp"
@@ -33,15 +35,17 @@ struct PlaneF {
 class PlaneAccumulator {
  public:
   void add(const Vec3f& p) {
-    const Vec3d q = p.cast<double>() - origin_;
-    sum_ += q;
-    outer_ += q * q.transpose();
+    const double x = double(p.x()) - origin_.x(), y = double(p.y()) - origin_.y(), z = double(p.z()) - origin_.z();
+    sum_ += Vec3d(x, y, z);
+    // The outer product's six distinct entries: xx xy xz yy yz zz.
+    outer_[0] += x * x, outer_[1] += x * y, outer_[2] += x * z;
+    outer_[3] += y * y, outer_[4] += y * z, outer_[5] += z * z;
     ++count_;
   }
   void reset(const Vec3d& origin) {
     origin_ = origin;  // accumulate relative to a point near the data for precision
     sum_.setZero();
-    outer_.setZero();
+    std::fill(std::begin(outer_), std::end(outer_), 0.0);
     count_ = 0;
   }
   int count() const { return count_; }
@@ -51,7 +55,7 @@ class PlaneAccumulator {
 
  private:
   Vec3d origin_ = Vec3d::Zero(), sum_ = Vec3d::Zero();
-  Mat3d outer_ = Mat3d::Zero();
+  double outer_[6] = {};
   int count_ = 0;
 };
 
