@@ -140,7 +140,10 @@ void run_dir(const SegmentOptions& options, const AppParams& params) {
   const fs::path dir(options.dir);
   for (const std::string& name : names) {
     const fs::path own_camera = dir / (name + "_camera.json");
-    const Camera camera = io::read_camera_file((fs::exists(own_camera) ? own_camera : dir / "camera.json").string());
+    const Camera true_camera =
+        io::read_camera_file((fs::exists(own_camera) ? own_camera : dir / "camera.json").string());
+    Camera camera = true_camera;
+    if (options.input.estimate_pose) camera.T_base_camera.reset();
     const DepthImage depth = io::read_depth_png((dir / (name + "_depth.png")).string(), camera);
     const SegmentationResult& r = pipeline.segment(depth, camera);
     if (!options.pictures_dir.empty())
@@ -165,16 +168,27 @@ void run_dir(const SegmentOptions& options, const AppParams& params) {
       ++tally.empty_scenes;
       tally.objects_in_empty += int(r.objects.size());
     }
-    if (truth->has_plane && !r.pose_estimated) {
+    if (truth->has_plane && true_camera.T_base_camera) {
       ++tally.planes_expected;
       if (!r.plane.found) {
         ++tally.planes_missed;
-      } else {
+      } else if (!r.pose_estimated) {
         const Vec3d& n = r.plane.plane.normal;
         const Vec2d& c = truth->plane_centre;
         const double z = -(r.plane.plane.offset + n.x() * c.x() + n.y() * c.y()) / n.z();
         tally.height_errors_mm.push_back(1000.0 * std::abs(z - truth->plane_height_m));
         tally.normal_errors_deg.push_back(rad_to_deg(std::acos(std::clamp(n.z(), -1.0, 1.0))));
+      } else {
+        // Pose estimated: the plane compared in the camera frame, its normal and the camera's
+        // height above it.
+        const Pose& T_true = *true_camera.T_base_camera;
+        const Vec3d true_normal = T_true.linear().transpose() * Vec3d::UnitZ();
+        const double true_height = T_true.translation().z() - truth->plane_height_m;
+        const perception::Plane& p = r.plane.plane;
+        const Vec3d normal = r.T_base_camera.linear().transpose() * p.normal;
+        const double height = p.signed_distance(Vec3d(r.T_base_camera.translation()));
+        tally.height_errors_mm.push_back(1000.0 * std::abs(height - true_height));
+        tally.normal_errors_deg.push_back(rad_to_deg(std::acos(std::clamp(normal.dot(true_normal), -1.0, 1.0))));
       }
     }
     if (s.found_objects < s.true_objects || s.predicted_objects > s.found_objects)

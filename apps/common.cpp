@@ -38,6 +38,9 @@ void add_input_options(CLI::App& command, InputOptions& options) {
       .add_option("--pose", options.pose,
                   "camera pose T_base_camera: x y z (m) qw qx qy qz; overrides the camera file's")
       ->expected(7);
+  command.add_flag("--estimate-pose", options.estimate_pose,
+                   "ignore the camera file's T_base_camera and estimate the pose from the support surface, as for a "
+                   "camera of unknown mounting");
 }
 
 Frame load_frame(const InputOptions& options) {
@@ -45,6 +48,7 @@ Frame load_frame(const InputOptions& options) {
   const bool has_pcd = !options.pcd_file.empty();
   if (has_pcd == (!options.depth_file.empty() || !options.camera_file.empty()))
     throw InvalidArgument("give either --depth and --camera, or --pcd");
+  if (options.estimate_pose && !options.pose.empty()) throw InvalidArgument("give either --pose or --estimate-pose");
   std::optional<Pose> pose;
   if (!options.pose.empty()) {
     const auto& p = options.pose;
@@ -62,7 +66,7 @@ Frame load_frame(const InputOptions& options) {
     throw InvalidArgument("--depth needs --camera, and --camera needs --depth");
   frame.name = options.depth_file;
   frame.camera = io::read_camera_file(options.camera_file);
-  if (pose) frame.camera.T_base_camera = pose;
+  if (pose || options.estimate_pose) frame.camera.T_base_camera = pose;
   frame.depth = io::read_depth_png(options.depth_file, frame.camera);
   return frame;
 }

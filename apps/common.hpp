@@ -27,7 +27,8 @@ bool resolve_params(const ParamOptions& options, AppParams& params);
 // A frame to work on: a depth PNG with its camera file, or an organized PCD.
 struct InputOptions {
   std::string depth_file, camera_file, pcd_file;
-  std::vector<double> pose;  // x y z qw qx qy qz, for a camera_info YAML or to override the file's pose
+  std::vector<double> pose;    // x y z qw qx qy qz, for a camera_info YAML or to override the file's pose
+  bool estimate_pose = false;  // ignore the camera file's pose: the pipeline estimates it
 };
 void add_input_options(CLI::App& command, InputOptions& options);
 

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "tablegrasp/core/errors.hpp"
+#include "tablegrasp/core/math.hpp"
 
 #include "common/scenes.hpp"
 #include "tablegrasp/eval/segmentation_score.hpp"
@@ -280,6 +281,97 @@ TEST(Pipeline, WallsAndCupboardsAreNoObjects) {
   EXPECT_GE(double(total.found_objects) / total.true_objects, 0.95);
   EXPECT_GE(double(total.found_objects) / total.predicted_objects, 0.95);
   EXPECT_GE(scenes_with_rejected, 6);
+}
+
+// A crowded table (family "crowded") with the camera pose unknown: the support found is the table
+// under the objects, not the floor beside it (scenes 2 and 36 chose it when the table showed too
+// little of itself) nor a large box's top, and the objects come out as with the pose known.
+TEST(Pipeline, CrowdedTableIsTheSupportWithThePoseUnknown) {
+  eval::SegmentationScore known, estimated;
+  for (int index : {0, 1, 2, 3, 4, 29, 36}) {
+    const auto f = render_scene(sim::Family::kCrowded, 2026, index, false, 640);
+    const auto [truth, valid] = truth_and_valid(f);
+    Pipeline pipeline;
+    known += eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
+    Camera unknown = f.scene.camera;
+    unknown.T_base_camera.reset();
+    const SegmentationResult& r = pipeline.segment(f.rendering.depth, unknown);
+    estimated += eval::score_segmentation(truth, r.labels, valid);
+    ASSERT_TRUE(r.pose_estimated && r.plane.found) << "scene " << index;
+    // The plane in the camera frame: the camera's height above it and its normal, against the truth.
+    const Pose& T_true = *f.scene.camera.T_base_camera;
+    const double true_height = T_true.translation().z() - f.scene.support.height_m;
+    const double height = r.plane.plane.signed_distance(Vec3d(r.T_base_camera.translation()));
+    EXPECT_NEAR(height, true_height, 0.01) << "scene " << index;
+    const Vec3d normal = r.T_base_camera.linear().transpose() * r.plane.plane.normal;
+    EXPECT_GT(normal.dot(T_true.linear().transpose() * Vec3d::UnitZ()), std::cos(deg_to_rad(1.0))) << "scene " << index;
+  }
+  ASSERT_GT(known.true_objects, 60);
+  EXPECT_GE(estimated.found_objects, known.found_objects - 2);
+  EXPECT_GE(double(estimated.found_objects) / estimated.true_objects, 0.88);
+}
+
+// A narrow view of a crowded table: a large flat box's top fills more of the image than the table
+// around it, so it is the dominant plane. With the pose unknown the table under it is still the
+// support (the box's top is no larger than an object's and stands on it) and the box is an object.
+TEST(Pipeline, LargeBoxTopIsNoSupportWithThePoseUnknown) {
+  sim::SceneParams params;
+  params.robot_at_table = true;
+  int tested = 0;
+  for (int index = 0; index < 6; ++index) {
+    sim::Scene scene = sim::generate_scene(sim::Family::kEmptyTable, 2026, index, params);
+    // The box where the optical axis meets the table, turned with the camera.
+    const Pose& T = *scene.camera.T_base_camera;
+    const Vec3d eye = T.translation(), axis = T.linear().col(2);
+    const Vec3d at = eye + axis * ((scene.support.height_m - eye.z()) / axis.z());
+    sim::ObjectTruth box;
+    box.type = "box";
+    box.dimensions_m = Vec3d(0.3, 0.4, 0.1);
+    box.pose = planar_pose(at.x(), at.y(), scene.support.height_m, std::atan2(axis.y(), axis.x()));
+    Pose centre = box.pose;
+    centre.translation().z() += 0.05;
+    box.parts.push_back(sim::Shape::box(centre, box.dimensions_m / 2, box.label));
+    scene.objects.push_back(box);
+    sim::Rendering rendering = sim::render(scene, sim::SensorParams{}, 7 + index);
+    // Only the box and a band of the table around it have depth.
+    const int W = rendering.depth.width(), H = rendering.depth.height();
+    Eigen::AlignedBox2i box_pixels;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        if (rendering.labels[std::size_t(v) * W + u] == box.label) box_pixels.extend(Eigen::Vector2i(u, v));
+    ASSERT_FALSE(box_pixels.isEmpty());
+    const Eigen::Vector2i band = (box_pixels.sizes().cast<double>() * 0.1).cast<int>();
+    std::vector<std::uint16_t> raw(rendering.depth.uint16_data().begin(), rendering.depth.uint16_data().end());
+    std::vector<std::uint32_t> truth(raw.size(), 0);
+    std::vector<std::uint8_t> valid(raw.size(), 0);
+    int box_count = 0, table_count = 0;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const std::size_t i = std::size_t(v) * W + u;
+        const bool kept = u >= box_pixels.min().x() - band.x() && u <= box_pixels.max().x() + band.x() &&
+                          v >= box_pixels.min().y() - band.y() && v <= box_pixels.max().y() + band.y();
+        if (!kept) raw[i] = 0;
+        valid[i] = raw[i] != 0;
+        truth[i] = valid[i] && rendering.labels[i] == box.label ? box.label : 0;
+        box_count += truth[i] != 0;
+        table_count += valid[i] && rendering.labels[i] == sim::kLabelSupport;
+      }
+    if (box_count < table_count) continue;  // the table shows more: no test of this rule
+    ++tested;
+    const DepthImage depth = DepthImage::from_uint16(W, H, raw, rendering.depth.depth_scale_m());
+    Camera unknown = scene.camera;
+    unknown.T_base_camera.reset();
+    Pipeline pipeline;
+    const SegmentationResult& r = pipeline.segment(depth, unknown);
+    ASSERT_TRUE(r.pose_estimated && r.plane.found) << "scene " << index;
+    const double true_height = eye.z() - scene.support.height_m;
+    EXPECT_NEAR(r.plane.plane.signed_distance(Vec3d(r.T_base_camera.translation())), true_height, 0.01)
+        << "scene " << index;
+    const eval::SegmentationScore score = eval::score_segmentation(truth, r.labels, valid);
+    EXPECT_EQ(score.found_objects, 1) << "scene " << index;
+    EXPECT_EQ(score.predicted_objects, 1) << "scene " << index;
+  }
+  EXPECT_GE(tested, 3);
 }
 
 }  // namespace

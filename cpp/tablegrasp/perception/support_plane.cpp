@@ -209,8 +209,8 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   return true;
 }
 
-void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal,
-                              bool apply_min_height, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
+void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m,
+                              double max_z_m, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
                               std::vector<float>& height, ThreadPool* pool) {
   out.found = false;
   out.reason.clear();
@@ -220,8 +220,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   inlier_mask.resize(std::size_t(cloud.size()));  // every pixel written below, or zeroed when there is no plane
 
   const float cos_tilt = float(std::cos(deg_to_rad(params_.max_tilt_deg)));
-  const float max_z = float(params_.max_height_m);
-  const float min_z = apply_min_height ? float(params_.min_height_m) : -std::numeric_limits<float>::infinity();
+  const float max_z = float(max_z_m), min_z = float(min_z_m);
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
   collect_candidates(cloud, horizontal, pool, [points = cloud.points.data(), max_z, min_z, max_r2](int i) {
     const Vec3f& p = points[i];

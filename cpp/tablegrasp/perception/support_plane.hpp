@@ -54,13 +54,13 @@ class SupportPlaneFinder {
  public:
   explicit SupportPlaneFinder(const SupportPlaneParams& params);
 
-  // `horizontal[i]` != 0 where the normal is within max_tilt_deg of +z. `apply_min_height`: the
-  // base frame's z = 0 is the floor (or the dominant plane below), so points lower than
-  // min_height_m are ignored. Reused outputs: `inlier_mask`
+  // `horizontal[i]` != 0 where the normal is within max_tilt_deg of +z. The plane is sought among
+  // the horizontal points with base z in [min_z_m, max_z_m] (the search space's heights: with a
+  // known pose min_height_m and max_height_m). Reused outputs: `inlier_mask`
   // 1 for plane inliers, 2 for those that are horizontal too; `height` the signed distance of
   // every point to the plane (NaN for invalid points) when a plane was found. With a pool, the
   // per-pixel passes run in row bands on its threads.
-  void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, bool apply_min_height,
+  void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m, double max_z_m,
             SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height,
             ThreadPool* pool = nullptr);
 

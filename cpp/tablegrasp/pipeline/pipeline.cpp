@@ -34,6 +34,26 @@ namespace {
 // Pose unknown: a plane above the dominant one is the support surface when it holds at least this
 // share of the dominant plane's horizontal points (a table above the floor, not a box's top).
 constexpr double kShareAboveDominant = 0.2;
+// The dominant plane's own points lie within this many inlier distances of z = 0.
+constexpr double kLevelWindow = 2.0;
+// A dominant plane whose hull spans no more than this may be an object's flat top (a shoe box, a
+// tray, a laptop bag) on a crowded table: the support is then the plane it stands on.
+constexpr double kLargestObjectTop_m = 0.6;
+
+double diameter(const std::vector<Vec2d>& polygon) {
+  double largest = 0;
+  for (const Vec2d& a : polygon)
+    for (const Vec2d& b : polygon) largest = std::max(largest, (a - b).norm());
+  return largest;
+}
+
+bool inside_convex(const std::vector<Vec2d>& ccw, const Vec2d& p) {
+  for (std::size_t k = 0; k < ccw.size(); ++k) {
+    const Vec2d edge = ccw[(k + 1) % ccw.size()] - ccw[k], to_p = p - ccw[k];
+    if (edge.x() * to_p.y() - edge.y() * to_p.x() < 0) return false;
+  }
+  return ccw.size() >= 3;
+}
 
 // The depth scale is wrong when typical depths are absurd for an RGB-D camera.
 void check_plausible_depth(const OrganizedCloud& cloud, std::vector<float>& sample) {
@@ -149,9 +169,7 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
     r.timing.pose_ms = stage.elapsed_ms();
     stage.restart();
     if (r.pose_estimated) {
-      plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_, &pool_);
-      if (!r.plane.found || r.plane.ransac_inliers < kShareAboveDominant * dominant_support)
-        plane_finder_.find(cloud_, facing_up_, false, r.plane, r.plane_mask, height_, &pool_);
+      find_support_in_estimated_frame(dominant_support);
     } else {
       r.plane = perception::SupportPlane{};
       r.plane.reason = r.pose_reason;
@@ -159,7 +177,8 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
     }
   } else {
     stage.restart();
-    plane_finder_.find(cloud_, facing_up_, true, r.plane, r.plane_mask, height_, &pool_);
+    plane_finder_.find(cloud_, facing_up_, params_.support_plane.min_height_m, params_.support_plane.max_height_m,
+                       r.plane, r.plane_mask, height_, &pool_);
   }
   if (cloud_.num_valid == 0) r.plane.reason = "no valid depth in the frame";
   r.timing.plane_ms = stage.elapsed_ms();
@@ -170,6 +189,32 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
   r.rejected = object_extractor_.rejected();
   r.timing.objects_ms = stage.elapsed_ms();
   r.timing.total_ms = total.elapsed_ms();
+}
+
+// The base frame's z = 0 is the dominant plane facing up. The support surface is the one the other
+// things stand on: a table above it when the dominant plane is the floor (a crowded table shows
+// little of itself, but more than a box's top); else the dominant plane
+// itself, unless it is no larger than an object's top and stands on a horizontal plane at most
+// objects.max_height_m below (a large box's top on a crowded table hides more than the table shows).
+void Pipeline::find_support_in_estimated_frame(int dominant_support) {
+  const perception::SupportPlaneParams& sp = params_.support_plane;
+  perception::SupportPlane& plane = result_.plane;
+  const auto find = [&](double min_z, double max_z) {
+    plane_finder_.find(cloud_, facing_up_, min_z, max_z, plane, result_.plane_mask, height_, &pool_);
+  };
+  find(sp.min_height_m, sp.max_height_m);
+  // Above: a fair share of the dominant plane's points, or wider than any object's top.
+  if (plane.found &&
+      (plane.ransac_inliers >= kShareAboveDominant * dominant_support || diameter(plane.hull) > kLargestObjectTop_m))
+    return;
+  const double level = kLevelWindow * sp.inlier_distance_m;
+  find(-level, level);
+  if (!plane.found || diameter(plane.hull) > kLargestObjectTop_m) return;
+  Vec2d top_centre = Vec2d::Zero();
+  for (const Vec2d& v : plane.hull) top_centre += v / double(plane.hull.size());
+  find(-params_.objects.max_height_m, -level);
+  if (plane.found && inside_convex(plane.hull, top_centre)) return;
+  find(-level, level);  // nothing under it: the dominant plane after all
 }
 
 grasping::Frame Pipeline::grasp_frame() const {

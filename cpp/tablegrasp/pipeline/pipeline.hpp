@@ -76,6 +76,8 @@ class Pipeline {
 
  private:
   void run(bool pose_known, double focal_px, const Stopwatch& total);
+  // The support plane in a base frame estimated from the dominant plane facing up (see run).
+  void find_support_in_estimated_frame(int dominant_support);
 
   PipelineParams params_;
   ThreadPool pool_;

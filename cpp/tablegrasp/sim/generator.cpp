@@ -51,8 +51,9 @@ void SceneParams::validate() const {
 
 namespace {
 
-const std::vector<std::string> kFamilyNames = {"single",      "tabletop", "clutter", "shelf",   "far_table",
-                                               "empty_table", "no_table", "article", "stacked", "against_wall"};
+const std::vector<std::string> kFamilyNames = {"single",    "tabletop",     "clutter",  "shelf",
+                                               "far_table", "empty_table",  "no_table", "article",
+                                               "stacked",   "against_wall", "crowded"};
 const std::vector<std::string> kArticleObjects = {"banana", "filter_box", "tea_box", "cup",
                                                   "glue",   "bowl",       "cloth",   "pen"};
 const std::vector<std::string> kRandomObjects = {"box", "cylinder", "sphere", "banana", "filter_box", "tea_box",
@@ -205,7 +206,7 @@ class Generator {
     const double width = uniform(0.8, 1.6);
     // The robot at the table (the article's trials: the object 0.2 m in, within arm's reach). Its
     // torso height follows the table, so the head is 0.6-0.8 m above the surface.
-    const bool at_table = !far && (article || params_.robot_at_table);
+    const bool at_table = !far && (article || family_ == Family::kCrowded || params_.robot_at_table);
     const double close_edge = article ? uniform(0.25, 0.35) : uniform(0.15, 0.3);
     if (at_table) camera_height = height + uniform(0.6, 0.8);
     const double pitch = far ? deg_to_rad(params_.min_pitch_deg)
@@ -469,6 +470,10 @@ class Generator {
         populate_stacked();
         return;
       }
+      case Family::kCrowded: {
+        populate_crowded();
+        return;
+      }
       case Family::kAgainstWall: {
         // One or two at the wall (0-1 cm in front of it), a few more anywhere.
         const int at_wall = uniform_int(1, 2), others = uniform_int(0, 4);
@@ -546,6 +551,29 @@ class Generator {
       if (!on_table_and_in_view(b, xy.head<2>()) || !clear_of_others(b, xy.head<2>(), params_.min_gap_m, others))
         continue;
       place(b, xy.x(), xy.y(), yaw);
+    }
+  }
+
+  // A table crowded as real ones are, so that little of it shows: one or two large flat boxes (a
+  // shoe box, a tray, a laptop bag; their tops are larger flat patches than the table's visible
+  // parts) and as many other objects as fit, 0.5-2 cm apart.
+  void populate_crowded() {
+    const int large = uniform_int(1, 2);
+    for (int k = 0; k < large; ++k) {
+      ObjectTruth o = make_object("box", next_label(), false);
+      o.parts.clear();
+      const double l = uniform(0.28, 0.45), w = uniform(0.2, 0.32), h = uniform(0.04, 0.15);
+      o.parts.push_back(Shape::box(translation(0, 0, h / 2), Vec3d(l / 2, w / 2, h / 2), o.label));
+      o.dimensions_m = Vec3d(l, w, h);
+      place_randomly(o, 0.01, uniform(0, 2 * kPi));
+    }
+    // Compact things (a banana's or a pen's footprint circle would keep the others away).
+    const int others = uniform_int(16, 30);
+    for (int k = 0; k < others; ++k) {
+      const char* type =
+          std::array{"box", "cylinder", "cup", "glue", "tea_box", "filter_box", "sphere"}[uniform_int(0, 6)];
+      ObjectTruth o = make_object(type, next_label(), true);
+      place_randomly(o, uniform(0.005, 0.02), uniform(0, 2 * kPi));
     }
   }
 

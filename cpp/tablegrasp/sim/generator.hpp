@@ -22,6 +22,8 @@ enum class Family {
   kArticle,      // the article's eight objects at 12 orientations, 30 degrees apart (index = 12 * object + step)
   kStacked,      // 1-2 stacks (a box or cup standing on a flat box) and boxes side by side 0-5 mm apart
   kAgainstWall,  // a desk against a wall (0-1 cm behind it), maybe a cupboard beside it; objects, some at the wall
+  kCrowded,      // the robot at a table crowded with up to 30 objects 0.5-2 cm apart, one or two large flat boxes
+                 // among them: most of the table is hidden
 };
 
 const std::vector<std::string>& family_names();
