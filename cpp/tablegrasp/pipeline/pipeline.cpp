@@ -193,9 +193,9 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
 
 // The base frame's z = 0 is the dominant plane facing up. The support surface is the one the other
 // things stand on: a table above it when the dominant plane is the floor (a crowded table shows
-// little of itself, but more than a box's top); else the dominant plane
-// itself, unless it is no larger than an object's top and stands on a horizontal plane at most
-// objects.max_height_m below (a large box's top on a crowded table hides more than the table shows).
+// little of itself, but more than a box's top); else the dominant plane itself, unless it is no
+// larger than an object's top and stands on a horizontal plane at most objects.max_height_m below
+// (a large box's top on a crowded table may fill more of the image than the table does).
 void Pipeline::find_support_in_estimated_frame(int dominant_support) {
   const perception::SupportPlaneParams& sp = params_.support_plane;
   perception::SupportPlane& plane = result_.plane;

@@ -509,17 +509,26 @@ class Generator {
 
   std::uint16_t next_label() const { return std::uint16_t(kFirstObjectLabel + scene_.objects.size()); }
 
+  // A box, the next object, its length, width and height drawn between `smallest` and `largest`.
+  // (make_object's own random box is drawn first and replaced: the scenes stay as they were.)
+  ObjectTruth random_box(const Vec3d& smallest, const Vec3d& largest) {
+    ObjectTruth o = make_object("box", next_label(), false);
+    o.parts.clear();
+    const double l = uniform(smallest.x(), largest.x()), w = uniform(smallest.y(), largest.y()),
+                 h = uniform(smallest.z(), largest.z());
+    o.parts.push_back(Shape::box(translation(0, 0, h / 2), Vec3d(l / 2, w / 2, h / 2), o.label));
+    o.dimensions_m = Vec3d(l, w, h);
+    return o;
+  }
+
   // What real tables have and clustering alone cannot take apart: one or two stacks (a box, a cup
   // or a can standing on a flat box lying on the table, inside its top) and one or two pairs of
   // boxes side by side, face to face 0-5 mm apart, of different heights.
   void populate_stacked() {
     const int stacks = uniform_int(1, 2), pairs = uniform_int(1, 2);
     for (int k = 0; k < stacks; ++k) {
-      ObjectTruth lower = make_object("box", next_label(), false);
-      lower.parts.clear();
-      const double l = uniform(0.14, 0.26), w = uniform(0.1, 0.18), h = uniform(0.04, 0.1);
-      lower.parts.push_back(Shape::box(translation(0, 0, h / 2), Vec3d(l / 2, w / 2, h / 2), lower.label));
-      lower.dimensions_m = Vec3d(l, w, h);
+      ObjectTruth lower = random_box(Vec3d(0.14, 0.1, 0.04), Vec3d(0.26, 0.18, 0.1));
+      const double l = lower.dimensions_m.x(), w = lower.dimensions_m.y(), h = lower.dimensions_m.z();
       const double yaw = uniform(0, 2 * kPi);
       if (!place_randomly(lower, params_.min_gap_m, yaw)) continue;
       const ObjectTruth& base = scene_.objects.back();
@@ -560,11 +569,7 @@ class Generator {
   void populate_crowded() {
     const int large = uniform_int(1, 2);
     for (int k = 0; k < large; ++k) {
-      ObjectTruth o = make_object("box", next_label(), false);
-      o.parts.clear();
-      const double l = uniform(0.28, 0.45), w = uniform(0.2, 0.32), h = uniform(0.04, 0.15);
-      o.parts.push_back(Shape::box(translation(0, 0, h / 2), Vec3d(l / 2, w / 2, h / 2), o.label));
-      o.dimensions_m = Vec3d(l, w, h);
+      ObjectTruth o = random_box(Vec3d(0.28, 0.2, 0.04), Vec3d(0.45, 0.32, 0.15));
       place_randomly(o, 0.01, uniform(0, 2 * kPi));
     }
     // Compact things (a banana's or a pen's footprint circle would keep the others away).
