@@ -83,11 +83,16 @@ expect 0 "valid pixels: +[0-9]+ of 307200" -- "$bin" info --depth "$tmp/l.png" -
 [[ -s "$tmp/p.png" ]] && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAIL: no segment picture"; }
 printf '{"width":640,"height":480,"fx":525,"fy":525,"cx":319.5,"cy":239.5,"depth_scale_m":0.001}' > "$tmp/nopose.json"
 expect 0 "camera pose: estimated" -- "$bin" segment --depth "${sample}_depth.png" --camera "$tmp/nopose.json"
+expect 0 "camera pose: estimated" -- "$bin" segment --depth "${sample}_depth.png" --camera "${sample}_camera.json" \
+  --estimate-pose
+expect 2 "either --pose or --estimate-pose" -- "$bin" segment --depth "${sample}_depth.png" \
+  --camera "${sample}_camera.json" --estimate-pose --pose 0 0 1 1 0 0 0
 printf '{"width":640,"height":480,"fx":525,"fy":525,"cx":319.5,"cy":239.5,"depth_scale_m":1.0}' > "$tmp/metres.json"
 expect 2 "implausible.*depth_scale_m" -- "$bin" segment --depth "${sample}_depth.png" --camera "$tmp/metres.json"
 expect 2 "support_plane.inlier_distance_m = -0.01 must be > 0" -- "$bin" segment --depth "${sample}_depth.png" \
   --camera "${sample}_camera.json" --set support_plane.inlier_distance_m=-0.01
 expect 0 "all +2 +recall" -- "$bin" segment --dir "$tmp/a"
+expect 0 "all +2 +recall.*plane height err median +[0-9.]+ mm" -- "$bin" segment --dir "$tmp/a" --estimate-pose
 expect 2 "not a directory" -- "$bin" segment --dir "$tmp/nothing"
 expect 0 "^total_ms_median [0-9.]+$" -- "$bin" bench --depth "${sample}_depth.png" --camera "${sample}_camera.json" --repeat 3
 expect 0 "stage_ms_median normals" -- "$bin" bench --depth "${sample}_depth.png" --camera "${sample}_camera.json" --repeat 3
