@@ -311,6 +311,22 @@ TEST(Pipeline, CrowdedTableIsTheSupportWithThePoseUnknown) {
   EXPECT_GE(double(estimated.found_objects) / estimated.true_objects, 0.88);
 }
 
+// A crowded table is seen in pieces between its objects (a strip behind a row of boxes): the
+// pieces are one support surface, and the objects standing on the far ones are found. With the
+// largest piece alone as the support (before), these scenes gave 53 of 70 objects, now 64.
+TEST(Pipeline, CrowdedTableSeenInPiecesIsOneSurface) {
+  eval::SegmentationScore total;
+  for (int index : {2, 15, 17, 23, 29}) {
+    const auto f = render_scene(sim::Family::kCrowded, 2026, index, false, 640);
+    const auto [truth, valid] = truth_and_valid(f);
+    Pipeline pipeline;
+    total += eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
+  }
+  ASSERT_EQ(total.true_objects, 70);
+  EXPECT_GE(total.found_objects, 61);
+  EXPECT_GE(double(total.found_objects) / total.predicted_objects, 0.97);
+}
+
 // A narrow view of a crowded table: a large flat box's top fills more of the image than the table
 // around it, so it is the dominant plane. With the pose unknown the table under it is still the
 // support (the box's top is no larger than an object's and stands on it) and the box is an object.

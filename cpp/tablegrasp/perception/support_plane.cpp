@@ -9,7 +9,8 @@
 namespace tablegrasp::perception {
 
 namespace {
-constexpr int kCell = 4;                    // pixels per side of the cells of the hull's region search
+constexpr int kMinBridgePixels = 8;  // a cell at least half covered by things standing on the plane joins regions
+constexpr int kCell = 4;             // pixels per side of the cells of the hull's region search
 constexpr double kHullTolerance_m = 0.004;  // hull vertices this close to their neighbours' line go
 constexpr int kBorderSearch_px = 40;        // how far from a boundary pixel (at 640 wide) the image border and
                                             // the surface's end are looked for
@@ -125,7 +126,11 @@ void SupportPlaneParams::validate() const {
   if (min_inliers < 3) check::fail("support_plane.min_inliers", min_inliers, "must be >= 3");
 }
 
-SupportPlaneFinder::SupportPlaneFinder(const SupportPlaneParams& params) : params_(params) { params_.validate(); }
+SupportPlaneFinder::SupportPlaneFinder(const SupportPlaneParams& params, double max_object_height_m)
+    : params_(params), max_object_height_m_(max_object_height_m) {
+  params_.validate();
+  check::positive("objects.max_height_m", max_object_height_m);
+}
 
 template <class Keep>
 void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
@@ -254,25 +259,33 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   const int W = cloud.width, H = cloud.height;
   const int cw = (W + kCell - 1) / kCell, ch = (H + kCell - 1) / kCell;
   cell_count_.assign(std::size_t(cw) * ch, 0);
+  bridge_count_.assign(std::size_t(cw) * ch, 0);
   int inliers_per_band[ThreadPool::kMaxThreads] = {};
   // Bands of whole cell rows, so that each band counts into its own cells.
   for_each_row_band(
       pool, H,
-      [&, plane_f, threshold, max_r2, W, cw](int first_row, int end_row, int band) {
+      [&, plane_f, threshold, max_r2, W, cw, bridge_height = float(max_object_height_m_)](int first_row, int end_row,
+                                                                                          int band) {
         // Plain pointers: through the vectors' references every store would force reloads.
         const Vec3f* points = cloud.points.data();
         const std::uint8_t* is_horizontal = horizontal.data();
         float* heights = height.data();
         std::uint8_t* mask = inlier_mask.data();
         int* cell_counts = cell_count_.data();
+        int* bridge_counts = bridge_count_.data();
         int inliers = 0;
         std::fill(mask + std::size_t(first_row) * W, mask + std::size_t(end_row) * W, std::uint8_t(0));
         for (int v = first_row; v < end_row; ++v) {
           int* counts = cell_counts + std::size_t(v / kCell) * cw;
+          int* bridges = bridge_counts + std::size_t(v / kCell) * cw;
           for (int u = 0; u < W; ++u) {
             const int i = v * W + u;
             const Vec3f& p = points[i];
             const float h = heights[i] = plane_f.signed_distance(p);  // NaN for invalid points
+            if (h > threshold && h <= bridge_height) {
+              ++bridges[u / kCell];
+              continue;
+            }
             if (!(std::abs(h) <= threshold) || p.x() * p.x() + p.y() * p.y() > max_r2) continue;
             // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near
             // the plane but not horizontal, and would stretch it.
@@ -320,13 +333,15 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
 }
 
 // Connected inlier regions on a coarse grid of cells (4 x 4 pixels, counted in find), so that a
-// far surface at the same height (another table, a chair) does not stretch the hull. Leaves every
+// far surface at the same height (another table, a chair) does not stretch the hull. Cells mostly
+// covered by things standing on the plane connect too: a crowded table is seen in pieces between
+// its objects (a strip behind a row of boxes), and the pieces are one surface. Leaves every
 // cell's region root in cell_parent_ (-1: no inlier) and returns the root holding the most
 // inliers, or -1 when there is none.
 int SupportPlaneFinder::largest_inlier_region(int cw, int ch) {
   cell_parent_.assign(std::size_t(cw) * ch, -1);
   for (std::size_t c = 0; c < cell_count_.size(); ++c)
-    if (cell_count_[c]) cell_parent_[c] = int(c);
+    if (cell_count_[c] || bridge_count_[c] >= kMinBridgePixels) cell_parent_[c] = int(c);
   const auto root = [this](int c) {
     while (cell_parent_[c] != c) c = cell_parent_[c] = cell_parent_[cell_parent_[c]];
     return c;

@@ -52,7 +52,9 @@ void copy_support_plane(const SupportPlane& from, SupportPlane& to);
 
 class SupportPlaneFinder {
  public:
-  explicit SupportPlaneFinder(const SupportPlaneParams& params);
+  // Things up to `max_object_height_m` above the plane (objects.max_height_m) may stand between
+  // parts of it in the image: the parts are then one surface.
+  SupportPlaneFinder(const SupportPlaneParams& params, double max_object_height_m);
 
   // `horizontal[i]` != 0 where the normal is within max_tilt_deg of +z. The plane is sought among
   // the horizontal points with base z in [min_z_m, max_z_m] (the search space's heights: with a
@@ -87,10 +89,11 @@ class SupportPlaneFinder {
   void classify_hull_edges(SupportPlane& out);
 
   SupportPlaneParams params_;
+  double max_object_height_m_;
   std::vector<int> candidates_, sample_;  // reused per frame; candidates_ stays image-sized
   int num_candidates_ = 0;
-  std::vector<float> sample_xyz_;                             // the sample's x, then y, then z coordinates
-  std::vector<int> cell_parent_, cell_count_, region_count_;  // union-find over the coarse inlier grid
+  std::vector<float> sample_xyz_;  // the sample's x, then y, then z coordinates
+  std::vector<int> cell_parent_, cell_count_, bridge_count_, region_count_;  // union-find over the coarse inlier grid
   std::vector<Vec2d> hull_points_, hull_input_;
   std::vector<std::uint8_t> hull_sides_, vertex_sides_;  // image borders a hull point's pixel is at
   std::vector<Vec2d> edge_support_;                      // region boundary points away from the image border

@@ -86,7 +86,7 @@ Pipeline::Pipeline(const PipelineParams& params)
     : params_((params.validate(), params)),
       pool_(params.threads),
       normal_estimator_(params.normals),
-      plane_finder_(params.support_plane),
+      plane_finder_(params.support_plane, params.objects.max_height_m),
       object_extractor_(params.objects) {
   result_.rejected.reserve(8);  // copied from the extractor every frame: no allocation for the first few
 }
