@@ -212,9 +212,16 @@ void Pipeline::find_support_in_estimated_frame(int dominant_support) {
   if (!plane.found || diameter(plane.hull) > kLargestObjectTop_m) return;
   Vec2d top_centre = Vec2d::Zero();
   for (const Vec2d& v : plane.hull) top_centre += v / double(plane.hull.size());
+  // Kept by swapping buffers, not found again: a close view of a table is no wider than a box.
+  const auto swap_kept = [&] {
+    std::swap(result_.plane_mask, kept_mask_);
+    std::swap(height_, kept_height_);
+    std::swap(plane, kept_plane_);
+  };
+  swap_kept();
   find(-params_.objects.max_height_m, -level);
   if (plane.found && inside_convex(plane.hull, top_centre)) return;
-  find(-level, level);  // nothing under it: the dominant plane after all
+  swap_kept();  // nothing under it: the dominant plane after all
 }
 
 grasping::Frame Pipeline::grasp_frame() const {

@@ -88,7 +88,11 @@ class Pipeline {
   std::vector<Vec3f> normals_;
   std::vector<std::uint8_t> facing_up_;  // horizontal points (or, pose unknown, those facing the image's up)
   std::vector<float> height_;            // signed distance to the support plane per pixel
-  std::vector<float> depth_sample_;      // for the depth-scale plausibility check
+  // The dominant plane's result, kept while a plane under it is tried (pose estimated).
+  perception::SupportPlane kept_plane_;
+  std::vector<std::uint8_t> kept_mask_;
+  std::vector<float> kept_height_;
+  std::vector<float> depth_sample_;  // for the depth-scale plausibility check
   SegmentationResult result_;
 };
 
