@@ -284,8 +284,9 @@ TEST(Pipeline, WallsAndCupboardsAreNoObjects) {
 }
 
 // A crowded table (family "crowded") with the camera pose unknown: the support found is the table
-// under the objects, not the floor beside it (scenes 2 and 36 chose it when the table showed too
-// little of itself) nor a large box's top, and the objects come out as with the pose known.
+// under the objects, not the floor (with the old rule, the largest plane unless the one above the
+// floor held 20 % of its points, scene 29 took the floor here, and scenes 2 and 36 too in the CLI's
+// renderings), nor a large box's top; and the objects come out as with the pose known.
 TEST(Pipeline, CrowdedTableIsTheSupportWithThePoseUnknown) {
   eval::SegmentationScore known, estimated;
   for (int index : {0, 1, 2, 3, 4, 29, 36}) {
