@@ -1,8 +1,7 @@
 #pragma once
 // Planes, the least-squares plane fit and the 2D convex hull used by the support-plane stage.
-#include <algorithm>
+#include <array>
 #include <cstdint>
-#include <iterator>
 #include <vector>
 
 #include "tablegrasp/core/types.hpp"
@@ -45,7 +44,7 @@ class PlaneAccumulator {
   void reset(const Vec3d& origin) {
     origin_ = origin;  // accumulate relative to a point near the data for precision
     sum_.setZero();
-    std::fill(std::begin(outer_), std::end(outer_), 0.0);
+    outer_.fill(0.0);
     count_ = 0;
   }
   int count() const { return count_; }
@@ -55,7 +54,7 @@ class PlaneAccumulator {
 
  private:
   Vec3d origin_ = Vec3d::Zero(), sum_ = Vec3d::Zero();
-  double outer_[6] = {};
+  std::array<double, 6> outer_{};  // xx xy xz yy yz zz
   int count_ = 0;
 };
 

@@ -129,7 +129,6 @@ void SupportPlaneParams::validate() const {
 SupportPlaneFinder::SupportPlaneFinder(const SupportPlaneParams& params, double max_object_height_m)
     : params_(params), max_object_height_m_(max_object_height_m) {
   params_.validate();
-  check::positive("objects.max_height_m", max_object_height_m);
 }
 
 template <class Keep>

@@ -47,14 +47,6 @@ double diameter(const std::vector<Vec2d>& polygon) {
   return largest;
 }
 
-bool inside_convex(const std::vector<Vec2d>& ccw, const Vec2d& p) {
-  for (std::size_t k = 0; k < ccw.size(); ++k) {
-    const Vec2d edge = ccw[(k + 1) % ccw.size()] - ccw[k], to_p = p - ccw[k];
-    if (edge.x() * to_p.y() - edge.y() * to_p.x() < 0) return false;
-  }
-  return ccw.size() >= 3;
-}
-
 // The depth scale is wrong when typical depths are absurd for an RGB-D camera.
 void check_plausible_depth(const OrganizedCloud& cloud, std::vector<float>& sample) {
   sample.clear();
@@ -220,7 +212,10 @@ void Pipeline::find_support_in_estimated_frame(int dominant_support) {
   };
   swap_kept();
   find(-params_.objects.max_height_m, -level);
-  if (plane.found && inside_convex(plane.hull, top_centre)) return;
+  if (plane.found) {
+    below_region_.assign(plane.hull, 0.0);
+    if (below_region_.contains(top_centre)) return;
+  }
   swap_kept();  // nothing under it: the dominant plane after all
 }
 

@@ -92,7 +92,8 @@ class Pipeline {
   perception::SupportPlane kept_plane_;
   std::vector<std::uint8_t> kept_mask_;
   std::vector<float> kept_height_;
-  std::vector<float> depth_sample_;  // for the depth-scale plausibility check
+  perception::ConvexRegion below_region_;  // the hull of the plane tried under it
+  std::vector<float> depth_sample_;        // for the depth-scale plausibility check
   SegmentationResult result_;
 };
 
