@@ -12,16 +12,13 @@ Image8 segmentation_picture(const OrganizedCloud& cloud, const CameraIntrinsics&
   viz::overlay_labels(picture, labels, 0.6);
   const Pose& T = r.T_base_camera;
   const viz::Rgb white{255, 255, 255};
-  if (r.plane.found) {
-    const auto& hull = r.plane.hull;
-    const Vec3d& n = r.plane.plane.normal;
-    const auto on_plane = [&](const Vec2d& h) {
-      return Vec3d(h.x(), h.y(), -(r.plane.plane.offset + n.x() * h.x() + n.y() * h.y()) / n.z());
-    };
-    // Hull edges in white, open ones (the image border, a hidden corner) in grey.
+  // Every surface's hull edges in white, open ones (the image border, a hidden corner) in grey.
+  for (const perception::SupportPlane& surface : r.planes) {
+    const auto& hull = surface.hull;
+    const auto on_plane = [&](const Vec2d& h) { return Vec3d(h.x(), h.y(), surface.plane.height_at(h)); };
     const viz::Rgb grey{150, 150, 150};
     for (std::size_t i = 0; i < hull.size(); ++i) {
-      const bool open = i < r.plane.hull_edge_open.size() && r.plane.hull_edge_open[i];
+      const bool open = i < surface.hull_edge_open.size() && surface.hull_edge_open[i];
       viz::draw_segment_3d(picture, k, T, on_plane(hull[i]), on_plane(hull[(i + 1) % hull.size()]), open ? grey : white,
                            2);
     }

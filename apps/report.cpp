@@ -17,10 +17,15 @@ void print_segmentation_summary(const SegmentationResult& r, std::ostream& out) 
     out << "plane: height " << r.plane.height_m << " m, normal [" << n.x() << ", " << n.y() << ", " << n.z() << "], "
         << r.plane.num_inliers << " inliers, hull of " << r.plane.hull.size() << " vertices\n";
   }
+  for (std::size_t k = 1; k < r.planes.size(); ++k)
+    out << "surface " << k << ": height " << r.planes[k].height_m << " m, " << r.planes[k].num_inliers
+        << " inliers, hull of " << r.planes[k].hull.size() << " vertices\n";
   out << "objects: " << r.objects.size() << "\n";
-  for (const auto& o : r.objects)
+  for (const auto& o : r.objects) {
     out << "  " << o.id << ": " << o.pixels.size() << " points at [" << o.centroid.x() << ", " << o.centroid.y() << ", "
-        << o.centroid.z() << "] m, " << o.extent_m.x() << " x " << o.extent_m.y() << " x " << o.extent_m.z() << " m\n";
+        << o.centroid.z() << "] m, " << o.extent_m.x() << " x " << o.extent_m.y() << " x " << o.extent_m.z() << " m";
+    out << (o.surface > 0 ? " on surface " + std::to_string(o.surface) : "") << "\n";
+  }
   out << "time (one cold frame; see tablegrasp bench): " << std::setprecision(2) << r.timing.total_ms << " ms (cloud "
       << r.timing.cloud_ms << ", normals " << r.timing.normals_ms << ", plane " << r.timing.plane_ms << ", objects "
       << r.timing.objects_ms << ")\n";

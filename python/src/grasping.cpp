@@ -158,10 +158,13 @@ void bind_grasping(py::module_& m) {
       .def(
           "plan",
           [](grasping::GraspPlanner& planner, const PySegmentation& r, const py::object& object_id) {
-            return plan_frame(planner, r.grasp_frame(), object_id);
+            // Every object of the primary surface, or the one asked for on its own surface.
+            const int surface = object_id.is_none() ? 0 : r.result.surface_of(object_id.cast<int>());
+            return plan_frame(planner, r.grasp_frame(surface), object_id);
           },
           py::arg("result"), py::arg("object_id") = py::none(),
-          "Plans grasps for every object of a SegmentationResult (or the one with object_id), as a list of\n"
+          "Plans grasps for every object on a SegmentationResult's primary surface (or the one with object_id, on\n"
+          "its surface), as a list of\n"
           "ObjectGrasps. The result's pipeline must not have segmented another frame since. Releases the GIL.")
       .def(
           "plan",

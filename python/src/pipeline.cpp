@@ -6,12 +6,12 @@
 
 namespace tablegrasp::python {
 
-grasping::Frame PySegmentation::grasp_frame() const {
+grasping::Frame PySegmentation::grasp_frame(int surface) const {
   if (!pipeline || pipeline->frames != frame)
     throw InvalidArgument(
         "this result's pipeline has segmented another frame since: plan grasps before the next segment() call "
         "(or use one Pipeline per frame in flight)");
-  return pipeline->pipeline.grasp_frame();
+  return pipeline->pipeline.grasp_frame(surface);
 }
 
 namespace {
@@ -84,6 +84,8 @@ void bind_pipeline(py::module_& m) {
   py::class_<perception::ObjectSegment>(m, "ObjectSegment", "An object standing on the support plane.",
                                         py::dynamic_attr())
       .def_readonly("id", &perception::ObjectSegment::id, "1..N, its value in the label image")
+      .def_readonly("surface", &perception::ObjectSegment::surface,
+                    "the support surface it stands on: an index into SegmentationResult.planes")
       .def_readonly("centroid", &perception::ObjectSegment::centroid, "(3,) mean of its points, base frame")
       .def_property_readonly(
           "box_pose", [](const perception::ObjectSegment& o) { return pose_matrix(o.box_pose); },
@@ -102,6 +104,15 @@ void bind_pipeline(py::module_& m) {
   py::class_<PySegmentation>(m, "SegmentationResult", "One frame's plane, objects and labels (a copy; yours to keep).")
       .def_property_readonly(
           "plane", [](const PySegmentation& s) { return &s.result.plane; }, py::return_value_policy::reference_internal)
+      .def_property_readonly(
+          "planes",
+          [](py::object self) {
+            py::list list;
+            for (const auto& p : self.cast<const PySegmentation&>().result.planes)
+              list.append(py::cast(&p, py::return_value_policy::reference_internal, self));
+            return list;
+          },
+          "every support surface found, the primary first (support_plane.max_surfaces > 1 for more)")
       .def_property_readonly(
           "objects",
           [](py::object self) {

@@ -22,7 +22,7 @@ struct PySegmentation {
   std::uintptr_t depth_address = 0;      // where the depth pixels it read were (the caller's array)
   // The pipeline's frame this result came from, for the grasp planner; InvalidArgument once the
   // pipeline has segmented another frame.
-  grasping::Frame grasp_frame() const;
+  grasping::Frame grasp_frame(int surface = 0) const;  // see Pipeline::grasp_frame
 };
 
 }  // namespace tablegrasp::python

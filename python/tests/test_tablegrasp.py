@@ -188,6 +188,28 @@ def test_tracker_follows_the_objects(tg):
         np.testing.assert_allclose(x.position, by_object[x.object].box_pose[:3, 3], atol=0.01)
 
 
+def test_several_surfaces_as_the_cli(tg, tmp_path):
+    """support_plane.max_surfaces 2 on a table with a side table: both surfaces in `planes`, each object's
+    `surface` as the CLI's; planning an object of the side table plans it on that surface."""
+    subprocess.run([CLI, "synth", "--family", "side_table", "--seed", "2026", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    stem = tmp_path / "side_table_0000"
+    out = tmp_path / "cli.json"
+    subprocess.run([CLI, "segment", "--depth", f"{stem}_depth.png", "--camera", f"{stem}_camera.json", "--json",
+                    str(out), "--set", "support_plane.max_surfaces=2"], check=True, capture_output=True)
+    expected = json.loads(out.read_text())
+    camera = tg.Camera.from_file(f"{stem}_camera.json")
+    r = tg.Pipeline({"support_plane": {"max_surfaces": 2}}).segment(tg.read_depth_png(f"{stem}_depth.png"), camera)
+    assert len(r.planes) == len(expected["planes"]) == 2
+    assert [p.height_m for p in r.planes] == [e["height_m"] for e in expected["planes"]]
+    assert r.planes[0].height_m == r.plane.height_m
+    assert [o.surface for o in r.objects] == [o["surface"] for o in expected["objects"]]
+    side = [o.id for o in r.objects if o.surface == 1]
+    assert side
+    (plan,) = tg.GraspPlanner().plan(r, object_id=side[0])
+    assert plan.object_id == side[0]
+
+
 def test_params_round_trip(tg):
     defaults = tg.default_params()
     # The core's defaults, as the CLI reports them: every pipeline section, value for value.

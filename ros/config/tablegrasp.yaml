@@ -19,6 +19,7 @@ support_plane:  # search space and RANSAC support plane
   score_sample_points: 1500  # horizontal points each hypothesis is scored on
   min_inliers: 60  # fewer horizontal inliers than this: no plane
   seed: 0  # RANSAC random seed
+  max_surfaces: 1  # support surfaces reported (shelf boards, a side table), each with its objects; 1: the largest only
 objects:  # object candidates, clustering and shape
   min_height_m: 0.006  # least height above the plane (3 x 3 smoothed) of an object point
   max_height_m: 0.5  # a structure rising beyond this above the plane is no object (a wall, a cupboard); the objects standing against it are kept

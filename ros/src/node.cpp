@@ -108,6 +108,7 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
   if (plan_every_frame_) {
     planner_.set_frame(pipeline_.grasp_frame());
     planner_has_frame_ = true;
+    planner_surface_ = 0;
     plans = planner_.plan_all(&pipeline_.thread_pool());
   }
   timings_.library_ms = library.wall_ms();
@@ -115,7 +116,7 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
 
   const Stopwatch messages;
   header_.stamp = stamp;
-  fill_table(r);
+  fill_table(r.plane, table_);
   fill_objects(r);
   fill_tracks(r, tracks);
   if (plan_every_frame_) {
@@ -126,19 +127,18 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
   timings_.messages_ms = messages.elapsed_ms();
 }
 
-void FrameProcessor::fill_table(const SegmentationResult& r) {
-  const perception::SupportPlane& p = r.plane;
-  table_.header = header_;
-  table_.found = p.found;
-  table_.reason = p.reason;
-  vector_to_msg(p.plane.normal, table_.normal);
-  table_.offset = p.plane.offset;
-  table_.height_m = p.height_m;
-  table_.hull.resize(p.hull.size());
+void FrameProcessor::fill_table(const perception::SupportPlane& p, tablegrasp_msgs::Table& table) const {
+  table.header = header_;
+  table.found = p.found;
+  table.reason = p.reason;
+  vector_to_msg(p.plane.normal, table.normal);
+  table.offset = p.plane.offset;
+  table.height_m = p.height_m;
+  table.hull.resize(p.hull.size());
   for (std::size_t i = 0; i < p.hull.size(); ++i)
-    point_to_msg(Vec3d(p.hull[i].x(), p.hull[i].y(), p.plane.height_at(p.hull[i])), table_.hull[i]);
-  table_.hull_edge_open = p.hull_edge_open;
-  table_.num_inliers = p.num_inliers;
+    point_to_msg(Vec3d(p.hull[i].x(), p.hull[i].y(), p.plane.height_at(p.hull[i])), table.hull[i]);
+  table.hull_edge_open = p.hull_edge_open;
+  table.num_inliers = p.num_inliers;
 }
 
 void FrameProcessor::fill_objects(const SegmentationResult& r) {
@@ -156,7 +156,10 @@ void FrameProcessor::fill_objects(const SegmentationResult& r) {
     point_to_msg(o.centroid, m.centroid);
     m.height_m = float(o.height_m);
     m.num_points = int(o.pixels.size());
+    m.surface = o.surface;
   }
+  objects_.surfaces.resize(r.planes.size());
+  for (std::size_t k = 0; k < r.planes.size(); ++k) fill_table(r.planes[k], objects_.surfaces[k]);
   objects_.rejected.resize(r.rejected.size());
   for (std::size_t i = 0; i < r.rejected.size(); ++i) {
     objects_.rejected[i].reason = r.rejected[i].reason;
@@ -240,9 +243,12 @@ bool FrameProcessor::plan_grasps(int track_id, tablegrasp_msgs::GraspArray& out,
     message = "track_id must be a track's id or -1 (every object)";
     return false;
   }
-  if (!planner_has_frame_) {
-    planner_.set_frame(pipeline_.grasp_frame());
+  // Every object of the primary surface, or the one asked for on its own surface.
+  const int surface = object_id > 0 ? result_->surface_of(object_id) : 0;
+  if (!planner_has_frame_ || planner_surface_ != surface) {
+    planner_.set_frame(pipeline_.grasp_frame(surface));
     planner_has_frame_ = true;
+    planner_surface_ = surface;
   }
   const std::vector<grasping::ObjectGrasps> plans =
       object_id > 0 ? std::vector<grasping::ObjectGrasps>{planner_.plan_object(object_id)}

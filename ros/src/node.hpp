@@ -103,7 +103,7 @@ class FrameProcessor {
  private:
   void after_segmentation(const SegmentationResult& r, const ros::Time& stamp, const FramePoses& poses,
                           const Camera& view, const FrameTimer& library);
-  void fill_table(const SegmentationResult& r);
+  void fill_table(const perception::SupportPlane& plane, tablegrasp_msgs::Table& table) const;
   void fill_objects(const SegmentationResult& r);
   void fill_tracks(const SegmentationResult& r, const std::vector<tracking::Track>& tracks);
   void fill_grasps(const std::vector<grasping::ObjectGrasps>& plans, tablegrasp_msgs::GraspArray& out) const;
@@ -114,7 +114,8 @@ class FrameProcessor {
   grasping::GraspPlanner planner_;
   bool plan_every_frame_;
   bool has_frame_ = false;                      // the pipeline holds a good frame (the last one processed)
-  bool planner_has_frame_ = false;              // ...and the planner has taken it
+  bool planner_has_frame_ = false;              // ...and the planner has taken it...
+  int planner_surface_ = 0;                     // ...for the objects of this support surface
   bool has_tracked_ = false;                    // the tracker has seen a frame (previous_* hold it)
   const SegmentationResult* result_ = nullptr;  // the pipeline's, of the last good frame
   std::optional<Pose> previous_T_odom_base_;

@@ -72,6 +72,10 @@ def check_segmentation(table, objects, expected):
         assert close(xyz(o.size), e["extent_m"])
         assert close(xyz(o.pose.position), e["box"]["position"])
         assert math.isclose(o.height_m, e["height_m"], abs_tol=1e-5)  # float32 in the message
+        assert o.surface == e["surface"]
+    assert [s.num_inliers for s in objects.surfaces] == [e["num_inliers"] for e in expected["planes"]]
+    for s, e in zip(objects.surfaces, expected["planes"]):
+        assert math.isclose(s.height_m, e["height_m"], abs_tol=TOL)
     assert [(r.reason, r.num_points) for r in objects.rejected] == [
         (e["reason"], e["num_points"]) for e in expected["rejected"]]
     for r, e in zip(objects.rejected, expected["rejected"]):
@@ -129,6 +133,28 @@ def test_walls_are_published_as_rejected(roscore, tmp_path):
         cli("segment", "--depth", folder / entry["depth"], "--camera", folder / entry["camera"], "--json", segment)
         check_segmentation(table, objs, json.loads(segment.read_text()))
     assert any(objs.rejected for objs in objects)
+
+
+def test_side_table_is_a_second_surface(roscore, tmp_path):
+    """With support_plane.max_surfaces 2, a side table beside the table is a second surface: the node
+    publishes it in `surfaces`, and the objects on it with `surface` 1, as the CLI finds them."""
+    out = tmp_path / "side"
+    cli("synth", "--sequence", "--family", "side_table", "--count", 1, "--seed", 5, "--out", out,
+        "--set", "synth.sequence.frames=4", "--set", "synth.sequence.blank_frame=false")
+    folder, bag = out / "sequence_000", out / "side.bag"
+    cli("to-bag", "--dir", folder, "--out", bag)
+    frames = good_frames(folder)
+    messages, log, alive = run_node(tmp_path, bag, len(frames), **{"support_plane/max_surfaces": 2})
+    assert alive, log
+    tables, objects = messages["/tablegrasp/table"], messages["/tablegrasp/objects"]
+    assert len(objects) == len(frames), log
+    for (k, entry), table, objs in zip(frames, tables, objects):
+        segment = tmp_path / f"segment_{k:03d}.json"
+        cli("segment", "--depth", folder / entry["depth"], "--camera", folder / entry["camera"], "--json", segment,
+            "--set", "support_plane.max_surfaces=2")
+        check_segmentation(table, objs, json.loads(segment.read_text()))
+    assert all(len(objs.surfaces) == 2 for objs in objects)
+    assert any(o.surface == 1 for objs in objects for o in objs.objects)
 
 
 def test_organized_cloud_input(roscore, sequence, tmp_path):

@@ -92,6 +92,14 @@ expect 2 "implausible.*depth_scale_m" -- "$bin" segment --depth "${sample}_depth
 expect 2 "support_plane.inlier_distance_m = -0.01 must be > 0" -- "$bin" segment --depth "${sample}_depth.png" \
   --camera "${sample}_camera.json" --set support_plane.inlier_distance_m=-0.01
 expect 0 "all +2 +recall" -- "$bin" segment --dir "$tmp/a"
+# A side table: a second surface and its objects with support_plane.max_surfaces 2.
+"$bin" synth --family side_table --seed 2026 --out "$tmp/side" >/dev/null
+for line in "^surface 1: height [0-9.]+ m" "^  [0-9]+: .* on surface 1$"; do
+  expect 0 "$line" -- "$bin" segment --depth "$tmp/side/side_table_0000_depth.png" \
+    --camera "$tmp/side/side_table_0000_camera.json" --set support_plane.max_surfaces=2
+done
+expect 2 "support_plane.max_surfaces = 9 must be in \[1, 8\]" -- "$bin" segment --depth "${sample}_depth.png" \
+  --camera "${sample}_camera.json" --set support_plane.max_surfaces=9
 expect 0 "all +2 +recall.*plane height err median +[0-9.]+ mm" -- "$bin" segment --dir "$tmp/a" --estimate-pose
 expect 2 "not a directory" -- "$bin" segment --dir "$tmp/nothing"
 expect 0 "^total_ms_median [0-9.]+$" -- "$bin" bench --depth "${sample}_depth.png" --camera "${sample}_camera.json" --repeat 3

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <utility>
 
@@ -139,7 +140,9 @@ TEST(Pipeline, AccuracyOnAFixedSet) {
       for (int index = 0; index < 3; ++index) {
         const sim::Family family = sim::family_from_name(name);
         const auto f = render_scene(family, 500 + width, index * 13, false, width);
-        Pipeline pipeline;
+        PipelineParams params;  // the article's one surface, but two for a side table
+        if (family == sim::Family::kSideTable) params.support_plane.max_surfaces = 2;
+        Pipeline pipeline(params);
         const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
         const auto [truth, valid] = truth_and_valid(f);
         const auto s = eval::score_segmentation(truth, r.labels, valid);
@@ -310,6 +313,59 @@ TEST(Pipeline, CrowdedTableIsTheSupportWithThePoseUnknown) {
   ASSERT_GT(known.true_objects, 60);
   EXPECT_GE(estimated.found_objects, known.found_objects - 2);
   EXPECT_GE(double(estimated.found_objects) / estimated.true_objects, 0.88);
+}
+
+// A table and a side table beside it at another height (family "side_table"). With
+// support_plane.max_surfaces 2 both are surfaces, each object stands on the one under it, and
+// nearly all are found; with one surface (the article's), those on the side table are lost.
+TEST(Pipeline, SideTableIsASecondSurface) {
+  PipelineParams two;
+  two.support_plane.max_surfaces = 2;
+  eval::SegmentationScore one_surface, two_surfaces;
+  int on_side_table = 0, on_its_surface = 0;
+  for (int index = 0; index < 8; ++index) {
+    const auto f = render_scene(sim::Family::kSideTable, 2026, index, false, 640);
+    const auto [truth, valid] = truth_and_valid(f);
+    one_surface += eval::score_segmentation(truth, Pipeline().segment(f.rendering.depth, f.scene.camera).labels, valid);
+    Pipeline pipeline(two);
+    const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
+    two_surfaces += eval::score_segmentation(truth, r.labels, valid);
+    ASSERT_EQ(r.planes.size(), 2u) << "scene " << index;
+    // The surfaces' heights are the table's and the side table's; planes[0] is the primary.
+    const double table = f.scene.support.height_m, side = f.scene.more_supports.at(0).height_m;
+    const auto surface_at = [&](double height) {
+      for (std::size_t k = 0; k < r.planes.size(); ++k)
+        if (std::abs(r.planes[k].height_m - height) < 0.01) return int(k);
+      return -1;
+    };
+    ASSERT_GE(surface_at(table), 0) << "scene " << index;
+    ASSERT_GE(surface_at(side), 0) << "scene " << index;
+    EXPECT_EQ(r.plane.height_m, r.planes[0].height_m);
+    // Each true object's largest predicted segment stands on the surface under the object.
+    for (const sim::ObjectTruth& o : f.scene.objects) {
+      std::map<int, int> votes;
+      for (std::size_t i = 0; i < truth.size(); ++i)
+        if (truth[i] == o.label && valid[i] && r.labels[i]) ++votes[r.labels[i]];
+      if (votes.empty()) continue;
+      const int id =
+          std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+      on_side_table += o.surface == 1;
+      EXPECT_EQ(r.surface_of(id), surface_at(o.surface == 1 ? side : table)) << "scene " << index << " " << o.type;
+      on_its_surface += r.surface_of(id) == surface_at(o.surface == 1 ? side : table);
+    }
+    // A grasp frame per surface: that surface's plane and its objects only.
+    for (int k = 0; k < 2; ++k) {
+      const grasping::Frame frame = pipeline.grasp_frame(k);
+      EXPECT_EQ(frame.plane.height_m, r.planes[std::size_t(k)].height_m);
+      for (const perception::ObjectSegment& object : frame.objects) EXPECT_EQ(object.surface, k);
+    }
+    EXPECT_THROW(pipeline.grasp_frame(2), InvalidArgument);
+  }
+  ASSERT_GT(two_surfaces.true_objects, 25);
+  EXPECT_GE(on_side_table, 8);
+  EXPECT_GE(double(two_surfaces.found_objects) / two_surfaces.true_objects, 0.95);
+  EXPECT_GE(double(two_surfaces.found_objects) / two_surfaces.predicted_objects, 0.95);
+  EXPECT_LE(one_surface.found_objects, two_surfaces.found_objects - on_side_table / 2);
 }
 
 // A crowded table is seen in pieces between its objects (a strip behind a row of boxes): the

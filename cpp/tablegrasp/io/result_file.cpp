@@ -17,8 +17,7 @@ json quat(const Pose& T) {
 
 json pose_json(const Pose& T) { return {{"position", vec(T.translation())}, {"orientation_wxyz", quat(T)}}; }
 
-json segmentation_json(const SegmentationResult& r) {
-  const auto& p = r.plane;
+json plane_json(const perception::SupportPlane& p) {
   json plane = {{"found", p.found}, {"num_inliers", p.num_inliers}, {"num_horizontal_points", p.num_horizontal}};
   if (p.found) {
     json hull = json::array();
@@ -32,9 +31,16 @@ json segmentation_json(const SegmentationResult& r) {
   } else {
     plane["reason"] = p.reason;
   }
+  return plane;
+}
+
+json segmentation_json(const SegmentationResult& r) {
+  json planes = json::array();
+  for (const auto& p : r.planes) planes.push_back(plane_json(p));
   json objects = json::array();
   for (const auto& o : r.objects) {
     objects.push_back({{"id", o.id},
+                       {"surface", o.surface},
                        {"num_points", o.pixels.size()},
                        {"centroid", vec(o.centroid)},
                        {"height_m", o.height_m},
@@ -48,7 +54,8 @@ json segmentation_json(const SegmentationResult& r) {
   const auto& t = r.timing;
   json camera = {{"pose_estimated", r.pose_estimated}, {"T_base_camera", pose_json(r.T_base_camera)}};
   if (!r.pose_reason.empty()) camera["reason"] = r.pose_reason;
-  return {{"plane", plane},
+  return {{"plane", plane_json(r.plane)},
+          {"planes", planes},
           {"objects", objects},
           {"rejected", rejected},
           {"camera", camera},

@@ -33,12 +33,17 @@ sim::Shape shape_from_json(const json& j, const std::string& where, std::uint16_
 }  // namespace
 
 std::string truth_to_json_string(const sim::Scene& scene) {
-  const auto& support = scene.support;
-  json outline = json::array();
-  for (const auto& p : support.outline) outline.push_back({p.x(), p.y(), support.height_m});
+  const auto plane = [](const sim::SupportTruth& support) {
+    json outline = json::array();
+    for (const auto& p : support.outline) outline.push_back({p.x(), p.y(), support.height_m});
+    return json{{"present", support.present},  {"kind", support.kind},         {"normal", {0.0, 0.0, 1.0}},
+                {"offset", -support.height_m}, {"height_m", support.height_m}, {"outline", outline}};
+  };
   json root = {{"family", scene.family}, {"seed", scene.seed}, {"index", scene.index}};
-  root["plane"] = {{"present", support.present},  {"kind", support.kind},         {"normal", {0.0, 0.0, 1.0}},
-                   {"offset", -support.height_m}, {"height_m", support.height_m}, {"outline", outline}};
+  root["plane"] = plane(scene.support);
+  json more = json::array();
+  for (const auto& support : scene.more_supports) more.push_back(plane(support));
+  root["more_planes"] = more;
   json objects = json::array();
   for (const auto& o : scene.objects) {
     json j = detail::pose_to_json(o.pose);
@@ -48,6 +53,7 @@ std::string truth_to_json_string(const sim::Scene& scene) {
     j["dimensions_m"] = to_json(o.dimensions_m);
     j["num_pixels"] = o.num_pixels;
     j["num_valid_pixels"] = o.num_valid_pixels;
+    j["surface"] = o.surface;
     json parts = json::array();
     for (const auto& part : o.parts) parts.push_back(shape_to_json(part));
     j["parts"] = parts;
@@ -68,12 +74,16 @@ sim::Scene read_truth_json(const std::string& path) {
     scene.family = root.value("family", "");
     scene.seed = root.value("seed", std::uint64_t(0));
     scene.index = root.value("index", 0);
-    const json& plane = root.at("plane");
-    scene.support.present = plane.at("present").get<bool>();
-    scene.support.kind = plane.value("kind", "");
-    scene.support.height_m = plane.at("height_m").get<double>();
-    for (const auto& p : plane.at("outline"))
-      scene.support.outline.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+    const auto read_plane = [](const json& plane, sim::SupportTruth& support) {
+      support.present = plane.at("present").get<bool>();
+      support.kind = plane.value("kind", "");
+      support.height_m = plane.at("height_m").get<double>();
+      for (const auto& p : plane.at("outline"))
+        support.outline.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+    };
+    read_plane(root.at("plane"), scene.support);
+    for (const auto& plane : root.value("more_planes", json::array()))
+      read_plane(plane, scene.more_supports.emplace_back());
     for (const auto& j : root.at("objects")) {
       sim::ObjectTruth o;
       o.label = j.at("label").get<std::uint16_t>();
@@ -82,6 +92,7 @@ sim::Scene read_truth_json(const std::string& path) {
       o.dimensions_m = detail::get_vec3(j, "dimensions_m", path);
       o.num_pixels = j.value("num_pixels", 0);
       o.num_valid_pixels = j.value("num_valid_pixels", 0);
+      o.surface = j.value("surface", 0);
       for (const auto& part : j.at("parts")) o.parts.push_back(shape_from_json(part, path, o.label));
       scene.objects.push_back(std::move(o));
     }

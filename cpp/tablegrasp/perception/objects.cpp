@@ -242,9 +242,9 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
     detail::reserve_with_headroom(footprint_cells_, num_cells);
     footprint_cells_.assign(num_cells, 0);
     const auto cell = [&](const Vec3f& p) {
-      const Eigen::Vector2i c =
+      const Eigen::Vector2i at =
           ((p.head<2>() - box.min()) / kCell_m).cast<int>().cwiseMax(0).cwiseMin(cells - Eigen::Vector2i::Ones());
-      return std::size_t(c.y()) * std::size_t(cells.x()) + std::size_t(c.x());
+      return std::size_t(at.y()) * std::size_t(cells.x()) + std::size_t(at.x());
     };
     for (int i : cluster)
       if (mask_[std::size_t(i)] != kCore) {

@@ -43,6 +43,7 @@ struct RejectedStructure {
 
 struct ObjectSegment {
   int id = 0;                         // 1..N, its value in the label image
+  int surface = 0;                    // the support surface it stands on (SegmentationResult::planes; 0 the primary)
   std::vector<int> pixels;            // row-major pixel indices
   Vec3d centroid = Vec3d::Zero();     // mean of the points, base frame
   double height_m = 0.0;              // top of the object above the plane

@@ -111,6 +111,8 @@ void SupportPlaneParams::visit(ParamVisitor& v) {
   v.field("score_sample_points", score_sample_points, "horizontal points each hypothesis is scored on");
   v.field("min_inliers", min_inliers, "fewer horizontal inliers than this: no plane");
   v.field("seed", seed, "RANSAC random seed");
+  v.field("max_surfaces", max_surfaces,
+          "support surfaces reported (shelf boards, a side table), each with its objects; 1: the largest only");
 }
 
 void SupportPlaneParams::validate() const {
@@ -124,6 +126,8 @@ void SupportPlaneParams::validate() const {
     check::fail("support_plane.max_iterations", max_iterations, "must be in [1, 100000]");
   if (score_sample_points < 10) check::fail("support_plane.score_sample_points", score_sample_points, "must be >= 10");
   if (min_inliers < 3) check::fail("support_plane.min_inliers", min_inliers, "must be >= 3");
+  if (max_surfaces < 1 || max_surfaces > kMaxSurfaces)
+    check::fail("support_plane.max_surfaces", max_surfaces, "must be in [1, " + std::to_string(kMaxSurfaces) + "]");
 }
 
 SupportPlaneFinder::SupportPlaneFinder(const SupportPlaneParams& params, double max_object_height_m)
@@ -215,7 +219,7 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
 
 void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m,
                               double max_z_m, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
-                              std::vector<float>& height, ThreadPool* pool) {
+                              std::vector<float>& height, ThreadPool* pool, const std::vector<std::uint8_t>* taken) {
   out.found = false;
   out.reason.clear();
   out.hull.clear();
@@ -226,9 +230,10 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   const float cos_tilt = float(std::cos(deg_to_rad(params_.max_tilt_deg)));
   const float max_z = float(max_z_m), min_z = float(min_z_m);
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
-  collect_candidates(cloud, horizontal, pool, [points = cloud.points.data(), max_z, min_z, max_r2](int i) {
+  const std::uint8_t* const is_taken = taken ? taken->data() : nullptr;
+  collect_candidates(cloud, horizontal, pool, [points = cloud.points.data(), max_z, min_z, max_r2, is_taken](int i) {
     const Vec3f& p = points[i];
-    return p.z() <= max_z && p.z() >= min_z && p.x() * p.x() + p.y() * p.y() <= max_r2;
+    return p.z() <= max_z && p.z() >= min_z && p.x() * p.x() + p.y() * p.y() <= max_r2 && !(is_taken && is_taken[i]);
   });
   out.num_horizontal = num_candidates_;
   const auto no_plane = [&] { std::fill(inlier_mask.begin(), inlier_mask.end(), std::uint8_t(0)); };
@@ -281,6 +286,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
             const int i = v * W + u;
             const Vec3f& p = points[i];
             const float h = heights[i] = plane_f.signed_distance(p);  // NaN for invalid points
+            if (is_taken && is_taken[i]) continue;
             if (h > threshold && h <= bridge_height) {
               ++bridges[u / kCell];
               continue;

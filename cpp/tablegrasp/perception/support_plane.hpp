@@ -16,6 +16,8 @@ namespace tablegrasp::perception {
 
 class RegionBoundary;  // support_plane.cpp: pixel tests of the hull's walks
 
+constexpr int kMaxSurfaces = 8;  // support_plane.max_surfaces' limit
+
 struct SupportPlaneParams {
   double max_tilt_deg = 20.0;        // horizontal points: normal within this angle of +z (also the plane's)
   double max_height_m = 1.0;         // search space: ignore points higher than this...
@@ -26,6 +28,7 @@ struct SupportPlaneParams {
   int score_sample_points = 1500;    // hypotheses are scored on this many horizontal points
   int min_inliers = 60;              // fewer horizontal inliers: no plane
   std::uint64_t seed = 0;            // RANSAC random seed
+  int max_surfaces = 1;  // report up to this many surfaces (shelf boards, a side table); 1: the article's one
 
   void visit(ParamVisitor& v);
   void validate() const;
@@ -61,10 +64,11 @@ class SupportPlaneFinder {
   // known pose min_height_m and max_height_m). Reused outputs: `inlier_mask`
   // 1 for plane inliers, 2 for those that are horizontal too; `height` the signed distance of
   // every point to the plane (NaN for invalid points) when a plane was found. With a pool, the
-  // per-pixel passes run in row bands on its threads.
+  // per-pixel passes run in row bands on its threads. Points with `taken[i]` != 0 (those of surfaces
+  // found before) are neither candidates nor inliers.
   void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m, double max_z_m,
             SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height,
-            ThreadPool* pool = nullptr);
+            ThreadPool* pool = nullptr, const std::vector<std::uint8_t>* taken = nullptr);
 
   // The dominant plane among the points marked in `facing_up` (normal within `max_angle_rad` of
   // `up`; any height, any distance), and how many of them it holds. Used to estimate the camera

@@ -1,7 +1,9 @@
 #include "tablegrasp/pipeline/pipeline.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/math.hpp"
@@ -39,6 +41,13 @@ constexpr double kLevelWindow = 2.0;
 // A dominant plane whose hull spans no more than this may be an object's flat top (a shoe box, a
 // tray, a laptop bag) on a crowded table: the support is then the plane it stands on.
 constexpr double kLargestObjectTop_m = 0.6;
+// A further support surface beside those found spans at least this (a stool's seat): smaller
+// horizontal patches hold nothing worth reporting.
+constexpr double kSmallestSurface_m = 0.25;
+// A support surface owns the points up to this far below it: its board's front edge and underside,
+// which are no objects of the surface under it.
+constexpr float kBoardThickness_m = 0.05f;
+constexpr std::uint8_t kNoSurface = 255;
 
 double diameter(const std::vector<Vec2d>& polygon) {
   double largest = 0;
@@ -173,12 +182,15 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
                        r.plane, r.plane_mask, height_, &pool_);
   }
   if (cloud_.num_valid == 0) r.plane.reason = "no valid depth in the frame";
+  r.planes.resize(r.plane.found ? 1 : 0);  // the first one's storage kept
+  if (r.plane.found) {
+    perception::copy_support_plane(r.plane, r.planes[0]);
+    find_more_surfaces();
+  }
   r.timing.plane_ms = stage.elapsed_ms();
 
   stage.restart();
-  object_extractor_.extract(cloud_, r.plane, height_, params_.support_plane.max_distance_m, focal_px, r.objects,
-                            r.labels, r.num_candidates, &pool_);
-  r.rejected = object_extractor_.rejected();
+  extract_objects(focal_px);
   r.timing.objects_ms = stage.elapsed_ms();
   r.timing.total_ms = total.elapsed_ms();
 }
@@ -219,20 +231,156 @@ void Pipeline::find_support_in_estimated_frame(int dominant_support) {
   swap_kept();  // nothing under it: the dominant plane after all
 }
 
-grasping::Frame Pipeline::grasp_frame() const {
+// Whether `surface` lies over one of the first `count` surfaces, less than objects.max_height_m
+// above it: it may then be an object's top.
+bool Pipeline::over_found_surface(const perception::SupportPlane& surface, std::size_t count) const {
+  Vec2d centre = Vec2d::Zero();
+  for (const Vec2d& v : surface.hull) centre += v / double(surface.hull.size());
+  for (std::size_t k = 0; k < count; ++k) {
+    const double rise = surface.height_m - result_.planes[k].plane.height_at(centre);
+    if (rise > 0 && rise < params_.objects.max_height_m && surface_regions_[k].contains(centre)) return true;
+  }
+  return false;
+}
+
+// Further surfaces are sought among the horizontal points not on a surface found before (within
+// its region), in the primary's search window. With the pose estimated from a support surface
+// that is not above the floor, the window is as wide around it (a lower side table or board).
+// One over a surface found before must be wider than any object's top (a box's or a tray's top is
+// an object's); one beside them, as wide as a stool's seat.
+void Pipeline::find_more_surfaces() {
+  const perception::SupportPlaneParams& sp = params_.support_plane;
+  SegmentationResult& r = result_;
+  if (sp.max_surfaces == 1) return;
+  double min_z = sp.min_height_m, max_z = sp.max_height_m;
+  if (r.pose_estimated && r.plane.height_m < sp.min_height_m) {
+    const double span = sp.max_height_m - sp.min_height_m;
+    min_z = r.plane.height_m - span;
+    max_z = r.plane.height_m + span;
+  }
+  more_surfaces_.resize(std::size_t(sp.max_surfaces - 1));
+  surface_regions_.resize(std::size_t(sp.max_surfaces));
+  taken_.assign(std::size_t(cloud_.size()), 0);
+  for (std::size_t k = 0;; ++k) {
+    surface_regions_[k].assign(r.planes[k].hull, -params_.objects.hull_extension_m);
+    const std::uint8_t* mask = k == 0 ? r.plane_mask.data() : more_surfaces_[k - 1].mask.data();
+    const perception::ConvexRegion& region = surface_regions_[k];
+    const Vec3f* points = cloud_.points.data();
+    std::uint8_t* taken = taken_.data();
+    const int width = cloud_.width;
+    for_each_row_band(&pool_, cloud_.height, [=, &region](int first_row, int end_row, int) {
+      for (int i = first_row * width; i < end_row * width; ++i)
+        if (mask[i] && region.contains(Vec2d(points[i].x(), points[i].y()))) taken[i] = 1;
+    });
+    if (k + 1 == std::size_t(sp.max_surfaces)) return;
+    r.planes.resize(k + 2);
+    MoreSurface& more = more_surfaces_[k];
+    perception::SupportPlane& next = r.planes[k + 1];
+    plane_finder_.find(cloud_, facing_up_, min_z, max_z, next, more.mask, more.height, &pool_, &taken_);
+    if (!next.found ||
+        diameter(next.hull) <= (over_found_surface(next, k + 1) ? kLargestObjectTop_m : kSmallestSurface_m)) {
+      r.planes.resize(k + 1);
+      return;
+    }
+  }
+}
+
+// Each point belongs to the surface nearest beneath it whose region holds it (or to none): a
+// surface's objects are what stands on it, not what stands on a board above it.
+void Pipeline::assign_points_to_surfaces() {
+  const int num_surfaces = int(result_.planes.size());
+  std::array<const float*, perception::kMaxSurfaces> heights{};
+  for (int k = 0; k < num_surfaces; ++k) heights[std::size_t(k)] = this->heights(k).data();
+  owner_.resize(std::size_t(cloud_.size()));
+  const Vec3f* points = cloud_.points.data();
+  std::uint8_t* owner = owner_.data();
+  const perception::ConvexRegion* regions = surface_regions_.data();
+  const int width = cloud_.width;
+  for_each_row_band(&pool_, cloud_.height, [=](int first_row, int end_row, int) {
+    for (int i = first_row * width; i < end_row * width; ++i) {
+      std::uint8_t best = kNoSurface;
+      float best_height = std::numeric_limits<float>::infinity();
+      for (int k = 0; k < num_surfaces; ++k) {
+        const float h = heights[std::size_t(k)][i];  // NaN without a point: never below best
+        if (h > -kBoardThickness_m && h < best_height && regions[k].contains(Vec2d(points[i].x(), points[i].y()))) {
+          best = std::uint8_t(k);
+          best_height = h;
+        }
+      }
+      owner[i] = best;
+    }
+  });
+}
+
+// One surface: the article's extraction. Several: each one's from the points it owns (and those
+// no surface owns, which tell walls from objects), the objects numbered on in surface order.
+void Pipeline::extract_objects(double focal_px) {
+  SegmentationResult& r = result_;
+  const double max_distance = params_.support_plane.max_distance_m;
+  if (r.planes.size() <= 1) {
+    object_extractor_.extract(cloud_, r.plane, height_, max_distance, focal_px, r.objects, r.labels, r.num_candidates,
+                              &pool_);
+    r.rejected = object_extractor_.rejected();
+    return;
+  }
+  assign_points_to_surfaces();
+  owned_height_.resize(std::size_t(cloud_.size()));
+  r.rejected.clear();
+  for (int k = 0; k < int(r.planes.size()); ++k) {
+    const float* height = heights(k).data();
+    const std::uint8_t* owner = owner_.data();
+    float* owned = owned_height_.data();
+    const int width = cloud_.width;
+    for_each_row_band(&pool_, cloud_.height, [=](int first_row, int end_row, int) {
+      for (int i = first_row * width; i < end_row * width; ++i)
+        owned[i] = owner[i] == k || owner[i] == kNoSurface ? height[i] : std::numeric_limits<float>::quiet_NaN();
+    });
+    std::vector<perception::ObjectSegment>& objects = k == 0 ? r.objects : surface_objects_;
+    std::vector<std::uint16_t>& labels = k == 0 ? r.labels : surface_labels_;
+    int candidates = 0;
+    object_extractor_.extract(cloud_, r.planes[std::size_t(k)], owned_height_, max_distance, focal_px, objects, labels,
+                              candidates, &pool_);
+    r.num_candidates = k == 0 ? candidates : r.num_candidates + candidates;
+    const auto& rejected = object_extractor_.rejected();
+    r.rejected.insert(r.rejected.end(), rejected.begin(), rejected.end());
+    if (k == 0) continue;
+    const int first_id = int(r.objects.size());
+    for (perception::ObjectSegment& object : objects) {
+      object.id += first_id;
+      object.surface = k;
+      r.objects.push_back(std::move(object));
+    }
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      if (labels[i] && !r.labels[i]) r.labels[i] = std::uint16_t(labels[i] + first_id);
+  }
+}
+
+const std::vector<float>& Pipeline::heights(int surface) const {
+  if (surface < 0 || surface >= std::max<int>(1, int(result_.planes.size())))
+    throw InvalidArgument("no support surface " + std::to_string(surface) + " in the last frame (it has " +
+                          std::to_string(result_.planes.size()) + ")");
+  return surface == 0 ? height_ : more_surfaces_[std::size_t(surface - 1)].height;
+}
+
+grasping::Frame Pipeline::grasp_frame(int surface) const {
   grasping::Frame frame;
-  grasp_frame(frame);
+  grasp_frame(frame, surface);
   return frame;
 }
 
-void Pipeline::grasp_frame(grasping::Frame& frame) const {
+void Pipeline::grasp_frame(grasping::Frame& frame, int surface) const {
+  const std::vector<float>& height = heights(surface);  // checks the index
   frame.width = cloud_.width;
   frame.height = cloud_.height;
   frame.points = cloud_.points;
   frame.labels = result_.labels;
-  perception::copy_support_plane(result_.plane, frame.plane);
-  frame.heights = result_.plane.found ? View<float>(height_) : View<float>();  // without a plane the planner needs none
-  frame.objects = result_.objects;
+  perception::copy_support_plane(surface == 0 ? result_.plane : result_.planes[std::size_t(surface)], frame.plane);
+  frame.heights = result_.plane.found ? View<float>(height) : View<float>();  // without a plane the planner needs none
+  // The surface's objects: the result's are ordered by surface.
+  const auto& objects = result_.objects;
+  const auto first = std::find_if(objects.begin(), objects.end(), [&](const auto& o) { return o.surface == surface; });
+  const auto end = std::find_if(first, objects.end(), [&](const auto& o) { return o.surface != surface; });
+  frame.objects = View<perception::ObjectSegment>(objects.data() + (first - objects.begin()), std::size_t(end - first));
 }
 
 }  // namespace tablegrasp

@@ -36,8 +36,11 @@ struct StageTimings {
 };
 
 struct SegmentationResult {
-  perception::SupportPlane plane;
-  std::vector<perception::ObjectSegment> objects;
+  perception::SupportPlane plane;  // the primary support surface (the article's one)
+  // Every support surface found, the primary first (planes[0] is `plane`); more than one only with
+  // support_plane.max_surfaces > 1. Empty when there is no plane.
+  std::vector<perception::SupportPlane> planes;
+  std::vector<perception::ObjectSegment> objects;       // ordered by surface; each knows its own
   std::vector<perception::RejectedStructure> rejected;  // structures that are no objects (walls), and why
   std::vector<std::uint16_t> labels;                    // per pixel: 0 none, i object i
   std::vector<std::uint8_t> plane_mask;                 // per pixel: 1 on the support plane
@@ -48,6 +51,11 @@ struct SegmentationResult {
   int num_valid = 0;       // valid depth pixels
   int num_candidates = 0;  // object candidate points before clustering
   StageTimings timing;
+
+  // The surface object `object_id` stands on (for Pipeline::grasp_frame); 0 for an unknown id.
+  int surface_of(int object_id) const {
+    return object_id >= 1 && object_id <= int(objects.size()) ? objects[std::size_t(object_id - 1)].surface : 0;
+  }
 };
 
 class Pipeline {
@@ -66,18 +74,26 @@ class Pipeline {
   const std::vector<Vec3f>& normals() const { return normals_; }
   // Every point's signed distance to the last frame's support plane (NaN without a plane).
   const std::vector<float>& heights() const { return height_; }
+  // The same for the last frame's support surface `surface` (an index into planes).
+  const std::vector<float>& heights(int surface) const;
   const PipelineParams& params() const { return params_; }
   // The pipeline's threads, for the caller's own per-frame work (the grasp planner's objects).
   ThreadPool& thread_pool() { return pool_; }
   // The last frame as the grasp planner takes it (GraspPlanner::set_frame): views of this
-  // pipeline's buffers, valid until the next segment call.
-  grasping::Frame grasp_frame() const;
-  void grasp_frame(grasping::Frame& out) const;  // the same into `out`, its plane's storage reused
+  // pipeline's buffers, valid until the next segment call. `surface`: the support surface (an index
+  // into planes) whose objects are planned for, on that surface.
+  grasping::Frame grasp_frame(int surface = 0) const;
+  void grasp_frame(grasping::Frame& out, int surface = 0) const;  // into `out`, its plane's storage reused
 
  private:
   void run(bool pose_known, double focal_px, const Stopwatch& total);
   // The support plane in a base frame estimated from the dominant plane facing up (see run).
   void find_support_in_estimated_frame(int dominant_support);
+  // Surfaces beyond the primary one (support_plane.max_surfaces > 1), then each one's objects.
+  void find_more_surfaces();
+  bool over_found_surface(const perception::SupportPlane& surface, std::size_t count) const;
+  void extract_objects(double focal_px);
+  void assign_points_to_surfaces();
 
   PipelineParams params_;
   ThreadPool pool_;
@@ -93,7 +109,19 @@ class Pipeline {
   std::vector<std::uint8_t> kept_mask_;
   std::vector<float> kept_height_;
   perception::ConvexRegion below_region_;  // the hull of the plane tried under it
-  std::vector<float> depth_sample_;        // for the depth-scale plausibility check
+  // Surfaces beyond the primary one: surface k's inlier mask and heights at k - 1.
+  struct MoreSurface {
+    std::vector<std::uint8_t> mask;
+    std::vector<float> height;
+  };
+  std::vector<MoreSurface> more_surfaces_;
+  std::vector<perception::ConvexRegion> surface_regions_;  // each surface's hull, grown by objects.hull_extension_m
+  std::vector<std::uint8_t> taken_;                        // points on a surface found before, within its region
+  std::vector<std::uint8_t> owner_;  // per point: the surface it is on or above (nearest beneath it), or none
+  std::vector<float> owned_height_;  // a surface's heights, NaN at the points owned by another
+  std::vector<std::uint16_t> surface_labels_;
+  std::vector<perception::ObjectSegment> surface_objects_;
+  std::vector<float> depth_sample_;  // for the depth-scale plausibility check
   SegmentationResult result_;
 };
 

@@ -53,7 +53,7 @@ namespace {
 
 const std::vector<std::string> kFamilyNames = {"single",    "tabletop",     "clutter",  "shelf",
                                                "far_table", "empty_table",  "no_table", "article",
-                                               "stacked",   "against_wall", "crowded"};
+                                               "stacked",   "against_wall", "crowded",  "side_table"};
 const std::vector<std::string> kArticleObjects = {"banana", "filter_box", "tea_box", "cup",
                                                   "glue",   "bowl",       "cloth",   "pen"};
 const std::vector<std::string> kRandomObjects = {"box", "cylinder", "sphere", "banana", "filter_box", "tea_box",
@@ -125,6 +125,10 @@ class Generator {
         build_shelf(camera_height);
         break;
       }
+      case Family::kSideTable: {
+        build_side_tables();
+        break;
+      }
       default: {
         build_table(camera_height);
         populate_table();
@@ -185,16 +189,27 @@ class Generator {
                                             Vec3d(0.02, 4.0, 1.0), 0));
   }
 
-  // A board as a box of some thickness, its top face labelled as support surface.
-  void add_surface(const Surface& s, double thickness) {
+  // A board as a box of some thickness, its top face labelled as support surface: the scene's
+  // support, or `truth`.
+  void add_surface(const Surface& s, double thickness, SupportTruth* truth = nullptr) {
     Pose T = s.T_base_surface * translation(0, 0, -thickness / 2);
     scene_.environment.push_back(Shape::box(T, Vec3d(s.depth_m / 2, s.width_m / 2, thickness / 2), kLabelSupport));
-    scene_.support.present = true;
-    scene_.support.height_m = s.height_m();
-    scene_.support.outline.clear();
+    SupportTruth& support = truth ? *truth : scene_.support;
+    support.present = true;
+    support.height_m = s.height_m();
+    support.outline.clear();
     for (const auto& [a, b] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
       const Vec3d corner = s.T_base_surface * Vec3d(a * s.depth_m / 2, b * s.width_m / 2, 0);
-      scene_.support.outline.push_back(corner.head<2>());
+      support.outline.push_back(corner.head<2>());
+    }
+  }
+
+  void add_legs(const Surface& s, double thickness) {
+    const double height = s.height_m();
+    for (const auto& [a, b] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      const Vec3d leg = s.T_base_surface * Vec3d(a * (s.depth_m / 2 - 0.05), b * (s.width_m / 2 - 0.05), 0);
+      scene_.environment.push_back(Shape::box(translation(leg.x(), leg.y(), (height - thickness) / 2),
+                                              Vec3d(0.02, 0.02, (height - thickness) / 2), 0));
     }
   }
 
@@ -225,11 +240,7 @@ class Generator {
     table_.width_m = width;
     add_surface(table_, 0.03);
     scene_.support.kind = "table";
-    for (const auto& [a, b] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-      const Vec3d leg = table_.T_base_surface * Vec3d(a * (depth / 2 - 0.05), b * (width / 2 - 0.05), 0);
-      scene_.environment.push_back(
-          Shape::box(translation(leg.x(), leg.y(), (height - 0.03) / 2), Vec3d(0.02, 0.02, (height - 0.03) / 2), 0));
-    }
+    add_legs(table_, 0.03);
     if (family_ == Family::kAgainstWall) {
       // The wall right behind the far edge, and in some scenes a cupboard (1.8 m) beside the desk.
       const Pose at_far_edge = table_.T_base_surface * translation(depth / 2 + uniform(0.0, 0.01) + 0.02, 0, 0);
@@ -246,6 +257,52 @@ class Generator {
     } else if (coin(0.5)) {
       add_wall(near_edge + depth + uniform(0.2, 1.5), camera_yaw_ + yaw);
     }
+  }
+
+  // A table and a smaller side table beside it (a lower coffee table, a higher counter), both in
+  // view: the camera looks at the pair's middle (at the lower one's height) from 0.6-0.8 m above
+  // the higher one.
+  void build_side_tables() {
+    const double height = uniform(0.55, 0.8);
+    const double side_height = std::clamp(height + (coin(0.5) ? 1 : -1) * uniform(0.12, 0.3), 0.35, 0.95);
+    Surface side;
+    table_.depth_m = uniform(0.6, 0.8), table_.width_m = uniform(0.6, 0.9);
+    side.depth_m = uniform(0.45, 0.6), side.width_m = uniform(0.45, 0.6);
+    const double gap = uniform(0.05, 0.25), span = table_.width_m + gap + side.width_m;
+    const double near_edge = uniform(0.45, 0.65), yaw = uniform(-0.12, 0.12), left = coin(0.5) ? 1 : -1;
+    const double camera_height = std::max(height, side_height) + uniform(0.6, 0.8);
+    place_camera(camera_height, look_at_pitch(camera_height - std::min(height, side_height),
+                                              near_edge + std::min(table_.depth_m, side.depth_m) / 2));
+    const Eigen::Rotation2Dd R(camera_yaw_ + yaw);
+    const auto place_surface = [&](Surface& s, double z, double side_sign) {
+      const Vec2d c = R * Vec2d(near_edge + s.depth_m / 2, side_sign * (span / 2 - s.width_m / 2));
+      s.T_base_surface = planar_pose(c.x(), c.y(), z, camera_yaw_ + yaw);
+    };
+    place_surface(table_, height, left);
+    place_surface(side, side_height, -left);
+    add_surface(table_, 0.03);
+    scene_.support.kind = "table";
+    add_legs(table_, 0.03);
+    scene_.more_supports.emplace_back();
+    add_surface(side, 0.03, &scene_.more_supports.back());
+    scene_.more_supports.back().kind = "side_table";
+    add_legs(side, 0.03);
+    const auto populate = [&](int count) {
+      for (int k = 0; k < count; ++k) {
+        ObjectTruth o = make_object(random_type(), next_label(), true);
+        place_randomly(o, params_.min_gap_m, uniform(0, 2 * kPi));
+      }
+    };
+    populate(uniform_int(1, 4));
+    // The side table's objects: the placement helpers work on table_ and the support's height.
+    const Surface main = table_;
+    table_ = side;
+    scene_.support.height_m = side_height;
+    surface_ = 1;
+    populate(uniform_int(1, 3));
+    table_ = main;
+    scene_.support.height_m = height;
+    surface_ = 0;
   }
 
   void build_shelf(double camera_height) {
@@ -269,9 +326,9 @@ class Generator {
     scene_.support.kind = "shelf";
     // Side walls and the back wall, 0.4 m tall, standing on the board's edges.
     const double wall_h = 0.4, t = 0.01;
-    for (int side : {-1, 1})
+    for (int wall_side : {-1, 1})
       scene_.environment.push_back(
-          Shape::box(table_.T_base_surface * translation(0, side * (width / 2 + t), wall_h / 2 - 0.02),
+          Shape::box(table_.T_base_surface * translation(0, wall_side * (width / 2 + t), wall_h / 2 - 0.02),
                      Vec3d(depth / 2, t, wall_h / 2 + 0.02), 0));
     scene_.environment.push_back(Shape::box(table_.T_base_surface * translation(depth / 2 + t, 0, wall_h / 2 - 0.02),
                                             Vec3d(t, width / 2 + 2 * t, wall_h / 2 + 0.02), 0));
@@ -368,6 +425,7 @@ class Generator {
   // `z`: its base's height, the support surface's unless it stands on another object.
   void place(ObjectTruth& o, double x, double y, double yaw, std::optional<double> z = std::nullopt) {
     o.pose = planar_pose(x, y, z.value_or(scene_.support.height_m), yaw);
+    o.surface = surface_;
     for (auto& part : o.parts) part.T_world_shape = o.pose * part.T_world_shape;
     scene_.objects.push_back(std::move(o));
   }
@@ -596,6 +654,7 @@ class Generator {
   std::mt19937_64 rng_;
   Scene scene_;
   Surface table_;
+  int surface_ = 0;  // the support surface objects are placed on (ObjectTruth::surface)
   double camera_yaw_ = 0.0;
 };
 

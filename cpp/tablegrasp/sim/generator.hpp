@@ -24,6 +24,7 @@ enum class Family {
   kAgainstWall,  // a desk against a wall (0-1 cm behind it), maybe a cupboard beside it; objects, some at the wall
   kCrowded,      // the robot at a table crowded with up to 30 objects 0.5-2 cm apart, one or two large flat boxes
                  // among them: most of the table is hidden
+  kSideTable,    // a table and a smaller side table beside it, 12-30 cm higher or lower, objects on both
 };
 
 const std::vector<std::string>& family_names();

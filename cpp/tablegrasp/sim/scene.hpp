@@ -22,6 +22,7 @@ struct ObjectTruth {
   std::vector<Shape> parts;                 // the analytic solid, base frame
   int num_pixels = 0;                       // filled by the renderer
   int num_valid_pixels = 0;                 // ... of those, with valid depth
+  int surface = 0;                          // what it stands on: 0 Scene::support, k Scene::more_supports[k - 1]
 
   // Radius of the circle around its footprint (half the box's diagonal seen from above).
   double footprint_radius() const { return 0.5 * dimensions_m.head<2>().norm(); }
@@ -42,6 +43,7 @@ struct Scene {
   std::vector<Shape> environment;  // floor, walls, table, shelf (labels 0 or 1)
   std::vector<ObjectTruth> objects;
   SupportTruth support;
+  std::vector<SupportTruth> more_supports;  // further support surfaces (a side table), labelled as support too
 };
 
 }  // namespace tablegrasp::sim

@@ -6,3 +6,4 @@ geometry_msgs/Vector3 size     # box size along major axis, minor axis, up (m)
 geometry_msgs/Point centroid   # mean of its points
 float32 height_m               # top of the object above the plane
 int32 num_points
+int32 surface                  # the support surface it stands on: an index into ObjectArray.surfaces (0: ~table)
