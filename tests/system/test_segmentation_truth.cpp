@@ -140,8 +140,9 @@ TEST(Pipeline, AccuracyOnAFixedSet) {
       for (int index = 0; index < 3; ++index) {
         const sim::Family family = sim::family_from_name(name);
         const auto f = render_scene(family, 500 + width, index * 13, false, width);
-        PipelineParams params;  // the article's one surface, but two for a side table
-        if (family == sim::Family::kSideTable) params.support_plane.max_surfaces = 2;
+        PipelineParams params;  // the article's one surface, but two where there are two
+        if (family == sim::Family::kSideTable || family == sim::Family::kWallShelf)
+          params.support_plane.max_surfaces = 2;
         Pipeline pipeline(params);
         const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
         const auto [truth, valid] = truth_and_valid(f);
@@ -315,31 +316,33 @@ TEST(Pipeline, CrowdedTableIsTheSupportWithThePoseUnknown) {
   EXPECT_GE(double(estimated.found_objects) / estimated.true_objects, 0.88);
 }
 
-// A table and a side table beside it at another height (family "side_table"). With
+// Two support surfaces: a table and a side table beside it at another height (family
+// "side_table"), a desk and a shelf board on the wall above its back ("wall_shelf"). With
 // support_plane.max_surfaces 2 both are surfaces, each object stands on the one under it, and
-// nearly all are found; with one surface (the article's), those on the side table are lost.
-TEST(Pipeline, SideTableIsASecondSurface) {
+// nearly all are found (no board or wall as an object); with one surface (the article's), those on
+// the side table are lost and the board comes out as an object of the desk.
+void expect_two_surfaces(sim::Family family, int min_on_second, double min_gain) {
   PipelineParams two;
   two.support_plane.max_surfaces = 2;
   eval::SegmentationScore one_surface, two_surfaces;
-  int on_side_table = 0, on_its_surface = 0;
+  int on_second = 0;
   for (int index = 0; index < 8; ++index) {
-    const auto f = render_scene(sim::Family::kSideTable, 2026, index, false, 640);
+    const auto f = render_scene(family, 2026, index, false, 640);
     const auto [truth, valid] = truth_and_valid(f);
     one_surface += eval::score_segmentation(truth, Pipeline().segment(f.rendering.depth, f.scene.camera).labels, valid);
     Pipeline pipeline(two);
     const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
     two_surfaces += eval::score_segmentation(truth, r.labels, valid);
     ASSERT_EQ(r.planes.size(), 2u) << "scene " << index;
-    // The surfaces' heights are the table's and the side table's; planes[0] is the primary.
-    const double table = f.scene.support.height_m, side = f.scene.more_supports.at(0).height_m;
+    // The surfaces' heights are the true ones; planes[0] is the primary.
     const auto surface_at = [&](double height) {
       for (std::size_t k = 0; k < r.planes.size(); ++k)
         if (std::abs(r.planes[k].height_m - height) < 0.01) return int(k);
       return -1;
     };
-    ASSERT_GE(surface_at(table), 0) << "scene " << index;
-    ASSERT_GE(surface_at(side), 0) << "scene " << index;
+    const int first = surface_at(f.scene.support.height_m), second = surface_at(f.scene.more_supports.at(0).height_m);
+    ASSERT_GE(first, 0) << "scene " << index;
+    ASSERT_GE(second, 0) << "scene " << index;
     EXPECT_EQ(r.plane.height_m, r.planes[0].height_m);
     // Each true object's largest predicted segment stands on the surface under the object.
     for (const sim::ObjectTruth& o : f.scene.objects) {
@@ -349,9 +352,8 @@ TEST(Pipeline, SideTableIsASecondSurface) {
       if (votes.empty()) continue;
       const int id =
           std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
-      on_side_table += o.surface == 1;
-      EXPECT_EQ(r.surface_of(id), surface_at(o.surface == 1 ? side : table)) << "scene " << index << " " << o.type;
-      on_its_surface += r.surface_of(id) == surface_at(o.surface == 1 ? side : table);
+      on_second += o.surface == 1;
+      EXPECT_EQ(r.surface_of(id), o.surface == 1 ? second : first) << "scene " << index << " " << o.type;
     }
     // A grasp frame per surface: that surface's plane and its objects only.
     for (int k = 0; k < 2; ++k) {
@@ -362,11 +364,18 @@ TEST(Pipeline, SideTableIsASecondSurface) {
     EXPECT_THROW(pipeline.grasp_frame(2), InvalidArgument);
   }
   ASSERT_GT(two_surfaces.true_objects, 25);
-  EXPECT_GE(on_side_table, 8);
-  EXPECT_GE(double(two_surfaces.found_objects) / two_surfaces.true_objects, 0.95);
+  EXPECT_GE(on_second, min_on_second);
+  EXPECT_GE(double(two_surfaces.found_objects) / two_surfaces.true_objects, 0.97);
   EXPECT_GE(double(two_surfaces.found_objects) / two_surfaces.predicted_objects, 0.95);
-  EXPECT_LE(one_surface.found_objects, two_surfaces.found_objects - on_side_table / 2);
+  const auto f_measure = [](const eval::SegmentationScore& s) {
+    return 2.0 * s.found_objects / (s.true_objects + s.predicted_objects);
+  };
+  EXPECT_GE(f_measure(two_surfaces), f_measure(one_surface) + min_gain);
 }
+
+TEST(Pipeline, SideTableIsASecondSurface) { expect_two_surfaces(sim::Family::kSideTable, 8, 0.2); }
+
+TEST(Pipeline, WallShelfIsASecondSurface) { expect_two_surfaces(sim::Family::kWallShelf, 6, 0.05); }
 
 // A crowded table is seen in pieces between its objects (a strip behind a row of boxes): the
 // pieces are one support surface, and the objects standing on the far ones are found. With the

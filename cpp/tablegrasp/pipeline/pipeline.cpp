@@ -47,7 +47,9 @@ constexpr double kSmallestSurface_m = 0.25;
 // A support surface owns the points up to this far below it: its board's front edge and underside,
 // which are no objects of the surface under it.
 constexpr float kBoardThickness_m = 0.05f;
-constexpr std::uint8_t kNoSurface = 255;
+// A board seen at a grazing angle has parts without horizontal normals, which its hull misses: it
+// claims its points up to this many objects.hull_extension_m beyond its hull.
+constexpr double kBoardReachExtensions = 2.0;
 
 double diameter(const std::vector<Vec2d>& polygon) {
   double largest = 0;
@@ -263,6 +265,7 @@ void Pipeline::find_more_surfaces() {
   taken_.assign(std::size_t(cloud_.size()), 0);
   for (std::size_t k = 0;; ++k) {
     surface_regions_[k].assign(r.planes[k].hull, -params_.objects.hull_extension_m);
+    if (k + 1 == std::size_t(sp.max_surfaces)) return;
     const std::uint8_t* mask = k == 0 ? r.plane_mask.data() : more_surfaces_[k - 1].mask.data();
     const perception::ConvexRegion& region = surface_regions_[k];
     const Vec3f* points = cloud_.points.data();
@@ -272,7 +275,6 @@ void Pipeline::find_more_surfaces() {
       for (int i = first_row * width; i < end_row * width; ++i)
         if (mask[i] && region.contains(Vec2d(points[i].x(), points[i].y()))) taken[i] = 1;
     });
-    if (k + 1 == std::size_t(sp.max_surfaces)) return;
     r.planes.resize(k + 2);
     MoreSurface& more = more_surfaces_[k];
     perception::SupportPlane& next = r.planes[k + 1];
@@ -285,35 +287,13 @@ void Pipeline::find_more_surfaces() {
   }
 }
 
-// Each point belongs to the surface nearest beneath it whose region holds it (or to none): a
-// surface's objects are what stands on it, not what stands on a board above it.
-void Pipeline::assign_points_to_surfaces() {
-  const int num_surfaces = int(result_.planes.size());
-  std::array<const float*, perception::kMaxSurfaces> heights{};
-  for (int k = 0; k < num_surfaces; ++k) heights[std::size_t(k)] = this->heights(k).data();
-  owner_.resize(std::size_t(cloud_.size()));
-  const Vec3f* points = cloud_.points.data();
-  std::uint8_t* owner = owner_.data();
-  const perception::ConvexRegion* regions = surface_regions_.data();
-  const int width = cloud_.width;
-  for_each_row_band(&pool_, cloud_.height, [=](int first_row, int end_row, int) {
-    for (int i = first_row * width; i < end_row * width; ++i) {
-      std::uint8_t best = kNoSurface;
-      float best_height = std::numeric_limits<float>::infinity();
-      for (int k = 0; k < num_surfaces; ++k) {
-        const float h = heights[std::size_t(k)][i];  // NaN without a point: never below best
-        if (h > -kBoardThickness_m && h < best_height && regions[k].contains(Vec2d(points[i].x(), points[i].y()))) {
-          best = std::uint8_t(k);
-          best_height = h;
-        }
-      }
-      owner[i] = best;
-    }
-  });
-}
-
-// One surface: the article's extraction. Several: each one's from the points it owns (and those
-// no surface owns, which tell walls from objects), the objects numbered on in surface order.
+// One surface: the article's extraction. Several: from the highest down, each one's objects among
+// the points that no surface above has claimed: its objects and its own points, which are gone
+// for the surfaces below, and its board under them (a shelf board's front edge, its underside),
+// which is marked as rising beyond objects.max_height_m for them: what joins the board there (a
+// cupboard's side, a wall beside it, cut at the board's height) is a structure, no object. What a
+// surface above rejected (the wall behind a board) stays, so the ones below see it whole. The
+// objects are numbered in surface order.
 void Pipeline::extract_objects(double focal_px) {
   SegmentationResult& r = result_;
   const double max_distance = params_.support_plane.max_distance_m;
@@ -323,36 +303,67 @@ void Pipeline::extract_objects(double focal_px) {
     r.rejected = object_extractor_.rejected();
     return;
   }
-  assign_points_to_surfaces();
+  const std::size_t num_surfaces = r.planes.size();
+  std::array<std::size_t, perception::kMaxSurfaces> top_down{};
+  for (std::size_t k = 0; k < num_surfaces; ++k) top_down[k] = k;
+  std::stable_sort(top_down.begin(), top_down.begin() + std::ptrdiff_t(num_surfaces),
+                   [&](std::size_t a, std::size_t b) { return r.planes[a].height_m > r.planes[b].height_m; });
+  constexpr std::uint8_t kGone = 1, kBoard = 2;
+  claimed_.assign(std::size_t(cloud_.size()), 0);
   owned_height_.resize(std::size_t(cloud_.size()));
+  surface_objects_.resize(num_surfaces);
   r.rejected.clear();
-  for (int k = 0; k < int(r.planes.size()); ++k) {
-    const float* height = heights(k).data();
-    const std::uint8_t* owner = owner_.data();
-    float* owned = owned_height_.data();
-    const int width = cloud_.width;
-    for_each_row_band(&pool_, cloud_.height, [=](int first_row, int end_row, int) {
-      for (int i = first_row * width; i < end_row * width; ++i)
-        owned[i] = owner[i] == k || owner[i] == kNoSurface ? height[i] : std::numeric_limits<float>::quiet_NaN();
-    });
-    std::vector<perception::ObjectSegment>& objects = k == 0 ? r.objects : surface_objects_;
-    std::vector<std::uint16_t>& labels = k == 0 ? r.labels : surface_labels_;
+  r.num_candidates = 0;
+  const float inlier = float(params_.support_plane.inlier_distance_m);
+  const float rising = float(params_.objects.max_height_m) + inlier;  // within the extractor's band above it
+  const int width = cloud_.width;
+  const Vec3f* points = cloud_.points.data();
+  std::uint8_t* claimed = claimed_.data();
+  for (std::size_t n = 0; n < num_surfaces; ++n) {
+    const std::size_t k = top_down[n];
+    const float* height = heights(int(k)).data();
+    if (n > 0) {  // the highest surface has all its points
+      float* owned = owned_height_.data();
+      for_each_row_band(&pool_, cloud_.height, [=](int first_row, int end_row, int) {
+        for (int i = first_row * width; i < end_row * width; ++i)
+          owned[i] = claimed[i] == kGone    ? std::numeric_limits<float>::quiet_NaN()
+                     : claimed[i] == kBoard ? rising
+                                            : height[i];
+      });
+    }
     int candidates = 0;
-    object_extractor_.extract(cloud_, r.planes[std::size_t(k)], owned_height_, max_distance, focal_px, objects, labels,
-                              candidates, &pool_);
-    r.num_candidates = k == 0 ? candidates : r.num_candidates + candidates;
-    const auto& rejected = object_extractor_.rejected();
-    r.rejected.insert(r.rejected.end(), rejected.begin(), rejected.end());
-    if (k == 0) continue;
-    const int first_id = int(r.objects.size());
-    for (perception::ObjectSegment& object : objects) {
-      object.id += first_id;
-      object.surface = k;
+    object_extractor_.extract(cloud_, r.planes[k], n > 0 ? owned_height_ : heights(int(k)), max_distance, focal_px,
+                              surface_objects_[k], surface_labels_, candidates, &pool_);
+    r.num_candidates += candidates;
+    // A structure of a board above alone is none: the board is a surface.
+    for (const perception::RejectedStructure& structure : object_extractor_.rejected()) {
+      const bool board = std::any_of(top_down.begin(), top_down.begin() + std::ptrdiff_t(n), [&](std::size_t j) {
+        const double h = r.planes[j].plane.signed_distance(structure.centroid);
+        return h > -kBoardThickness_m && h <= inlier && surface_regions_[j].contains(structure.centroid.head<2>());
+      });
+      if (!board) r.rejected.push_back(structure);
+    }
+    if (n + 1 == num_surfaces) break;
+    for (const perception::ObjectSegment& object : surface_objects_[k])
+      for (int i : object.pixels) claimed[i] = kGone;
+    claim_region_.assign(r.planes[k].hull, -kBoardReachExtensions * params_.objects.hull_extension_m);
+    const perception::ConvexRegion& region = claim_region_;
+    for_each_row_band(&pool_, cloud_.height, [=, &region](int first_row, int end_row, int) {
+      for (int i = first_row * width; i < end_row * width; ++i)
+        if (!claimed[i] && height[i] > -kBoardThickness_m && height[i] <= inlier &&
+            region.contains(Vec2d(points[i].x(), points[i].y())))
+          claimed[i] = height[i] >= -inlier ? kGone : kBoard;
+    });
+  }
+  r.objects.clear();
+  r.labels.assign(std::size_t(cloud_.size()), 0);
+  for (std::size_t k = 0; k < num_surfaces; ++k)
+    for (perception::ObjectSegment& object : surface_objects_[k]) {
+      object.id = int(r.objects.size()) + 1;
+      object.surface = int(k);
+      for (int i : object.pixels) r.labels[std::size_t(i)] = std::uint16_t(object.id);
       r.objects.push_back(std::move(object));
     }
-    for (std::size_t i = 0; i < labels.size(); ++i)
-      if (labels[i] && !r.labels[i]) r.labels[i] = std::uint16_t(labels[i] + first_id);
-  }
 }
 
 const std::vector<float>& Pipeline::heights(int surface) const {

@@ -93,7 +93,6 @@ class Pipeline {
   void find_more_surfaces();
   bool over_found_surface(const perception::SupportPlane& surface, std::size_t count) const;
   void extract_objects(double focal_px);
-  void assign_points_to_surfaces();
 
   PipelineParams params_;
   ThreadPool pool_;
@@ -117,11 +116,12 @@ class Pipeline {
   std::vector<MoreSurface> more_surfaces_;
   std::vector<perception::ConvexRegion> surface_regions_;  // each surface's hull, grown by objects.hull_extension_m
   std::vector<std::uint8_t> taken_;                        // points on a surface found before, within its region
-  std::vector<std::uint8_t> owner_;  // per point: the surface it is on or above (nearest beneath it), or none
-  std::vector<float> owned_height_;  // a surface's heights, NaN at the points owned by another
+  std::vector<std::uint8_t> claimed_;  // points claimed by a surface above the one at hand (see extract_objects)
+  perception::ConvexRegion claim_region_;
+  std::vector<float> owned_height_;  // the heights above the surface at hand, NaN where claimed
   std::vector<std::uint16_t> surface_labels_;
-  std::vector<perception::ObjectSegment> surface_objects_;
-  std::vector<float> depth_sample_;  // for the depth-scale plausibility check
+  std::vector<std::vector<perception::ObjectSegment>> surface_objects_;  // per surface
+  std::vector<float> depth_sample_;                                      // for the depth-scale plausibility check
   SegmentationResult result_;
 };
 

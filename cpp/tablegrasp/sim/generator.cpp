@@ -51,9 +51,9 @@ void SceneParams::validate() const {
 
 namespace {
 
-const std::vector<std::string> kFamilyNames = {"single",    "tabletop",     "clutter",  "shelf",
-                                               "far_table", "empty_table",  "no_table", "article",
-                                               "stacked",   "against_wall", "crowded",  "side_table"};
+const std::vector<std::string> kFamilyNames = {"single",      "tabletop",   "clutter",   "shelf",   "far_table",
+                                               "empty_table", "no_table",   "article",   "stacked", "against_wall",
+                                               "crowded",     "side_table", "wall_shelf"};
 const std::vector<std::string> kArticleObjects = {"banana", "filter_box", "tea_box", "cup",
                                                   "glue",   "bowl",       "cloth",   "pen"};
 const std::vector<std::string> kRandomObjects = {"box", "cylinder", "sphere", "banana", "filter_box", "tea_box",
@@ -216,18 +216,22 @@ class Generator {
   void build_table(double camera_height) {
     const bool far = family_ == Family::kFarTable;
     const bool article = family_ == Family::kArticle;
-    const double height = uniform(0.45, 0.9);
+    // A desk with a shelf board above it: low enough for the board to be in the search space (1 m).
+    const double height = family_ == Family::kWallShelf ? uniform(0.45, 0.6) : uniform(0.45, 0.9);
     const double depth = far ? uniform(0.5, 0.7) : uniform(0.6, 1.0);
     const double width = uniform(0.8, 1.6);
     // The robot at the table (the article's trials: the object 0.2 m in, within arm's reach). Its
     // torso height follows the table, so the head is 0.6-0.8 m above the surface.
-    const bool at_table = !far && (article || family_ == Family::kCrowded || params_.robot_at_table);
+    const bool at_table =
+        !far && (article || family_ == Family::kCrowded || family_ == Family::kWallShelf || params_.robot_at_table);
     const double close_edge = article ? uniform(0.25, 0.35) : uniform(0.15, 0.3);
     if (at_table) camera_height = height + uniform(0.6, 0.8);
-    const double pitch = far ? deg_to_rad(params_.min_pitch_deg)
-                         : at_table
-                             ? look_at_pitch(camera_height - height, close_edge + (article ? 0.2 : uniform(0.2, 0.3)))
-                             : pitch_for(camera_height - height);
+    // At a desk with a shelf board above its back the robot looks at the board's front edge.
+    const double pitch =
+        far                             ? deg_to_rad(params_.min_pitch_deg)
+        : family_ == Family::kWallShelf ? look_at_pitch(camera_height - height - 0.35, close_edge + depth - 0.25)
+        : at_table ? look_at_pitch(camera_height - height, close_edge + (article ? 0.2 : uniform(0.2, 0.3)))
+                   : pitch_for(camera_height - height);
     place_camera(camera_height, pitch);
     const double near_edge =
         far        ? uniform(2.3, 2.6)
@@ -241,7 +245,7 @@ class Generator {
     add_surface(table_, 0.03);
     scene_.support.kind = "table";
     add_legs(table_, 0.03);
-    if (family_ == Family::kAgainstWall) {
+    if (family_ == Family::kAgainstWall || family_ == Family::kWallShelf) {
       // The wall right behind the far edge, and in some scenes a cupboard (1.8 m) beside the desk.
       const Pose at_far_edge = table_.T_base_surface * translation(depth / 2 + uniform(0.0, 0.01) + 0.02, 0, 0);
       const Vec3d wall = at_far_edge.translation();
@@ -287,22 +291,45 @@ class Generator {
     add_surface(side, 0.03, &scene_.more_supports.back());
     scene_.more_supports.back().kind = "side_table";
     add_legs(side, 0.03);
-    const auto populate = [&](int count) {
-      for (int k = 0; k < count; ++k) {
-        ObjectTruth o = make_object(random_type(), next_label(), true);
-        place_randomly(o, params_.min_gap_m, uniform(0, 2 * kPi));
-      }
-    };
-    populate(uniform_int(1, 4));
-    // The side table's objects: the placement helpers work on table_ and the support's height.
-    const Surface main = table_;
-    table_ = side;
-    scene_.support.height_m = side_height;
-    surface_ = 1;
-    populate(uniform_int(1, 3));
-    table_ = main;
+    place_random_objects(uniform_int(1, 4));
+    place_random_objects_on(side, 1, uniform_int(1, 3));
+  }
+
+  // `count` objects of any type on the table, apart.
+  void place_random_objects(int count) {
+    for (int k = 0; k < count; ++k) {
+      ObjectTruth o = make_object(random_type(), next_label(), true);
+      place_randomly(o, params_.min_gap_m, uniform(0, 2 * kPi));
+    }
+  }
+
+  // The same on another surface, number `surface` (ObjectTruth::surface). The placement helpers
+  // work on table_ and the support's height: they are swapped for the time.
+  void place_random_objects_on(Surface other, int surface, int count) {
+    std::swap(table_, other);
+    const double height = scene_.support.height_m;
+    scene_.support.height_m = table_.height_m();
+    surface_ = surface;
+    place_random_objects(count);
+    std::swap(table_, other);
     scene_.support.height_m = height;
     surface_ = 0;
+  }
+
+  // A board on the wall behind the desk, 30-40 cm above it over its back (clear of the desk's
+  // objects, which are at most 25 cm tall), with things on both.
+  void populate_wall_shelf() {
+    Surface board;
+    board.depth_m = uniform(0.2, 0.3);
+    board.width_m = std::max(0.65, table_.width_m * uniform(0.6, 1.0));
+    const double rise = uniform(0.3, 0.4), room = std::max(0.0, (table_.width_m - board.width_m) / 2);
+    board.T_base_surface =
+        table_.T_base_surface * translation(table_.depth_m / 2 - board.depth_m / 2, uniform(-room, room), rise);
+    scene_.more_supports.emplace_back();
+    add_surface(board, 0.02, &scene_.more_supports.back());
+    scene_.more_supports.back().kind = "wall_shelf";
+    place_random_objects(uniform_int(1, 5));
+    place_random_objects_on(board, 1, uniform_int(1, 3));
   }
 
   void build_shelf(double camera_height) {
@@ -530,6 +557,10 @@ class Generator {
       }
       case Family::kCrowded: {
         populate_crowded();
+        return;
+      }
+      case Family::kWallShelf: {
+        populate_wall_shelf();
         return;
       }
       case Family::kAgainstWall: {

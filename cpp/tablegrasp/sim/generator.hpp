@@ -25,6 +25,7 @@ enum class Family {
   kCrowded,      // the robot at a table crowded with up to 30 objects 0.5-2 cm apart, one or two large flat boxes
                  // among them: most of the table is hidden
   kSideTable,    // a table and a smaller side table beside it, 12-30 cm higher or lower, objects on both
+  kWallShelf,    // a desk against a wall with a board on the wall 30-40 cm above its back, objects on both
 };
 
 const std::vector<std::string>& family_names();
