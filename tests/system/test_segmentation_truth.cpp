@@ -393,6 +393,26 @@ TEST(Pipeline, CrowdedTableSeenInPiecesIsOneSurface) {
   EXPECT_GE(double(total.found_objects) / total.predicted_objects, 0.97);
 }
 
+// No table, the pose unknown: the floor is the support, seen up to 3 m away, where the depth noise
+// (1 cm at 2.5 m) makes blobs 1-3 cm high. They are no objects once the least height grows with
+// the noise (objects.min_height_noise_sigmas); without that, these scenes give some twenty.
+TEST(Pipeline, FloorNoiseFarAwayIsNoObjectWithThePoseUnknown) {
+  PipelineParams fixed_height;
+  fixed_height.objects.min_height_noise_sigmas = 0;
+  int objects = 0, objects_fixed_height = 0;
+  for (int index = 0; index < 12; ++index) {
+    const auto f = render_scene(sim::Family::kNoTable, 2026, index, false, 640);
+    Camera unknown = f.scene.camera;
+    unknown.T_base_camera.reset();
+    const SegmentationResult& r = Pipeline().segment(f.rendering.depth, unknown);
+    ASSERT_TRUE(r.pose_estimated && r.plane.found) << "scene " << index;
+    objects += int(r.objects.size());
+    objects_fixed_height += int(Pipeline(fixed_height).segment(f.rendering.depth, unknown).objects.size());
+  }
+  EXPECT_LE(objects, 1);
+  EXPECT_GE(objects_fixed_height, 5);
+}
+
 // A narrow view of a crowded table: a large flat box's top fills more of the image than the table
 // around it, so it is the dominant plane. With the pose unknown the table under it is still the
 // support (the box's top is no larger than an object's and stands on it) and the box is an object.

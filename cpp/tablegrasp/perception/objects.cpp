@@ -16,10 +16,19 @@ namespace {
 // kHigh: above max_height_m (in a band), clustered only to find what rises beyond it.
 constexpr std::uint8_t kCore = 1, kFringe = 2, kOpen = 3, kHigh = 4;
 constexpr float kHighBand_m = 0.05;
+
+// The noise (standard deviation) of a 3 x 3 mean of depths z: the axial noise of a structured-light
+// camera (Kinect; Nguyen, Izadi and Lovell, 3DIMPVT 2012: 1.2 mm + 1.9 mm (z - 0.4 m)^2, 1 cm at
+// 2.5 m; the generator's sensor model too) over 3, nine pixels' noise being independent.
+float smoothed_depth_noise_m(float z) { return (0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f)) / 3.0f; }
 }  // namespace
 
 void ObjectParams::visit(ParamVisitor& v) {
   v.field("min_height_m", min_height_m, "least height above the plane (3 x 3 smoothed) of an object point");
+  v.field(
+      "min_height_noise_sigmas", min_height_noise_sigmas,
+      "that smoothed height also exceeds this many standard deviations of its noise at the point's depth, "
+      "sigma(z) / 3 (Kinect: sigma(z) = 1.2 mm + 1.9 mm (z - 0.4 m)^2; 0: off): sensor noise far away is no object");
   v.field("max_height_m", max_height_m,
           "a structure rising beyond this above the plane is no object (a wall, a cupboard); the objects standing "
           "against it are kept");
@@ -48,6 +57,7 @@ void ObjectParams::visit(ParamVisitor& v) {
 
 void ObjectParams::validate() const {
   check::positive("objects.min_height_m", min_height_m);
+  check::in_range("objects.min_height_noise_sigmas", min_height_noise_sigmas, 0.0, 10.0);
   check::less("objects.min_height_m", min_height_m, "objects.max_height_m", max_height_m);
   check::non_negative("objects.hull_margin_m", hull_margin_m);
   check::non_negative("objects.hull_extension_m", hull_extension_m);
@@ -94,52 +104,54 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const ConvexRegion &core_region = core_region_, &outer_region = outer_region_,
                      &seen_edges_region = seen_edges_region_;
   const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
-  const float raw_min = 0.5f * min_h;
+  const float raw_min = 0.5f * min_h, noise_sigmas = float(params_.min_height_noise_sigmas);
   const float max_r2 = float(max_distance_m * max_distance_m);
   mask_.resize(std::size_t(n));
   int candidates_per_band[ThreadPool::kMaxThreads] = {};
-  for_each_row_band(pool, H, [&, W, H, raw_min, max_h, min_h, max_r2](int first_row, int end_row, int band) {
-    // Plain pointers: through the vectors' references every store would force reloads.
-    const float* heights = height.data();
-    const Vec3f* points = cloud.points.data();
-    std::uint8_t* mask = mask_.data();
-    int candidates = 0;
-    std::fill(labels.begin() + std::ptrdiff_t(first_row) * W, labels.begin() + std::ptrdiff_t(end_row) * W, 0);
-    std::fill(mask + std::ptrdiff_t(first_row) * W, mask + std::ptrdiff_t(end_row) * W, 0);
-    for (int v = std::max(1, first_row); v < std::min(H - 1, end_row); ++v)
-      for (int u = 1; u + 1 < W; ++u) {
-        const std::size_t i = std::size_t(v) * W + u;
-        const float h = heights[i];
-        if (!(h >= raw_min && h <= max_h + kHighBand_m)) continue;
-        const bool high = h > max_h;
-        if (!high) {
-          float sum = 0;
-          int count = 0;
-          for (int dv = -1; dv <= 1; ++dv) {
-            const float* row = heights + i + std::ptrdiff_t(dv) * W;
-            for (int du = -1; du <= 1; ++du)
-              if (row[du] == row[du]) sum += row[du], ++count;
+  for_each_row_band(
+      pool, H, [&, W, H, raw_min, max_h, min_h, noise_sigmas, max_r2](int first_row, int end_row, int band) {
+        // Plain pointers: through the vectors' references every store would force reloads.
+        const float* heights = height.data();
+        const Vec3f* points = cloud.points.data();
+        std::uint8_t* mask = mask_.data();
+        int candidates = 0;
+        std::fill(labels.begin() + std::ptrdiff_t(first_row) * W, labels.begin() + std::ptrdiff_t(end_row) * W, 0);
+        std::fill(mask + std::ptrdiff_t(first_row) * W, mask + std::ptrdiff_t(end_row) * W, 0);
+        for (int v = std::max(1, first_row); v < std::min(H - 1, end_row); ++v)
+          for (int u = 1; u + 1 < W; ++u) {
+            const std::size_t i = std::size_t(v) * W + u;
+            const float h = heights[i];
+            if (!(h >= raw_min && h <= max_h + kHighBand_m)) continue;
+            const bool high = h > max_h;
+            if (!high) {
+              float sum = 0;
+              int count = 0;
+              for (int dv = -1; dv <= 1; ++dv) {
+                const float* row = heights + i + std::ptrdiff_t(dv) * W;
+                for (int du = -1; du <= 1; ++du)
+                  if (row[du] == row[du]) sum += row[du], ++count;
+              }
+              if (sum < min_h * float(count)) continue;
+              if (sum < noise_sigmas * smoothed_depth_noise_m(cloud.depth_m[i]) * float(count)) continue;
+            }
+            const Vec3f& p = points[i];
+            if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
+            const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
+            const Vec2d xy = foot.head<2>();
+            if (high) {
+              if (outer_region.contains(xy)) mask[i] = kHigh;
+              continue;
+            }
+            if (core_region.contains(xy))
+              mask[i] = kCore;
+            else if (outer_region.contains(xy))
+              mask[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
+            else
+              continue;
+            ++candidates;
           }
-          if (sum < min_h * float(count)) continue;
-        }
-        const Vec3f& p = points[i];
-        if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
-        const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
-        const Vec2d xy = foot.head<2>();
-        if (high) {
-          if (outer_region.contains(xy)) mask[i] = kHigh;
-          continue;
-        }
-        if (core_region.contains(xy))
-          mask[i] = kCore;
-        else if (outer_region.contains(xy))
-          mask[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
-        else
-          continue;
-        ++candidates;
-      }
-    candidates_per_band[band] = candidates;
-  });
+        candidates_per_band[band] = candidates;
+      });
   for (int c : candidates_per_band) num_candidates += c;
 
   const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,

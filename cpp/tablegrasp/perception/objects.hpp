@@ -13,10 +13,11 @@
 namespace tablegrasp::perception {
 
 struct ObjectParams {
-  double min_height_m = 0.006;     // least height above the plane (after 3 x 3 smoothing) of an object point
-  double max_height_m = 0.5;       // what rises beyond this above the plane is no object (a wall, a cupboard)
-  double hull_margin_m = 0.01;     // shrink the plane's hull by this (clears shelf walls)
-  double hull_extension_m = 0.06;  // beyond the shrunk hull, points may still join objects...
+  double min_height_m = 0.006;           // least height above the plane (after 3 x 3 smoothing) of an object point...
+  double min_height_noise_sigmas = 2.0;  // ...and this many standard deviations of its noise there (0: off)
+  double max_height_m = 0.5;             // what rises beyond this above the plane is no object (a wall, a cupboard)
+  double hull_margin_m = 0.01;           // shrink the plane's hull by this (clears shelf walls)
+  double hull_extension_m = 0.06;        // beyond the shrunk hull, points may still join objects...
   double min_inside_fraction =
       0.25;  // ...that have at least this share of their points inside it (or beyond open edges)
   double cluster_tolerance_m = 0.006;       // points closer than this, plus...
