@@ -59,7 +59,9 @@ std::function<int()> add_plan_command(CLI::App& app) {
   auto options = std::make_shared<PlanOptions>();
   CLI::App* command = app.add_subcommand("plan", "segment a frame and plan grasps for its objects");
   add_input_options(*command, options->input);
-  command->add_option("--object", options->object_id, "plan for this object id only (default: all)")
+  command
+      ->add_option("--object", options->object_id,
+                   "plan for this object id only, on its own support surface (default: all of the primary surface)")
       ->check(CLI::PositiveNumber);
   command->add_option("--robot", options->robot, "robot preset the parameters start from: cosero or single_arm");
   command->add_option("--json", options->json_file, "write the segmentation and the grasps as JSON (base frame)");

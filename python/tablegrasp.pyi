@@ -47,6 +47,7 @@ class SupportPlane:
 
 class ObjectSegment:
     id: int
+    surface: int  # the support surface it stands on: an index into SegmentationResult.planes
     centroid: np.ndarray
     box_pose: np.ndarray
     extent_m: np.ndarray
@@ -58,7 +59,8 @@ class ObjectSegment:
     pixels: np.ndarray  # (N, 2) row, column; set on the objects of a SegmentationResult
 
 class SegmentationResult:
-    plane: SupportPlane
+    plane: SupportPlane  # the primary support surface
+    planes: list[SupportPlane]  # every one found, the primary first (support_plane.max_surfaces > 1 for more)
     objects: list[ObjectSegment]
     rejected: list[dict]  # structures that are no objects: reason, num_points, centroid
     labels: np.ndarray

@@ -115,44 +115,40 @@ def test_replayed_sequence_equals_cli(roscore, sequence, tmp_path):
         assert [o.track_id for o in objs.objects] == [by_object.get(o.id, -1) for o in objs.objects]
 
 
+def replay_generated(tmp_path, family, seed, frames, cli_set=(), **params):
+    """A generated sequence of `family` replayed through the node (with `params`): per frame the
+    node's table and objects, checked against `tablegrasp segment` (with `cli_set`)."""
+    out = tmp_path / family
+    cli("synth", "--sequence", "--family", family, "--count", 1, "--seed", seed, "--out", out,
+        "--set", f"synth.sequence.frames={frames}", "--set", "synth.sequence.blank_frame=false")
+    folder, bag = out / "sequence_000", out / f"{family}.bag"
+    cli("to-bag", "--dir", folder, "--out", bag)
+    good = good_frames(folder)
+    messages, log, alive = run_node(tmp_path, bag, len(good), **params)
+    assert alive, log
+    tables, objects = messages["/tablegrasp/table"], messages["/tablegrasp/objects"]
+    assert len(objects) == len(good), log
+    for (k, entry), table, objs in zip(good, tables, objects):
+        segment = tmp_path / f"segment_{k:03d}.json"
+        sets = [arg for s in cli_set for arg in ("--set", s)]
+        cli("segment", "--depth", folder / entry["depth"], "--camera", folder / entry["camera"], "--json", segment,
+            *sets)
+        check_segmentation(table, objs, json.loads(segment.read_text()))
+    return objects
+
+
 def test_walls_are_published_as_rejected(roscore, tmp_path):
     """A desk against a wall: the wall is no object; the node publishes it in `rejected`, with the
     CLI's reason, points and centroid."""
-    out = tmp_path / "wall"
-    cli("synth", "--sequence", "--family", "against_wall", "--count", 1, "--seed", 3, "--out", out,
-        "--set", "synth.sequence.frames=6", "--set", "synth.sequence.blank_frame=false")
-    folder, bag = out / "sequence_000", out / "wall.bag"
-    cli("to-bag", "--dir", folder, "--out", bag)
-    frames = good_frames(folder)
-    messages, log, alive = run_node(tmp_path, bag, len(frames))
-    assert alive, log
-    tables, objects = messages["/tablegrasp/table"], messages["/tablegrasp/objects"]
-    assert len(objects) == len(frames), log
-    for (k, entry), table, objs in zip(frames, tables, objects):
-        segment = tmp_path / f"segment_{k:03d}.json"
-        cli("segment", "--depth", folder / entry["depth"], "--camera", folder / entry["camera"], "--json", segment)
-        check_segmentation(table, objs, json.loads(segment.read_text()))
+    objects = replay_generated(tmp_path, "against_wall", 3, 6)
     assert any(objs.rejected for objs in objects)
 
 
 def test_side_table_is_a_second_surface(roscore, tmp_path):
     """With support_plane.max_surfaces 2, a side table beside the table is a second surface: the node
     publishes it in `surfaces`, and the objects on it with `surface` 1, as the CLI finds them."""
-    out = tmp_path / "side"
-    cli("synth", "--sequence", "--family", "side_table", "--count", 1, "--seed", 5, "--out", out,
-        "--set", "synth.sequence.frames=4", "--set", "synth.sequence.blank_frame=false")
-    folder, bag = out / "sequence_000", out / "side.bag"
-    cli("to-bag", "--dir", folder, "--out", bag)
-    frames = good_frames(folder)
-    messages, log, alive = run_node(tmp_path, bag, len(frames), **{"support_plane/max_surfaces": 2})
-    assert alive, log
-    tables, objects = messages["/tablegrasp/table"], messages["/tablegrasp/objects"]
-    assert len(objects) == len(frames), log
-    for (k, entry), table, objs in zip(frames, tables, objects):
-        segment = tmp_path / f"segment_{k:03d}.json"
-        cli("segment", "--depth", folder / entry["depth"], "--camera", folder / entry["camera"], "--json", segment,
-            "--set", "support_plane.max_surfaces=2")
-        check_segmentation(table, objs, json.loads(segment.read_text()))
+    objects = replay_generated(tmp_path, "side_table", 5, 4, cli_set=["support_plane.max_surfaces=2"],
+                               **{"support_plane/max_surfaces": 2})
     assert all(len(objs.surfaces) == 2 for objs in objects)
     assert any(o.surface == 1 for objs in objects for o in objs.objects)
 

@@ -130,7 +130,8 @@ TEST(Clustering, KeepsTwoCentimetreGapsApart) {
   EXPECT_GT(pairs, 10);
 }
 
-// Recall, precision and IoU on a small fixed set of every family, at both reference sizes.
+// Recall, precision and IoU on a small fixed set of every family with one support surface, at both
+// reference sizes.
 TEST(Pipeline, AccuracyOnAFixedSet) {
   eval::SegmentationScore total;
   eval::OverlapMean overlap;
@@ -139,11 +140,10 @@ TEST(Pipeline, AccuracyOnAFixedSet) {
     for (const auto& name : sim::family_names())
       for (int index = 0; index < 3; ++index) {
         const sim::Family family = sim::family_from_name(name);
+        // The two-surface families have their own tests (Pipeline.*IsASecondSurface).
+        if (family == sim::Family::kSideTable || family == sim::Family::kWallShelf) continue;
         const auto f = render_scene(family, 500 + width, index * 13, false, width);
-        PipelineParams params;  // the article's one surface, but two where there are two
-        if (family == sim::Family::kSideTable || family == sim::Family::kWallShelf)
-          params.support_plane.max_surfaces = 2;
-        Pipeline pipeline(params);
+        Pipeline pipeline;
         const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
         const auto [truth, valid] = truth_and_valid(f);
         const auto s = eval::score_segmentation(truth, r.labels, valid);
@@ -400,14 +400,15 @@ TEST(Pipeline, FloorNoiseFarAwayIsNoObjectWithThePoseUnknown) {
   PipelineParams fixed_height;
   fixed_height.objects.min_height_noise_sigmas = 0;
   int objects = 0, objects_fixed_height = 0;
+  Pipeline pipeline, pipeline_fixed_height(fixed_height);
   for (int index = 0; index < 12; ++index) {
     const auto f = render_scene(sim::Family::kNoTable, 2026, index, false, 640);
     Camera unknown = f.scene.camera;
     unknown.T_base_camera.reset();
-    const SegmentationResult& r = Pipeline().segment(f.rendering.depth, unknown);
+    const SegmentationResult& r = pipeline.segment(f.rendering.depth, unknown);
     ASSERT_TRUE(r.pose_estimated && r.plane.found) << "scene " << index;
     objects += int(r.objects.size());
-    objects_fixed_height += int(Pipeline(fixed_height).segment(f.rendering.depth, unknown).objects.size());
+    objects_fixed_height += int(pipeline_fixed_height.segment(f.rendering.depth, unknown).objects.size());
   }
   EXPECT_LE(objects, 1);
   EXPECT_GE(objects_fixed_height, 5);
