@@ -375,6 +375,26 @@ void expect_two_surfaces(sim::Family family, int min_on_second, double min_gain)
 
 TEST(Pipeline, SideTableIsASecondSurface) { expect_two_surfaces(sim::Family::kSideTable, 8, 0.2); }
 
+// One pipeline on a stream: after a frame with two surfaces, a frame with one has every object on
+// surface 0 (the objects' buffers go round between the surfaces).
+TEST(Pipeline, SurfacesOfAStreamOfFrames) {
+  PipelineParams two;
+  two.support_plane.max_surfaces = 2;
+  Pipeline pipeline(two);
+  const auto side = render_scene(sim::Family::kSideTable, 2026, 0, false, 640);
+  const auto table = render_scene(sim::Family::kTabletop, 2026, 1, false, 640);
+  for (int round = 0; round < 2; ++round) {
+    const SegmentationResult& r = pipeline.segment(side.rendering.depth, side.scene.camera);
+    ASSERT_EQ(r.planes.size(), 2u);
+    EXPECT_TRUE(std::any_of(r.objects.begin(), r.objects.end(), [](const auto& o) { return o.surface == 1; }));
+    for (std::size_t i = 0; i < r.objects.size(); ++i) EXPECT_EQ(r.objects[i].id, int(i) + 1);
+    const SegmentationResult& s = pipeline.segment(table.rendering.depth, table.scene.camera);
+    ASSERT_EQ(s.planes.size(), 1u);
+    ASSERT_FALSE(s.objects.empty());
+    for (const auto& o : s.objects) EXPECT_EQ(o.surface, 0);
+  }
+}
+
 TEST(Pipeline, WallShelfIsASecondSurface) { expect_two_surfaces(sim::Family::kWallShelf, 6, 0.05); }
 
 // A crowded table is seen in pieces between its objects (a strip behind a row of boxes): the

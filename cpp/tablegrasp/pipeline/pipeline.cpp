@@ -44,6 +44,9 @@ constexpr double kLargestObjectTop_m = 0.6;
 // A further support surface beside those found spans at least this (a stool's seat): smaller
 // horizontal patches hold nothing worth reporting.
 constexpr double kSmallestSurface_m = 0.25;
+// A further support surface holds at least this share of the primary one's inliers: an object's top
+// joined by bridging to a strip of wall at its height spans far, but holds few.
+constexpr double kShareOfPrimary = 0.1;
 // A support surface owns the points up to this far below it: its board's front edge and underside,
 // which are no objects of the surface under it.
 constexpr float kBoardThickness_m = 0.05f;
@@ -56,6 +59,12 @@ double diameter(const std::vector<Vec2d>& polygon) {
   for (const Vec2d& a : polygon)
     for (const Vec2d& b : polygon) largest = std::max(largest, (a - b).norm());
   return largest;
+}
+
+Vec2d vertex_mean(const std::vector<Vec2d>& polygon) {
+  Vec2d mean = Vec2d::Zero();
+  for (const Vec2d& v : polygon) mean += v / double(polygon.size());
+  return mean;
 }
 
 // The depth scale is wrong when typical depths are absurd for an RGB-D camera.
@@ -216,8 +225,7 @@ void Pipeline::find_support_in_estimated_frame(int dominant_support) {
   const double level = kLevelWindow * sp.inlier_distance_m;
   find(-level, level);
   if (!plane.found || diameter(plane.hull) > kLargestObjectTop_m) return;
-  Vec2d top_centre = Vec2d::Zero();
-  for (const Vec2d& v : plane.hull) top_centre += v / double(plane.hull.size());
+  const Vec2d top_centre = vertex_mean(plane.hull);
   // Kept by swapping buffers, not found again: a close view of a table is no wider than a box.
   const auto swap_kept = [&] {
     std::swap(result_.plane_mask, kept_mask_);
@@ -236,8 +244,7 @@ void Pipeline::find_support_in_estimated_frame(int dominant_support) {
 // Whether `surface` lies over one of the first `count` surfaces, less than objects.max_height_m
 // above it: it may then be an object's top.
 bool Pipeline::over_found_surface(const perception::SupportPlane& surface, std::size_t count) const {
-  Vec2d centre = Vec2d::Zero();
-  for (const Vec2d& v : surface.hull) centre += v / double(surface.hull.size());
+  const Vec2d centre = vertex_mean(surface.hull);
   for (std::size_t k = 0; k < count; ++k) {
     const double rise = surface.height_m - result_.planes[k].plane.height_at(centre);
     if (rise > 0 && rise < params_.objects.max_height_m && surface_regions_[k].contains(centre)) return true;
@@ -279,7 +286,9 @@ void Pipeline::find_more_surfaces() {
     MoreSurface& more = more_surfaces_[k];
     perception::SupportPlane& next = r.planes[k + 1];
     plane_finder_.find(cloud_, facing_up_, min_z, max_z, next, more.mask, more.height, &pool_, &taken_);
-    if (!next.found ||
+    // A plane through a few leftover points may be tilted into the floor: a surface is in the window.
+    if (!next.found || next.height_m < min_z || next.height_m > max_z ||
+        next.num_inliers < kShareOfPrimary * r.plane.num_inliers ||
         diameter(next.hull) <= (over_found_surface(next, k + 1) ? kLargestObjectTop_m : kSmallestSurface_m)) {
       r.planes.resize(k + 1);
       return;
@@ -301,6 +310,7 @@ void Pipeline::extract_objects(double focal_px) {
     object_extractor_.extract(cloud_, r.plane, height_, max_distance, focal_px, r.objects, r.labels, r.num_candidates,
                               &pool_);
     r.rejected = object_extractor_.rejected();
+    for (perception::ObjectSegment& object : r.objects) object.surface = 0;  // its buffer may have held another's
     return;
   }
   const std::size_t num_surfaces = r.planes.size();
@@ -355,14 +365,18 @@ void Pipeline::extract_objects(double focal_px) {
           claimed[i] = height[i] >= -inlier ? kGone : kBoard;
     });
   }
-  r.objects.clear();
+  // Swapped into the result, not moved: each side keeps the other's buffers for the next frame.
+  std::size_t total = 0;
+  for (std::size_t k = 0; k < num_surfaces; ++k) total += surface_objects_[k].size();
+  r.objects.resize(total);
   r.labels.assign(std::size_t(cloud_.size()), 0);
+  std::size_t next = 0;
   for (std::size_t k = 0; k < num_surfaces; ++k)
     for (perception::ObjectSegment& object : surface_objects_[k]) {
-      object.id = int(r.objects.size()) + 1;
+      object.id = int(next) + 1;
       object.surface = int(k);
       for (int i : object.pixels) r.labels[std::size_t(i)] = std::uint16_t(object.id);
-      r.objects.push_back(std::move(object));
+      std::swap(r.objects[next++], object);
     }
 }
 
