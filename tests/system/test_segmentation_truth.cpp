@@ -211,7 +211,8 @@ TEST(Pipeline, RealStackedAndHiddenObjectsAreSeparated) {
   PipelineParams unsplit;
   unsplit.objects.min_stack_step_m = 0;
   int found_without = 0, objects = 0;
-  for (const char* name : {"learn20", "learn21", "learn25", "learn28", "learn29", "learn42"}) {
+  for (const char* name :
+       {"learn17", "learn20", "learn21", "learn23", "learn25", "learn28", "learn29", "learn41", "learn42"}) {
     const auto s = osd.score(name);
     EXPECT_EQ(s.found_objects, s.true_objects) << name;
     EXPECT_EQ(s.false_positives(), 0) << name;
@@ -240,6 +241,21 @@ TEST(Pipeline, GeneratedStacksAreSeparated) {
   EXPECT_GE(recall, 0.85);
   EXPECT_GE(double(with.found_objects) / with.predicted_objects, 0.97);
   EXPECT_LE(double(without.found_objects) / without.true_objects, recall - 0.15);
+}
+
+// Stacks seen at a grazing angle (a box's front face spans a few rows per centimetre of height) or
+// with most of the lower top covered (a cup on a box, a small box at a large box's end): each
+// object is one segment. These scenes came out with the stacks merged while the drop below the
+// lower top was sought three pixels out only and the top had to show 4 x 4 cm.
+TEST(Pipeline, StacksSeenAtAGrazingAngleAreSeparated) {
+  for (const int index : {3, 4, 11, 19, 22}) {
+    const auto f = render_scene(sim::Family::kStacked, 2026, index, false, 640);
+    const auto [truth, valid] = truth_and_valid(f);
+    Pipeline pipeline;
+    const auto s = eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
+    EXPECT_EQ(s.found_objects, s.true_objects) << "scene " << index;
+    EXPECT_EQ(s.false_positives(), 0) << "scene " << index;
+  }
 }
 
 // Two objects of one height far apart are not the pieces of one object hidden by what stands

@@ -691,11 +691,14 @@ bool ObjectExtractor::may_hold_a_stack(const OrganizedCloud& cloud, const std::v
 bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double inv_f2,
                                     std::size_t c) {
   constexpr float kMinPlateauHeight_m = 0.02f;  // a supporting top is at least this high
-  constexpr double kMinPlateauArea_m2 = 0.04 * 0.04;
+  // A supporting top is partly covered by what stands on it: 3 x 3 cm visible, in 12 pixels at
+  // least (fewer, at a low resolution, is a bowl's inner bottom as likely as a top).
+  constexpr double kMinPlateauArea_m2 = 0.03 * 0.03;
+  constexpr int kMinPlateauPixels = 12;
   constexpr double kMinUpperArea_m2 = 0.03 * 0.03;
   constexpr float kFlatSlope = 0.36f;       // tan 20 degrees: a flat top's height changes less than this per metre
   constexpr float kPlateauStep_m = 0.005f;  // neighbours on one flat top differ by less than this
-  constexpr float kDrop_m = 0.015f;         // a top's edge drops by this, three pixels out
+  constexpr float kDrop_m = 0.015f;         // a top's edge drops by this, three or six pixels out
   constexpr double kMinDropShare = 0.05;    // of its edge pixels
   constexpr float kWallAbove_m = 0.004f;    // the upper object's walls reach down to this above the top
   constexpr double kMinSupportShare = 0.4;  // of the upper part's lower rim touching the top
@@ -779,9 +782,10 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   int examined = 0;
   for (const Plateau& top_face : plateaus_) {
     const float h_top = top_face.height_m();
-    if (top_face.area < kMinPlateauArea_m2 || h_top + step > top) continue;
+    if (top_face.area < kMinPlateauArea_m2 || top_face.pixels < kMinPlateauPixels || h_top + step > top) continue;
     if (++examined > kMaxTopsExamined) break;  // the lowest few: a real stack is three or four high
-    // Its edge drops away somewhere (a lower object's top, not a container's inner bottom).
+    // Its edge drops away somewhere (a lower object's top, not a container's inner bottom). Seen
+    // at a grazing angle, a box's front face spans few rows per centimetre of height: six pixels.
     int edge = 0, drops = 0;
     for (int k = 0; k < m; ++k) {
       if (plateau_of_[std::size_t(k)] != top_face.root) continue;
@@ -792,10 +796,12 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
         const int j = i + dv * W + du, kj = index(j);
         if (kj >= 0 && plateau_of_[std::size_t(kj)] == top_face.root) continue;
         on_edge = true;
-        const int uo = u + 3 * du, vo = v + 3 * dv;
-        if (uo < 0 || uo >= W || vo < 0 || vo >= H) continue;
-        const int o = vo * W + uo;
-        drop = drop || index(o) < 0 || height[o] < h_top - kDrop_m;
+        for (const int out : {3, 6}) {
+          const int uo = u + out * du, vo = v + out * dv;
+          if (uo < 0 || uo >= W || vo < 0 || vo >= H) break;
+          const int o = vo * W + uo;
+          drop = drop || index(o) < 0 || height[o] < h_top - kDrop_m;
+        }
       }
       edge += on_edge, drops += drop;
     }
