@@ -16,11 +16,6 @@ struct BenchOptions {
   int repeat = 200;
 };
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 void run_bench(const BenchOptions& options) {
   AppParams params;
   if (resolve_params(options.params, params)) return;

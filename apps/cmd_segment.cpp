@@ -83,12 +83,6 @@ std::optional<Truth> load_truth(const fs::path& dir, const std::string& name, in
   return truth;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 struct Tally {
   int scenes = 0, planes_expected = 0, planes_missed = 0, empty_scenes = 0, objects_in_empty = 0;
   eval::SegmentationScore score;

@@ -44,7 +44,7 @@ namespace fs = std::filesystem;
 using physics::GraspOutcome;
 
 // One table row: trials, grasps planned and their outcomes.
-struct Tally {
+struct ExecutionTally {
   int trials = 0, planned = 0;
   std::array<int, physics::kNumGraspOutcomes> outcomes{};
   void add(const std::optional<physics::GraspExecution>& execution) {
@@ -57,15 +57,15 @@ struct Tally {
   double rate() const { return planned ? double(successes()) / planned : NAN; }
 };
 
-struct Row {
-  Tally planner, baseline;
+struct ExecutionRow {
+  ExecutionTally planner, baseline;
 };
 
-void print_table(const std::map<std::string, Row>& rows, const Row& all) {
+void print_table(const std::map<std::string, ExecutionRow>& rows, const ExecutionRow& all) {
   std::cout << "  object        trials planned success missed slipped collided toppled   rate | baseline: planned "
                "success   rate\n";
-  auto line = [](const std::string& name, const Row& r) {
-    const Tally& p = r.planner;
+  auto line = [](const std::string& name, const ExecutionRow& r) {
+    const ExecutionTally& p = r.planner;
     std::cout << "  " << std::left << std::setw(12) << name << std::right << std::setw(8) << p.trials << std::setw(8)
               << p.planned;
     for (GraspOutcome o : {GraspOutcome::kSuccess, GraspOutcome::kMissed, GraspOutcome::kSlipped,
@@ -136,8 +136,8 @@ void run_sim_grasp(const SimGraspOptions& options) {
     const int first = options.scene >= 0 ? options.scene : scenes.first;
     const int count = options.scene >= 0 ? 1 : scenes.scene_count(family);
     const auto started = std::chrono::steady_clock::now();
-    std::map<std::string, Row> rows;
-    Row all;
+    std::map<std::string, ExecutionRow> rows;
+    ExecutionRow all;
     int wall_collisions = 0;
     nlohmann::json trials_json = nlohmann::json::array();
     for (int index = first; index < first + count; ++index) {
@@ -204,14 +204,14 @@ void run_sim_grasp(const SimGraspOptions& options) {
               << ") in " << std::fixed << std::setprecision(1) << seconds << " s; collisions with walls "
               << wall_collisions << "\n";
     print_table(rows, all);
-    auto summary = [](const char* who, const Tally& tally) {
+    auto summary = [](const char* who, const ExecutionTally& tally) {
       std::cout << who << ": planned " << tally.planned << " of " << tally.trials << " trials\n"
                 << who << ": success " << tally.successes() << " of " << tally.planned << " (rate " << std::fixed
                 << std::setprecision(3) << tally.rate() << ")\n";
     };
     summary("sim-grasp", all.planner);
     summary("baseline", all.baseline);
-    auto tally_json = [](const Tally& tally) {
+    auto tally_json = [](const ExecutionTally& tally) {
       nlohmann::json outcomes;
       for (int o = 0; o < physics::kNumGraspOutcomes; ++o)
         outcomes[physics::grasp_outcome_name(GraspOutcome(o))] = tally.outcomes[o];

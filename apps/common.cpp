@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 
 #include "tablegrasp/core/errors.hpp"
@@ -85,6 +87,12 @@ int run_command(const std::string& name, const std::function<void()>& body) {
     std::cerr << "tablegrasp " << name << ": unexpected error: " << e.what() << "\n";
     return 1;
   }
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return std::nan("");
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(values.size() / 2), values.end());
+  return values[values.size() / 2];
 }
 
 }  // namespace tablegrasp::app

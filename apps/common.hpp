@@ -1,9 +1,10 @@
 #pragma once
-// What the subcommands share: parameter options, input loading, error reporting.
+// What the subcommands share: parameter options, input loading, error reporting, the median.
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "app_params.hpp"
 #include "tablegrasp/core/camera.hpp"
@@ -39,6 +40,9 @@ struct Frame {
   std::optional<OrganizedCloud> cloud;  // present for a PCD input (camera at the origin)
 };
 Frame load_frame(const InputOptions& options);
+
+// The median (the upper one of an even count); NaN for none.
+double median(std::vector<double> values);
 
 // Runs `body`, turning library errors into "tablegrasp CMD: error: ..." and the exit codes above.
 int run_command(const std::string& name, const std::function<void()>& body);

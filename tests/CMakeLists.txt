@@ -45,7 +45,7 @@ add_subdirectory(apps)
 # The installed package, from an unrelated project (examples/consumer) and through pkg-config.
 add_test(NAME package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh ${CMAKE_BINARY_DIR}
                               ${PROJECT_SOURCE_DIR})
-set_tests_properties(package PROPERTIES TIMEOUT 600)
+set_tests_properties(package PROPERTIES TIMEOUT 600 COST 1000)
 
 # The sources are formatted with the root's .clang-format.
 add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_test.sh ${PROJECT_SOURCE_DIR})
