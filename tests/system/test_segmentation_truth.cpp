@@ -245,7 +245,7 @@ TEST(Pipeline, GeneratedStacksAreSeparated) {
 
 // Stacks seen at a grazing angle (a box's front face spans a few rows per centimetre of height) or
 // with most of the lower top covered (a cup on a box, a small box at a large box's end): each
-// object is one segment. These scenes came out with the stacks merged while the drop below the
+// object is one segment. Scenes 3, 4 and 22 came out with a stack merged while the drop below the
 // lower top was sought three pixels out only and the top had to show 4 x 4 cm.
 TEST(Pipeline, StacksSeenAtAGrazingAngleAreSeparated) {
   for (const int index : {3, 4, 11, 19, 22}) {
