@@ -1,5 +1,6 @@
 #include "tablegrasp/perception/support_plane.hpp"
 #include "tablegrasp/core/detail/buffers.hpp"
+#include "tablegrasp/core/detail/lanes.hpp"
 #include "tablegrasp/core/math.hpp"
 
 #include <algorithm>
@@ -9,8 +10,12 @@
 namespace tablegrasp::perception {
 
 namespace {
+using detail::absolute, detail::FloatLanes, detail::IntLanes, detail::lane_sum, detail::load_bytes,
+    detail::load_interleaved, detail::store_bytes, detail::store_lanes;
+
 constexpr int kMinBridgePixels = 8;  // a cell at least half covered by things standing on the plane joins regions
 constexpr int kCell = 4;             // pixels per side of the cells of the hull's region search
+static_assert(kCell == sizeof(FloatLanes) / sizeof(float), "the height pass takes one cell row as one vector");
 constexpr double kHullTolerance_m = 0.004;  // hull vertices this close to their neighbours' line go
 constexpr int kBorderSearch_px = 40;        // how far from a boundary pixel (at 640 wide) the image border and
                                             // the surface's end are looked for
@@ -271,29 +276,49 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
       [&, plane_f, threshold, max_r2, W, cw, bridge_height = float(max_object_height_m_)](int first_row, int end_row,
                                                                                           int band) {
         // Plain pointers: through the vectors' references every store would force reloads.
-        const Vec3f* points = cloud.points.data();
+        const float* points = cloud.points.data()->data();
         const std::uint8_t* is_horizontal = horizontal.data();
         float* heights = height.data();
         std::uint8_t* mask = inlier_mask.data();
         int* cell_counts = cell_count_.data();
         int* bridge_counts = bridge_count_.data();
+        const float nx = plane_f.normal.x(), ny = plane_f.normal.y(), nz = plane_f.normal.z(), d = plane_f.offset;
+        // PlaneF::signed_distance's arithmetic, on one value or on four lanes (NaN for invalid points).
+        const auto height_of = [=](auto x, auto y, auto z) { return nx * x + (ny * y + nz * z) + d; };
         int inliers = 0;
-        std::fill(mask + std::size_t(first_row) * W, mask + std::size_t(end_row) * W, std::uint8_t(0));
         for (int v = first_row; v < end_row; ++v) {
           int* counts = cell_counts + std::size_t(v / kCell) * cw;
           int* bridges = bridge_counts + std::size_t(v / kCell) * cw;
-          for (int u = 0; u < W; ++u) {
+          int u = 0;
+          // One cell's four pixels at a time, without branches: lanes are -1 where a test holds.
+          // Mask 2: horizontal too. Only those shape the hull: the feet of walls and objects are
+          // near the plane but not horizontal, and would stretch it.
+          for (; u + kCell <= W; u += kCell) {
             const int i = v * W + u;
-            const Vec3f& p = points[i];
-            const float h = heights[i] = plane_f.signed_distance(p);  // NaN for invalid points
+            FloatLanes x, y, z;
+            load_interleaved(points + 3 * std::size_t(i), x, y, z);
+            const FloatLanes h = height_of(x, y, z);
+            store_lanes(heights + i, h);
+            const IntLanes free = is_taken ? load_bytes(is_taken + i) == 0 : IntLanes{} - 1;
+            const IntLanes bridge = (h > threshold) & (h <= bridge_height) & free;
+            const IntLanes inlier = (absolute(h) <= threshold) & (x * x + y * y <= max_r2) & free;
+            store_bytes(mask + i, inlier & (1 - (load_bytes(is_horizontal + i) != 0)));
+            const int cell_inliers = -lane_sum(inlier);
+            counts[u / kCell] += cell_inliers;
+            bridges[u / kCell] -= lane_sum(bridge);
+            inliers += cell_inliers;
+          }
+          for (; u < W; ++u) {  // the last pixels of a row whose width is no multiple of kCell
+            const int i = v * W + u;
+            const float* p = points + 3 * std::size_t(i);
+            const float h = heights[i] = height_of(p[0], p[1], p[2]);
+            mask[i] = 0;
             if (is_taken && is_taken[i]) continue;
             if (h > threshold && h <= bridge_height) {
               ++bridges[u / kCell];
               continue;
             }
-            if (!(std::abs(h) <= threshold) || p.x() * p.x() + p.y() * p.y() > max_r2) continue;
-            // 2: horizontal too. Only those shape the hull: the feet of walls and objects are near
-            // the plane but not horizontal, and would stretch it.
+            if (!(std::abs(h) <= threshold) || p[0] * p[0] + p[1] * p[1] > max_r2) continue;
             mask[i] = is_horizontal[i] ? 2 : 1;
             ++inliers;
             ++counts[u / kCell];

@@ -1,0 +1,83 @@
+#pragma once
+// Four 32-bit lanes as one value (internal, not installed), for the per-pixel loops that the
+// compiler does not vectorize by itself: GCC and clang vector extensions, an SSE2 register on
+// x86-64, NEON on ARM. Casts between vector types of one size keep the bits; comparisons give
+// all-ones lanes where true.
+#include <cstdint>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace tablegrasp::detail {
+
+using FloatLanes = float __attribute__((vector_size(16)));
+using IntLanes = std::int32_t __attribute__((vector_size(16)));
+using UintLanes = std::uint32_t __attribute__((vector_size(16)));
+using Uint16Lanes = std::uint16_t __attribute__((vector_size(8)));
+using ByteLanes = std::uint8_t __attribute__((vector_size(4)));
+
+template <class Lanes, class T>
+inline Lanes load_lanes(const T* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <class Lanes, class T>
+inline void store_lanes(T* p, const Lanes& v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+// `when_true` where the mask lane is all ones, `when_false` where it is zero.
+inline FloatLanes select(IntLanes mask, FloatLanes when_true, FloatLanes when_false) {
+  return FloatLanes((IntLanes(when_true) & mask) | (IntLanes(when_false) & ~mask));
+}
+
+// Four points given as x, y and z lanes, stored as twelve packed floats x0 y0 z0 x1 ... z3.
+inline void store_interleaved(float* out, FloatLanes x, FloatLanes y, FloatLanes z) {
+  const FloatLanes xy_low = __builtin_shufflevector(x, y, 0, 4, 1, 5);    // x0 y0 x1 y1
+  const FloatLanes xy_high = __builtin_shufflevector(x, y, 2, 6, 3, 7);   // x2 y2 x3 y3
+  const FloatLanes yz1 = __builtin_shufflevector(xy_low, z, 3, 5, 3, 5);  // y1 z1 . .
+  store_lanes(out, FloatLanes(__builtin_shufflevector(xy_low, z, 0, 1, 4, 2)));
+  store_lanes(out + 4, FloatLanes(__builtin_shufflevector(yz1, xy_high, 0, 1, 4, 5)));
+  store_lanes(out + 8, FloatLanes(__builtin_shufflevector(z, xy_high, 2, 6, 7, 3)));
+}
+
+// The inverse: twelve packed floats x0 y0 z0 x1 ... z3 as x, y and z lanes.
+inline void load_interleaved(const float* in, FloatLanes& x, FloatLanes& y, FloatLanes& z) {
+  const FloatLanes a = load_lanes<FloatLanes>(in), b = load_lanes<FloatLanes>(in + 4),
+                   c = load_lanes<FloatLanes>(in + 8);
+  x = __builtin_shufflevector(__builtin_shufflevector(a, b, 0, 3, 6, 7), c, 0, 1, 2, 5);
+  y = __builtin_shufflevector(__builtin_shufflevector(a, b, 1, 4, 7, 7), c, 0, 1, 2, 6);
+  z = __builtin_shufflevector(__builtin_shufflevector(a, b, 2, 5, 5, 5), c, 0, 1, 4, 7);
+}
+
+// Four bytes as lanes, and lanes (each 0-255) as four bytes. SSE2's packs and unpacks where there
+// are some: the compilers' generic conversion goes through general registers lane by lane.
+inline IntLanes load_bytes(const std::uint8_t* p) {
+#if defined(__SSE2__)
+  int word;
+  std::memcpy(&word, p, sizeof word);
+  const __m128i zero = _mm_setzero_si128();
+  return IntLanes(_mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(word), zero), zero));
+#else
+  return __builtin_convertvector(load_lanes<ByteLanes>(p), IntLanes);
+#endif
+}
+inline void store_bytes(std::uint8_t* p, IntLanes v) {
+#if defined(__SSE2__)
+  const __m128i words = _mm_packs_epi32(__m128i(v), __m128i(v));
+  const int word = _mm_cvtsi128_si32(_mm_packus_epi16(words, words));
+  std::memcpy(p, &word, sizeof word);
+#else
+  store_lanes(p, __builtin_convertvector(v, ByteLanes));
+#endif
+}
+
+// |v|, lane by lane (the sign bit cleared; NaN stays NaN).
+inline FloatLanes absolute(FloatLanes v) { return FloatLanes(IntLanes(v) & 0x7fffffff); }
+
+// The sum of the lanes.
+inline int lane_sum(IntLanes v) { return v[0] + v[1] + v[2] + v[3]; }
+
+}  // namespace tablegrasp::detail
