@@ -9,6 +9,7 @@ normals:  # integral-image normals
   depth_dependent_window: true  # use a window of constant metric size
   smoothing_radius_m: 0.02  # half size of the depth-dependent window
   stride_px: 0  # normals on every stride-th pixel of every stride-th row, each serving its block (1: all; 0: 2 from 320 px wide, else 1)
+  max_hole_fraction: 0.1  # share of a window's neighbour pairs that may lack depth (sensor holes; 0: none, as the article)
 support_plane:  # search space and RANSAC support plane
   max_tilt_deg: 20.0  # horizontal points: normal within this angle of +z; also bounds the plane's tilt
   max_height_m: 1.0  # search space: ignore points higher than this

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <random>
 #include <set>
 
 #include "common/point_kd_tree.hpp"
@@ -95,6 +96,7 @@ TEST(Normals, NoNormalAcrossDiscontinuitiesOrInvalidPixels) {
   NormalParams params;
   params.stride_px = 1;
   params.depth_dependent_window = false;
+  params.max_hole_fraction = 0;  // the article's windows: no pixel without depth
   NormalEstimator estimator(params);
   std::vector<Vec3f> normals;
   std::vector<std::uint8_t> facing;
@@ -122,6 +124,62 @@ TEST(Normals, NoNormalAcrossDiscontinuitiesOrInvalidPixels) {
   EXPECT_GT(checked, 100);
 }
 
+TEST(Normals, KeptThroughScatteredHolesButNeverAcrossJumps) {
+  // A table seen from above with half a percent of its pixels lost at random (Kinect speckle,
+  // stereo holes): counted as breaks, they leave about half the table without normals.
+  const auto f = render_scene(sim::Family::kSingle, 3, 0, true);
+  OrganizedCloud cloud;
+  back_project(f.rendering.depth, f.scene.camera.intrinsics, *f.scene.camera.T_base_camera, cloud);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> pixel(0, cloud.size() - 1);
+  for (int k = 0; k < cloud.size() / 200; ++k) {
+    const int i = pixel(rng);
+    cloud.points[i] = Vec3f::Constant(NAN);
+    cloud.depth_m[i] = NAN;
+  }
+  const auto normals_with = [&](double max_hole_fraction) {
+    NormalParams params;
+    params.stride_px = 1;
+    params.depth_dependent_window = false;
+    params.max_hole_fraction = max_hole_fraction;
+    std::vector<Vec3f> normals;
+    std::vector<std::uint8_t> facing;
+    NormalEstimator(params).compute(cloud, Vec3f::UnitZ(), 0.9f, normals, facing);
+    return normals;
+  };
+  const std::vector<Vec3f> strict = normals_with(0.0), tolerant = normals_with(0.1);
+  const int r = NormalParams().smoothing_radius_px;
+  const double factor = NormalParams().max_depth_change_factor;
+  int strict_table = 0, tolerant_table = 0;
+  std::vector<double> errors;
+  for (int v = r; v < cloud.height - r; ++v)
+    for (int u = r; u < cloud.width - r; ++u) {
+      const int i = v * cloud.width + u;
+      if (f.rendering.labels[i] != sim::kLabelSupport) continue;
+      strict_table += strict[i] == strict[i];
+      if (!(tolerant[i] == tolerant[i])) continue;
+      ++tolerant_table;
+      errors.push_back(angle_deg(tolerant[i], Vec3f::UnitZ()));
+      // No depth jump between valid neighbours anywhere in the window, and few holes.
+      int holes = 0;
+      for (int dv = -r; dv < r; ++dv)
+        for (int du = -r; du < r; ++du) {
+          const int j = (v + dv) * cloud.width + u + du;
+          const float z = cloud.depth_m[j], zr = cloud.depth_m[j + 1], zd = cloud.depth_m[j + cloud.width];
+          const double limit = factor * z + 1e-6;
+          ASSERT_FALSE(z == z && zr == zr && std::abs(zr - z) > limit);
+          ASSERT_FALSE(z == z && zd == zd && std::abs(zd - z) > limit);
+          holes += !(z == z && zr == zr && zd == zd);
+        }
+      ASSERT_LE(holes, 0.1 * 4 * r * r);
+    }
+  // Most of the table keeps its normals, and they are right.
+  EXPECT_GT(tolerant_table, 1.5 * strict_table);
+  ASSERT_GT(errors.size(), 1000u);
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 1.0);
+}
+
 TEST(Normals, RejectsBadParameters) {
   NormalParams p;
   p.smoothing_radius_px = 0;
@@ -131,6 +189,11 @@ TEST(Normals, RejectsBadParameters) {
   EXPECT_THROW(NormalEstimator{p}, InvalidArgument);
   p = NormalParams();
   p.stride_px = 99;
+  EXPECT_THROW(NormalEstimator{p}, InvalidArgument);
+  p = NormalParams();
+  p.max_hole_fraction = 0.9;
+  EXPECT_THROW(NormalEstimator{p}, InvalidArgument);
+  p.max_hole_fraction = NAN;
   EXPECT_THROW(NormalEstimator{p}, InvalidArgument);
 }
 

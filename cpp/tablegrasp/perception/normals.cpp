@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include "tablegrasp/core/detail/lanes.hpp"
+
 namespace tablegrasp::perception {
 
 void NormalParams::visit(ParamVisitor& v) {
@@ -16,6 +18,8 @@ void NormalParams::visit(ParamVisitor& v) {
   v.field("stride_px", stride_px,
           "normals on every stride-th pixel of every stride-th row, each serving its block (1: all; 0: 2 from 320 px "
           "wide, else 1)");
+  v.field("max_hole_fraction", max_hole_fraction,
+          "share of a window's neighbour pairs that may lack depth (sensor holes; 0: none, as the article)");
 }
 
 void NormalParams::validate() const {
@@ -24,24 +28,19 @@ void NormalParams::validate() const {
   check::positive("normals.max_depth_change_factor", max_depth_change_factor);
   check::positive("normals.smoothing_radius_m", smoothing_radius_m);
   if (stride_px < 0 || stride_px > 8) check::fail("normals.stride_px", stride_px, "must be in [0, 8]");
+  check::in_range("normals.max_hole_fraction", max_hole_fraction, 0.0, 0.5);
 }
 
 NormalEstimator::NormalEstimator(const NormalParams& params) : params_(params) { params_.validate(); }
 
 namespace {
-// Four lanes as one value (GCC and clang vector extensions: an SSE2 register on x86-64, NEON on
-// ARM); a cell is two of them. Unsigned lanes wrap, which is defined; casts between vector types
-// of one size keep the bits.
-using Lanes = std::uint32_t __attribute__((vector_size(16)));
-using SignedLanes = std::int32_t __attribute__((vector_size(16)));
-using FloatLanes = float __attribute__((vector_size(16)));
+// A cell is two sets of four lanes (core/detail/lanes.hpp). Unsigned lanes wrap, which is defined.
+using Lanes = detail::UintLanes;
+using SignedLanes = detail::IntLanes;
+using detail::FloatLanes;
 
-inline Lanes half(const std::uint32_t* p) {
-  Lanes v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store(std::uint32_t* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
+inline Lanes half(const std::uint32_t* p) { return detail::load_lanes<Lanes>(p); }
+inline void store(std::uint32_t* p, const Lanes& v) { detail::store_lanes(p, v); }
 
 constexpr float kUnitsPerM = 1e6f;             // integral sums count tangents in micrometres
 constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: x + shift - shift rounds |x| < 2^22 to an integer
@@ -49,13 +48,8 @@ constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: x + shift - shift 
 // Metres to integer units, clamped to [low, high]; NaN becomes 0.
 inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes shift) {
   t *= kUnitsPerM;
-  const SignedLanes finite = t == t;
-  const SignedLanes too_low = t < low;
-  const SignedLanes too_high = t > high;
-  SignedLanes bits = (SignedLanes)t & finite;
-  bits = (bits & ~too_low) | ((SignedLanes)low & too_low);
-  bits = (bits & ~too_high) | ((SignedLanes)high & too_high);
-  return (Lanes) __builtin_convertvector(((FloatLanes)bits + shift) - shift, SignedLanes);
+  t = FloatLanes(SignedLanes(t) & (t == t));
+  return (Lanes) __builtin_convertvector((detail::clamp(t, low, high) + shift) - shift, SignedLanes);
 }
 }  // namespace
 
@@ -71,7 +65,8 @@ struct NormalEstimator::Frame {
   bool adaptive;
   float radius_scale;  // adaptive window: radius in grid cells = radius_scale / depth
   int fixed_r, max_r;
-  float max_units;  // a tangent's components are clamped to this many units: no window sum overflows
+  float hole_share;  // holes a window of radius r may hold: hole_share * r^2
+  float max_units;   // a tangent's components are clamped to this many units: no window sum overflows
 
   std::size_t pixel(int gu, int gv) const { return std::size_t(gv) * s * W + std::size_t(gu) * s; }
   // Clamped as a float: a depth of a few nanometres (a float image says anything) gives inf.
@@ -106,6 +101,7 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
               float(params_.smoothing_radius_m * focal_px / s),
               fixed_r,
               max_r,
+              float(4.0 * params_.max_hole_fraction),
               0.0f};
   // A window holds (2 r)^2 tangents; wrapping sums stay exact while the true sum fits in int32. The
   // clamp follows the largest radius this frame uses (its nearest point's), the same for every band.
@@ -164,15 +160,16 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
     const Cell* above = ring_row(gv);
     Cell* here = ring_row(gv + 1);
     here[0] = Cell{};
-    const Lanes broken = {0, 0, 1, 0};
-    Lanes run_row = {}, run_column = {};  // running sums: lanes 0-2 and 3-5 (+ 6 broken, 7 unused)
+    const Lanes jump = {0, 0, 1, 0}, hole = {0, 0, 0, 1};
+    Lanes run_row = {}, run_column = {};  // running sums: lanes 0-2 and 3-5 (+ 6 jumps, 7 holes)
     for (int gu = 0; gu < GW; ++gu) {
       const std::size_t i = std::size_t(gv) * s * W + std::size_t(gu) * s, right = i + s, down = i + std::size_t(s) * W;
       const float zc = depth[i];
       const float zr = gu + 1 < GW ? depth[right] : nan;
       const float zd = last_row ? nan : depth[down];
       const float limit = factor * zc;
-      // NaN compares false, so an invalid pixel or neighbour counts as broken.
+      // NaN compares false: a pair with an invalid pixel is no tangent. It is a jump when a valid
+      // neighbour is too far in depth, else a hole.
       const bool whole = std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit;
       if (whole) {
         const Vec3f &p = points[i], &pr = points[right], &pd = points[down];
@@ -181,7 +178,7 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
         run_row += to_units(row_tangent, low, high, shift);
         run_column += to_units(column_tangent, low, high, shift);
       } else {
-        run_column += broken;  // lane 6 of the cell: one broken pixel
+        run_column += std::abs(zr - zc) > limit || std::abs(zd - zc) > limit ? jump : hole;
       }
       store(here[gu + 1].lane, half(above[gu + 1].lane) + run_row);
       store(here[gu + 1].lane + 4, half(above[gu + 1].lane + 4) + run_column);
@@ -211,13 +208,14 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       const Cell* top = band.window_top[std::size_t(r)];
       const Cell* bottom = band.window_bottom[std::size_t(r)];
       if (gu - r < 0 || gu + r >= GW || !top || !bottom) continue;
-      // The window's sums: 2 x 4 x 3 reads for the tangents, 4 for the broken count, as vectors.
+      // The window's sums: 2 x 4 x 3 reads for the tangents, 2 x 4 for the counts, as vectors.
       const Cell &a = top[gu - r], &b = top[gu + r], &c = bottom[gu - r], &d = bottom[gu + r];
       const Lanes first_half = (half(d.lane) - half(b.lane)) - (half(c.lane) - half(a.lane));
       const Lanes second_half = (half(d.lane + 4) - half(b.lane + 4)) - (half(c.lane + 4) - half(a.lane + 4));
       const FloatLanes w0 = __builtin_convertvector((SignedLanes)first_half, FloatLanes);
       const FloatLanes w1 = __builtin_convertvector((SignedLanes)second_half, FloatLanes);
-      if (w1[2] > 0.0f) continue;
+      // No depth jump in the window, and few enough holes (pairs with a pixel without depth).
+      if (w1[2] > 0.0f || w1[3] > f.hole_share * float(r * r)) continue;
       const float w[6] = {w0[0], w0[1], w0[2], w0[3], w1[0], w1[1]};
       const Vec3f tr{w[0], w[1], w[2]};
       const Vec3f tc{w[3], w[4], w[5]};

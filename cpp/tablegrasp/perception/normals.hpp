@@ -2,11 +2,12 @@
 // Surface normals on an organized cloud by integral images (article section 4.2; Holzer et al.):
 // two tangent maps (row and column differences of 3D points, 2 x 3 channels), one integral image
 // per channel, the window's average tangents in constant time (2 x 4 x 3 reads), the normal as their
-// cross product, oriented towards the camera. A seventh integral image counts the "broken" pixels
-// (invalid, or a depth jump larger than max_depth_change_factor * depth) so that no normal is
-// computed across a discontinuity. Cost linear in the number of pixels, whatever the window.
-// The sums are integers (tangents in micrometres): a window's sum is then exact whichever row
-// the integral image starts from, so row bands on several threads give the very same normals.
+// cross product, oriented towards the camera. Two more count the depth jumps (larger than
+// max_depth_change_factor * depth) so that no normal is computed across a discontinuity, and the
+// holes (pixels without depth) so that a window keeps its normal through a few of them. Cost
+// linear in the number of pixels, whatever the window. The sums are integers (tangents in
+// micrometres): a window's sum is then exact whichever row the integral image starts from, so row
+// bands on several threads give the very same normals.
 #include <cstdint>
 #include <vector>
 
@@ -25,6 +26,10 @@ struct NormalParams {
   // in full-resolution pixels. 2 keeps the window and the result nearly the same at 4x less cost.
   // 0: automatic, 2 for images 320 pixels wide or more, else 1.
   int stride_px = 0;
+  // Pixels without depth scattered over a surface (Kinect speckle, stereo holes) give no tangent;
+  // a window keeps its normal while at most this share of its pixel pairs lacks depth. Depth jumps
+  // between valid pixels always break it.
+  double max_hole_fraction = 0.1;
 
   void visit(ParamVisitor& v);
   void validate() const;
@@ -42,7 +47,7 @@ class NormalEstimator {
 
  private:
   // One integral-image cell, eight lanes so that whole cells add as vectors: the sums of the row
-  // tangent (lanes 0-2), of the column tangent (3-5) and the count of broken pixels (6). Unsigned,
+  // tangent (lanes 0-2), of the column tangent (3-5), the counts of jumps (6) and holes (7). Unsigned,
   // so that sums wrap (defined) instead of overflowing: differences of them are still exact.
   static constexpr int kLanes = 8;
   struct alignas(32) Cell {

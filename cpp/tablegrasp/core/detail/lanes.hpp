@@ -74,6 +74,15 @@ inline void store_bytes(std::uint8_t* p, IntLanes v) {
 #endif
 }
 
+// v clamped to [low, high], lane by lane (SSE's minps and maxps where there are some; v not NaN).
+inline FloatLanes clamp(FloatLanes v, FloatLanes low, FloatLanes high) {
+#if defined(__SSE2__)
+  return FloatLanes(_mm_min_ps(_mm_max_ps(__m128(v), __m128(low)), __m128(high)));
+#else
+  return select(v < low, low, select(v > high, high, v));
+#endif
+}
+
 // |v|, lane by lane (the sign bit cleared; NaN stays NaN).
 inline FloatLanes absolute(FloatLanes v) { return FloatLanes(IntLanes(v) & 0x7fffffff); }
 
