@@ -413,6 +413,21 @@ TEST(Pipeline, SurfacesOfAStreamOfFrames) {
 
 TEST(Pipeline, WallShelfIsASecondSurface) { expect_two_surfaces(sim::Family::kWallShelf, 6, 0.05); }
 
+// A desk against a wall with objects of one height on it: their tops and the wall between them
+// (the wall stands on their plane, and its band at that height lies in it) are one region wider
+// than any object's top. No second surface: by their horizontal points alone the tops are small.
+TEST(Pipeline, ObjectTopsBesideAWallAreNoSecondSurface) {
+  PipelineParams two;
+  two.support_plane.max_surfaces = 2;
+  Pipeline pipeline(two);
+  int surfaces = 0;
+  for (int index = 0; index < 8; ++index) {  // scene 1 had a second surface before
+    const auto f = render_scene(sim::Family::kAgainstWall, 2026, index, false, 640);
+    surfaces += int(pipeline.segment(f.rendering.depth, f.scene.camera).planes.size());
+  }
+  EXPECT_EQ(surfaces, 8);
+}
+
 // A crowded table is seen in pieces between its objects (a strip behind a row of boxes): the
 // pieces are one support surface, and the objects standing on the far ones are found. With the
 // largest piece alone as the support (before), these scenes gave 53 of 70 objects, now 64.

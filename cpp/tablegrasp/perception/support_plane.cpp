@@ -14,7 +14,8 @@ using detail::absolute, detail::FloatLanes, detail::IntLanes, detail::lane_sum, 
     detail::load_interleaved, detail::store_bytes, detail::store_lanes;
 
 constexpr int kMinBridgePixels = 8;  // a cell at least half covered by things standing on the plane joins regions
-constexpr int kCell = 4;             // pixels per side of the cells of the hull's region search
+constexpr int kMaxRefinementPoints = 10000;  // the plane's final least-squares fit takes at most this many
+constexpr int kCell = 4;                     // pixels per side of the cells of the hull's region search
 static_assert(kCell == sizeof(FloatLanes) / sizeof(float), "the height pass takes one cell row as one vector");
 constexpr double kHullTolerance_m = 0.004;  // hull vertices this close to their neighbours' line go
 constexpr int kBorderSearch_px = 40;        // how far from a boundary pixel (at 640 wide) the image border and
@@ -207,19 +208,34 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
     }
   }
   if (best_support == 0) return false;
-  // Refine by least squares: first on the scoring sample, then on all candidates near the plane.
+  // Refine by least squares: first on the scoring sample, then on the candidates near that fit.
+  // All of those count as its support; those on a lattice of every k-th pixel of every k-th row
+  // (k a power of two, at most kMaxRefinementPoints of them) are fitted: more would add nothing to
+  // the plane but time, and a lattice (unlike every k-th candidate) does not shift when one
+  // candidate more or less comes in.
   PlaneAccumulator accumulator;
-  const std::span<const int> all(candidates_.data(), std::size_t(n));
-  for (const std::span<const int> points : {std::span<const int>(sample_), all}) {
+  const auto fit_near = [&](std::span<const int> points, int lattice) {
     accumulator.reset(cloud.points[points[0]].cast<double>());
     const PlaneF plane(best);
-    for (int i : points)
+    const int W = cloud.width, mask = lattice - 1;
+    int v = 0, row_start = 0;  // the row of the current candidate (they come in row order)
+    for (int i : points) {
+      while (i >= row_start + W) row_start += W, ++v;
+      if (((i - row_start) | v) & mask) continue;
       if (std::abs(plane.signed_distance(cloud.points[i])) <= threshold) accumulator.add(cloud.points[i]);
+    }
     if (accumulator.count() < 3) return false;
     best = accumulator.fit(up);
-  }
-  best_support = accumulator.count();
-  return true;
+    return true;
+  };
+  if (!fit_near(sample_, 1)) return false;
+  const std::span<const int> all(candidates_.data(), std::size_t(n));
+  const PlaneF plane(best);
+  best_support = 0;
+  for (int i : all) best_support += std::abs(plane.signed_distance(cloud.points[i])) <= threshold;
+  int lattice = 1;
+  while (n > lattice * lattice * kMaxRefinementPoints) lattice *= 2;
+  return fit_near(all, lattice);
 }
 
 void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m,
@@ -339,6 +355,20 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   centre /= double(out.hull.size());
   out.height_m = plane.height_at(centre);
   out.found = true;
+}
+
+void SupportPlaneFinder::hull_without_bridges(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
+                                              const std::vector<float>& height, SupportPlane& out) {
+  // Cells of horizontal inliers only: a wall's band at the plane's height would join them too.
+  std::fill(bridge_count_.begin(), bridge_count_.end(), 0);
+  std::fill(cell_count_.begin(), cell_count_.end(), 0);
+  const int W = cloud.width, cw = (W + kCell - 1) / kCell;
+  for (int v = 0; v < cloud.height; ++v)
+    for (int u = 0; u < W; ++u)
+      cell_count_[std::size_t(v / kCell) * cw + u / kCell] += inlier_mask[std::size_t(v) * W + u] == 2;
+  out.hull.clear();
+  out.hull_edge_open.clear();
+  hull_of_largest_region(cloud, inlier_mask, height, out);
 }
 
 void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,

@@ -70,6 +70,14 @@ class SupportPlaneFinder {
             SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height,
             ThreadPool* pool = nullptr, const std::vector<std::uint8_t>* taken = nullptr);
 
+  // The extent of the last find()'s surface by its horizontal inliers alone: the hull of their
+  // largest region, without cells covered by things standing on it or inliers facing sideways,
+  // into `out.hull` (out.plane given). Objects' tops at one height beside a wall are one surface
+  // when the wall (standing on it, and its band at that height) joins them; this tells them from a
+  // board. Call right after that find(), with its outputs.
+  void hull_without_bridges(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
+                            const std::vector<float>& height, SupportPlane& out);
+
   // The dominant plane among the points marked in `facing_up` (normal within `max_angle_rad` of
   // `up`; any height, any distance), and how many of them it holds. Used to estimate the camera
   // pose when it is unknown.

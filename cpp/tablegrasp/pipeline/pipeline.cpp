@@ -287,9 +287,22 @@ void Pipeline::find_more_surfaces() {
     perception::SupportPlane& next = r.planes[k + 1];
     plane_finder_.find(cloud_, facing_up_, min_z, max_z, next, more.mask, more.height, &pool_, &taken_);
     // A plane through a few leftover points may be tilted into the floor: a surface is in the window.
-    if (!next.found || next.height_m < min_z || next.height_m > max_z ||
-        next.num_inliers < kShareOfPrimary * r.plane.num_inliers ||
-        diameter(next.hull) <= (over_found_surface(next, k + 1) ? kLargestObjectTop_m : kSmallestSurface_m)) {
+    // One over a surface found before must be wider than an object's top, and by its horizontal
+    // points alone at least as wide as a surface beside: objects' tops at one height beside a wall
+    // are one region through the wall (in the generated sets a board's own points span 0.36 m or
+    // more, objects' tops joined by a wall 0.17 m or less).
+    bool wide_enough = false;
+    if (next.found) {
+      const bool over = over_found_surface(next, k + 1);
+      wide_enough = diameter(next.hull) > (over ? kLargestObjectTop_m : kSmallestSurface_m);
+      if (over && wide_enough) {
+        unbridged_.plane = next.plane;
+        plane_finder_.hull_without_bridges(cloud_, more.mask, more.height, unbridged_);
+        wide_enough = diameter(unbridged_.hull) > kSmallestSurface_m;
+      }
+    }
+    if (!wide_enough || next.height_m < min_z || next.height_m > max_z ||
+        next.num_inliers < kShareOfPrimary * r.plane.num_inliers) {
       r.planes.resize(k + 1);
       return;
     }

@@ -108,6 +108,7 @@ class Pipeline {
   std::vector<std::uint8_t> kept_mask_;
   std::vector<float> kept_height_;
   perception::ConvexRegion below_region_;  // the hull of the plane tried under it
+  perception::SupportPlane unbridged_;     // a further surface's own extent (find_more_surfaces)
   // Surfaces beyond the primary one: surface k's inlier mask and heights at k - 1.
   struct MoreSurface {
     std::vector<std::uint8_t> mask;
