@@ -186,6 +186,7 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   }
   const float threshold = float(params_.inlier_distance_m);
 
+  const Vec3d viewpoint = cloud.viewpoint;
   std::mt19937_64 rng(params_.seed);
   std::uniform_int_distribution<int> pick(0, n - 1);
   for (int iteration = 0; iteration < params_.max_iterations; ++iteration) {
@@ -198,6 +199,10 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
     normal /= length;
     if (normal.dot(up) < 0) normal = -normal;
     if (normal.dot(up) < min_cos_tilt) continue;
+    // A surface things stand on shows the camera its top: the camera is on its upper side. Without
+    // this a plane slicing obliquely through the tops of several objects may win (its upper side
+    // facing away from the camera), with the camera pose unknown.
+    if (normal.dot(viewpoint - a) <= 0) continue;
     const PlaneF h(Plane{normal, -normal.dot(a)});
     const float nx = h.normal.x(), ny = h.normal.y(), nz = h.normal.z(), d = h.offset;
     int support = 0;
