@@ -217,30 +217,27 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   // All of those count as its support; those on a lattice of every k-th pixel of every k-th row
   // (k a power of two, at most kMaxRefinementPoints of them) are fitted: more would add nothing to
   // the plane but time, and a lattice (unlike every k-th candidate) does not shift when one
-  // candidate more or less comes in.
+  // candidate more or less comes in. Returns how many points are near the plane it starts from.
   PlaneAccumulator accumulator;
   const auto fit_near = [&](std::span<const int> points, int lattice) {
     accumulator.reset(cloud.points[points[0]].cast<double>());
     const PlaneF plane(best);
     const int W = cloud.width, mask = lattice - 1;
-    int v = 0, row_start = 0;  // the row of the current candidate (they come in row order)
+    int near = 0, v = 0, row_start = 0;  // the row of the current candidate (they come in row order)
     for (int i : points) {
       while (i >= row_start + W) row_start += W, ++v;
-      if (((i - row_start) | v) & mask) continue;
-      if (std::abs(plane.signed_distance(cloud.points[i])) <= threshold) accumulator.add(cloud.points[i]);
+      if (!(std::abs(plane.signed_distance(cloud.points[i])) <= threshold)) continue;
+      ++near;
+      if (!(((i - row_start) | v) & mask)) accumulator.add(cloud.points[i]);
     }
-    if (accumulator.count() < 3) return false;
-    best = accumulator.fit(up);
-    return true;
+    if (accumulator.count() >= 3) best = accumulator.fit(up);
+    return accumulator.count() >= 3 ? near : 0;
   };
   if (!fit_near(sample_, 1)) return false;
-  const std::span<const int> all(candidates_.data(), std::size_t(n));
-  const PlaneF plane(best);
-  best_support = 0;
-  for (int i : all) best_support += std::abs(plane.signed_distance(cloud.points[i])) <= threshold;
   int lattice = 1;
   while (n > lattice * lattice * kMaxRefinementPoints) lattice *= 2;
-  return fit_near(all, lattice);
+  best_support = fit_near(std::span<const int>(candidates_.data(), std::size_t(n)), lattice);
+  return best_support > 0;
 }
 
 void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m,
