@@ -264,8 +264,9 @@ TEST(Clustering, DoesNotSplitWhatKdTreeEuclideanClusteringKeepsWhole) {
     for (int i = 0; i < cloud.size(); ++i)
       if (reference[i] >= 0) ++reference_size[reference[i]];
     for (const auto& [ref, size] : reference_size) {
-      if (size >= 20)
+      if (size >= 20) {
         EXPECT_EQ(organized_of_reference[ref].size(), 1u) << "seed " << seed << " split a cluster of " << size;
+      }
     }
   }
 }
@@ -291,6 +292,11 @@ TEST(Plane, LeastSquaresAndHull) {
   EXPECT_FALSE(open_left.contains({0.5, 0.95}));
   EXPECT_TRUE(perception::ConvexRegion(hull, 0.1, {1, 1, 1, 1}).contains({9.0, -9.0}));
   EXPECT_FALSE(perception::ConvexRegion().contains({0.0, 0.0}));
+  // How far inside: the least distance to an edge's line, less the margin; negative outside.
+  EXPECT_NEAR(inside.depth({0.5, 0.5}), 0.4, 1e-12);
+  EXPECT_NEAR(inside.depth({0.05, 0.5}), -0.05, 1e-12);
+  EXPECT_NEAR(outside.depth({1.5, 0.5}), -0.4, 1e-12);
+  EXPECT_LT(perception::ConvexRegion().depth({0.0, 0.0}), -1e300);
 }
 
 // ---- the pipeline ------------------------------------------------------------------------

@@ -455,13 +455,20 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
     Piece& f = pieces_[c];
     if (f.valid) return f;
     Vec2d sum = Vec2d::Zero();
+    Vec3d top_sum = Vec3d::Zero();
+    int top_points = 0;
     f.flat_top_area = 0;
     for (int i : clusters_[c]) {
-      sum += cloud.points[std::size_t(i)].head<2>().cast<double>();
-      if (height[std::size_t(i)] >= rim_tops_[c] - kSameTop_m)
+      const Vec3d p = cloud.points[std::size_t(i)].cast<double>();
+      sum += p.head<2>();
+      if (height[std::size_t(i)] >= rim_tops_[c] - kSameTop_m) {
         f.flat_top_area += double(cloud.depth_m[std::size_t(i)]) * cloud.depth_m[std::size_t(i)] * inv_f2;
+        top_sum += p;
+        ++top_points;
+      }
     }
     f.centre = sum / double(clusters_[c].size());
+    f.top_centre = top_points > 0 ? Vec3d(top_sum / top_points) : Vec3d(f.centre.x(), f.centre.y(), 0);
     f.valid = true;
     return f;
   };
@@ -488,15 +495,31 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
   // Whether what `u` can hide spans the gap between pieces `a` and `b` along the line joining them:
   // at most twice its own length there (the hidden part lies farther from the camera than it)
   // and 2 cm. Two objects of one height far apart are not pieces of one, whatever stands between.
+  // And it does hide the middle between their tops from the camera: a point of it lies on the
+  // line of sight to there (within kSightPx pixels), nearer, and none beyond (the camera would
+  // see it through the gap).
   const auto hides_the_gap = [&](std::size_t u, std::size_t a, std::size_t b) {
     constexpr double kGapSlack_m = 0.02;
+    constexpr double kSightPx = 6.0;
     const Piece &pa = describe_piece(a), &pb = describe_piece(b);
     const Vec2d along = pb.centre - pa.centre;
     if (along.norm() < 1e-6) return true;
     const Vec2d direction = along.normalized();
     const auto [lo_u, hi_u] = interval(u, pa.centre, direction);
     const double gap = interval(b, pa.centre, direction).first - interval(a, pa.centre, direction).second;
-    return gap <= 2 * (hi_u - lo_u) + kGapSlack_m;
+    if (gap > 2 * (hi_u - lo_u) + kGapSlack_m) return false;
+    const Vec3d sight = (pa.top_centre + pb.top_centre) / 2 - cloud.viewpoint;
+    const double range = sight.norm(), max_sine = kSightPx / focal_px;
+    const Vec3d ray = sight / range;
+    bool nearer = false;
+    for (int i : clusters_[u]) {
+      const Vec3d to = cloud.points[std::size_t(i)].cast<double>() - cloud.viewpoint;
+      const double ahead = to.dot(ray);
+      if (ahead <= 0 || (to - ahead * ray).squaredNorm() > max_sine * max_sine * to.squaredNorm()) continue;
+      if (ahead > range) return false;
+      nearer = true;
+    }
+    return nearer;
   };
   if (cluster_of_.size() != std::size_t(W) * H) cluster_of_.assign(std::size_t(W) * H, -1);
   for (std::size_t c = 0; c < num_clusters; ++c)
@@ -656,9 +679,10 @@ void ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   if (index_in_cluster_.size() != n) index_in_cluster_.assign(n, -1);
   std::size_t largest = 0;
   for (int c = 0; c < num_clusters_; ++c) largest = std::max(largest, clusters_[std::size_t(c)].size());
-  for (std::vector<int>* buffer : {&plateau_of_, &queue_}) detail::reserve_with_headroom(*buffer, largest);
+  for (std::vector<int>* buffer : {&plateau_of_, &queue_, &walls_}) detail::reserve_with_headroom(*buffer, largest);
   detail::reserve_with_headroom(state_, largest);
   detail::reserve_with_headroom(plateaus_, largest / 8);  // a flat top has a few points at least
+  detail::reserve_with_headroom(plateau_rank_, largest / 8);
   const double inv_f2 = 1.0 / (focal_px * focal_px);
   for (std::size_t c = 0; c < std::size_t(num_clusters_); ++c) split_stacked(cloud, height, inv_f2, c);
 }
@@ -695,6 +719,7 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   // least (fewer, at a low resolution, is a bowl's inner bottom as likely as a top).
   constexpr double kMinPlateauArea_m2 = 0.03 * 0.03;
   constexpr int kMinPlateauPixels = 12;
+  constexpr int kMinPiecePixels = 6;  // of each piece of it
   constexpr double kMinUpperArea_m2 = 0.03 * 0.03;
   constexpr float kFlatSlope = 0.36f;       // tan 20 degrees: a flat top's height changes less than this per metre
   constexpr float kPlateauStep_m = 0.005f;  // neighbours on one flat top differ by less than this
@@ -705,6 +730,7 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   constexpr int kD = 2;                     // pixels apart for the flatness test
   constexpr int kNear = 4;                  // a wall's foot this many pixels from a top stands on it
   constexpr int kMaxTopsExamined = 4;       // flat tops tried per cluster (each costs a pass over it)
+  constexpr double kMinWallArea_m2 = 0.02 * 0.02;  // of a wall going on down below the top, beside it
   // The cluster is worked on out of clusters_, which may grow (and move) with the parts split off.
   std::vector<int>& cluster = stack_work_;
   cluster.swap(clusters_[c]);
@@ -719,7 +745,9 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   const int W = cloud.width, H = cloud.height;
   for (int k = 0; k < m; ++k) index_in_cluster_[std::size_t(cluster[std::size_t(k)])] = k;
   const auto index = [&](int pixel) { return index_in_cluster_[std::size_t(pixel)]; };
-  // Flat points: the height changes little across kD pixels both ways (all in the cluster).
+  // Flat points: the height changes little across kD pixels both ways (all in the cluster). Where
+  // the sensor's noise (one pixel's) exceeds a flat top's steps, beyond about 1.8 m, noise alone
+  // makes flat specks: no flat points there.
   plateau_of_.assign(std::size_t(m), -1);
   const auto slope_ok = [&](int a, int b) {
     const Vec3f& pa = cloud.points[std::size_t(a)];
@@ -727,12 +755,23 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
     const float dh = height[a] - height[b];
     return dh * dh <= kFlatSlope * kFlatSlope * (pa.head<2>() - pb.head<2>()).squaredNorm();
   };
+  // The neighbour kD pixels away in a direction, or (a hole there: the sensor drops single
+  // pixels) the next one out or in; -1 without one in the cluster.
+  const auto apart = [&](int u, int v, int du, int dv) {
+    for (const int d : {kD, kD + 1, kD - 1}) {
+      const int uo = u + d * du, vo = v + d * dv;
+      if (uo >= 0 && uo < W && vo >= 0 && vo < H && index(vo * W + uo) >= 0) return vo * W + uo;
+    }
+    return -1;
+  };
   for (int k = 0; k < m; ++k) {
     const int i = cluster[std::size_t(k)], v = i / W, u = i - v * W;
-    if (height[i] < kMinPlateauHeight_m || u < kD || v < kD || u + kD >= W || v + kD >= H) continue;
-    const int l = i - kD, r = i + kD, up = i - kD * W, down = i + kD * W;
-    if (index(l) < 0 || index(r) < 0 || index(up) < 0 || index(down) < 0) continue;
-    if (slope_ok(l, r) && slope_ok(up, down)) plateau_of_[std::size_t(k)] = k;  // its own root for now
+    if (height[i] < kMinPlateauHeight_m || 3 * smoothed_depth_noise_m(cloud.depth_m[std::size_t(i)]) > kPlateauStep_m)
+      continue;
+    const int l = apart(u, v, -1, 0), r = l < 0 ? -1 : apart(u, v, 1, 0);
+    if (r < 0 || !slope_ok(l, r)) continue;
+    const int up = apart(u, v, 0, -1), down = up < 0 ? -1 : apart(u, v, 0, 1);
+    if (down >= 0 && slope_ok(up, down)) plateau_of_[std::size_t(k)] = k;  // its own root for now
   }
   // Flat tops: flat neighbours of about one height, joined (union by smaller index).
   const auto root = [&](int k) {
@@ -755,6 +794,7 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   int num_roots = 0;
   for (int k = 0; k < m; ++k) num_roots += plateau_of_[std::size_t(k)] >= 0 && root(k) == k;
   detail::reserve_with_headroom(plateaus_, std::size_t(num_roots));
+  detail::reserve_with_headroom(plateau_rank_, std::size_t(num_roots));
   for (int k = 0; k < m; ++k) {
     if (plateau_of_[std::size_t(k)] < 0) continue;
     const int r = root(k);
@@ -770,50 +810,79 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   };
   for (int k = 0; k < m; ++k) {
     if (plateau_of_[std::size_t(k)] < 0) continue;
-    Plateau& p = plateaus_[std::size_t(plateau_index(plateau_of_[std::size_t(k)]))];
+    const int p = plateau_of_[std::size_t(k)] = plateau_index(plateau_of_[std::size_t(k)]);
+    Plateau& plateau = plateaus_[std::size_t(p)];
     const int i = cluster[std::size_t(k)];
-    ++p.pixels;
-    p.height_sum += height[i];
-    p.area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
+    ++plateau.pixels;
+    plateau.height_sum += height[i];
+    plateau.area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
   }
+  // In order of height, each point's plateau its rank (`root`, no longer needed, keeps the index
+  // before the sort).
+  plateau_rank_.resize(plateaus_.size());
+  for (std::size_t p = 0; p < plateaus_.size(); ++p) plateaus_[p].root = int(p);
   std::sort(plateaus_.begin(), plateaus_.end(),
             [](const Plateau& a, const Plateau& b) { return a.height_m() < b.height_m(); });
+  for (std::size_t p = 0; p < plateaus_.size(); ++p) plateau_rank_[std::size_t(plateaus_[p].root)] = int(p);
+  // Pieces of fewer than kMinPiecePixels are left out: noise makes such specks on any surface.
+  for (int& p : plateau_of_)
+    if (p >= 0)
+      p = plateaus_[std::size_t(plateau_rank_[std::size_t(p)])].pixels >= kMinPiecePixels
+              ? plateau_rank_[std::size_t(p)]
+              : -1;
   bool split = false;
   int examined = 0;
-  for (const Plateau& top_face : plateaus_) {
+  // A top is the plateaus within kPlateauStep_m of the lowest one's height: what stands on a top,
+  // its shadow and the sensor's holes cut it into pieces, often thin strips round the upper object.
+  for (std::size_t first = 0, end = 0; first < plateaus_.size(); first = end) {
+    Plateau top_face;
+    for (end = first;
+         end < plateaus_.size() && plateaus_[end].height_m() <= plateaus_[first].height_m() + kPlateauStep_m; ++end) {
+      if (plateaus_[end].pixels < kMinPiecePixels) continue;
+      top_face.pixels += plateaus_[end].pixels;
+      top_face.height_sum += plateaus_[end].height_sum;
+      top_face.area += plateaus_[end].area;
+    }
+    if (top_face.pixels == 0) continue;
+    const auto on_top = [&](int k) {
+      const int p = plateau_of_[std::size_t(k)];
+      return p >= int(first) && p < int(end);
+    };
     const float h_top = top_face.height_m();
     if (top_face.area < kMinPlateauArea_m2 || top_face.pixels < kMinPlateauPixels || h_top + step > top) continue;
     if (++examined > kMaxTopsExamined) break;  // the lowest few: a real stack is three or four high
     // Its edge drops away somewhere (a lower object's top, not a container's inner bottom). Seen
     // at a grazing angle, a box's front face spans few rows per centimetre of height: six pixels.
+    // A wall rising on the way (a container's, however thin in the image) is no drop.
     int edge = 0, drops = 0;
     for (int k = 0; k < m; ++k) {
-      if (plateau_of_[std::size_t(k)] != top_face.root) continue;
+      if (!on_top(k)) continue;
       const int i = cluster[std::size_t(k)], v = i / W, u = i - v * W;
       bool on_edge = false, drop = false;
       for (const auto& [du, dv] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
         if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
         const int j = i + dv * W + du, kj = index(j);
-        if (kj >= 0 && plateau_of_[std::size_t(kj)] == top_face.root) continue;
+        if (kj >= 0 && on_top(kj)) continue;
         on_edge = true;
-        for (const int out : {3, 6}) {
+        for (int out = 1; out <= 6 && !drop; ++out) {
           const int uo = u + out * du, vo = v + out * dv;
           if (uo < 0 || uo >= W || vo < 0 || vo >= H) break;
           const int o = vo * W + uo;
-          drop = drop || index(o) < 0 || height[o] < h_top - kDrop_m;
+          if (index(o) >= 0 && height[o] > h_top + kDrop_m) break;
+          drop = (out == 3 || out == 6) && (index(o) < 0 || height[o] < h_top - kDrop_m);
         }
       }
       edge += on_edge, drops += drop;
     }
     if (edge == 0 || double(drops) < kMinDropShare * edge) continue;
     // The parts rising above it: seeds step above it, grown down their walls to just above it.
-    // state_: 0 other, 1 this top, 2 above it (grown), 3 in the upper part being labelled, 5 a
-    // part that stays, 6 split off.
+    // state_: 0 other, 1 this top, 2 above it (grown), 3 in the upper part being labelled, 4 its
+    // walls beside the top (7 tried for them), 5 a part that stays, 6 split off.
     state_.assign(std::size_t(m), 0);
     queue_.clear();
     for (int k = 0; k < m; ++k) {
       const int i = cluster[std::size_t(k)];
-      if (plateau_of_[std::size_t(k)] == top_face.root)
+      if (on_top(k))
         state_[std::size_t(k)] = 1;
       else if (height[i] >= h_top + step)
         state_[std::size_t(k)] = 2, queue_.push_back(k);
@@ -866,29 +935,28 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
         }
       }
       const bool large = area >= kMinUpperArea_m2 && contacts > 0;
-      const bool stacked = large && double(supported) >= kMinSupportShare * contacts;
-      // A taller object beside the lower one touches its top only along one side: it stands
-      // beside it when hardly any of the top lies inside its footprint. It then takes every
-      // point under its footprint (its walls down to the table).
-      const bool beside = large && !stacked && supported > 0 && stands_beside(cloud, cluster, m);
+      // A taller object beside the lower one hides hardly any of the top under its footprint, and
+      // where its walls show they go on down below the top, to the table. It then takes them.
+      bool beside = false;
+      if (large && supported > 0 && stands_beside(cloud, cluster, m)) {
+        const double below = beside_walls(cloud, height, cluster, m, h_top - kDrop_m, inv_f2);
+        beside = below >= kMinWallArea_m2 || double(supported) < kMinSupportShare * contacts;
+        for (int k : walls_) state_[std::size_t(k)] = beside && state_[std::size_t(k)] == 4 ? 4 : 0;
+      }
+      const bool stacked = large && !beside && double(supported) >= kMinSupportShare * contacts;
       if (!stacked && !beside) {
         for (int k : queue_) state_[std::size_t(k)] = 5;  // stays with the lower object
         continue;
       }
-      // Split off (state 6) as a new cluster, examined in turn later; beside, with every point
-      // of the rest under its footprint.
+      // Split off (state 6) as a new cluster, examined in turn later; beside, with its walls.
       if (clusters_.size() <= std::size_t(num_clusters_)) clusters_.emplace_back();
       std::vector<int>& upper = clusters_[std::size_t(num_clusters_++)];
       upper.clear();
       detail::reserve_with_headroom(upper, std::size_t(m));
       for (int k : queue_) state_[std::size_t(k)] = 6, upper.push_back(cluster[std::size_t(k)]);
       if (beside)
-        for (int k = 0; k < m; ++k) {
-          const int i = cluster[std::size_t(k)];
-          if (state_[std::size_t(k)] == 0 &&
-              beside_region_.contains(cloud.points[std::size_t(i)].head<2>().cast<double>()))
-            state_[std::size_t(k)] = 6, upper.push_back(i);
-        }
+        for (int k : walls_)
+          if (state_[std::size_t(k)] == 4) state_[std::size_t(k)] = 6, upper.push_back(cluster[std::size_t(k)]);
       std::sort(upper.begin(), upper.end());
       ++parts_split;
     }
@@ -908,27 +976,101 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   return split;
 }
 
-// For split_stacked: does the upper part in queue_ stand beside the top (state 1) rather than on
-// it? Its footprint (the convex hull of its points on the ground plane, shrunk by kBesideMargin_m)
-// holds at most kMaxShareUnder of the top's points. The footprint is left in beside_region_.
+// For split_stacked: does the upper part (state 3, in queue_) stand beside the top (state 1)
+// rather than on it? Its footprint (the convex hull of its points on the ground plane, left in
+// beside_region_) holds at most kMaxShareUnder of the top's points kBesideMargin_m inside.
 bool ObjectExtractor::stands_beside(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m) {
   constexpr double kBesideMargin_m = 0.003;
   constexpr double kMaxShareUnder = 0.1;
-  constexpr std::size_t kHullSample = 512;
-  const std::size_t stride = std::max<std::size_t>(1, (queue_.size() + kHullSample - 1) / kHullSample);
-  hull_points_.clear();
-  for (std::size_t q = 0; q < queue_.size(); q += stride)
-    hull_points_.push_back(cloud.points[std::size_t(cluster[std::size_t(queue_[q])])].head<2>().cast<double>());
-  convex_hull(hull_points_, hull_);
-  if (hull_.size() < 3) return false;
-  beside_region_.assign(hull_, kBesideMargin_m);
+  constexpr int kShareStride = 3;  // the share from every third point
+  if (!footprint(cloud, cluster, m, 3, beside_region_)) return false;
+  beside_box_.setEmpty();
+  for (const Vec2d& corner : hull_) beside_box_.extend(corner);
   int top = 0, under = 0;
-  for (int k = 0; k < m; ++k) {
+  for (int k = 0; k < m; k += kShareStride) {
     if (state_[std::size_t(k)] != 1) continue;
     ++top;
-    under += beside_region_.contains(cloud.points[std::size_t(cluster[std::size_t(k)])].head<2>().cast<double>());
+    under += beside_region_.depth(cloud.points[std::size_t(cluster[std::size_t(k)])].head<2>().cast<double>()) >=
+             kBesideMargin_m;
   }
   return top > 0 && double(under) <= kMaxShareUnder * top;
+}
+
+// For split_stacked, after stands_beside: what the part beside the top (in queue_) takes, left in
+// walls_ as state 4 (beside those tried and not taken, state 7): what adjoins it in the image and lies under its
+// footprint or within three standard deviations outside it (positions and footprints of 3 x 3 means: its walls lie on
+// the footprint's edge), nearer to it than to the top's. Returned: the area of its walls going on down past the top
+// (lower than `low`, on the edge: within six standard deviations inside, as the footprint's hull spreads out by some of
+// the noise; what lies farther in is more likely a lower object's face under an overhanging upper one).
+double ObjectExtractor::beside_walls(const OrganizedCloud& cloud, const std::vector<float>& height,
+                                     const std::vector<int>& cluster, int m, float low, double inv_f2) {
+  const int W = cloud.width, n = cloud.size();
+  bool top_footprint = false;  // built when first needed
+  double area_below = 0;
+  walls_.clear();
+  const auto take = [&](int j) {
+    const int kj = j >= 0 && j < n ? index_in_cluster_[std::size_t(j)] : -1;
+    if (kj < 0 || state_[std::size_t(kj)] != 0) return;
+    const float z = cloud.depth_m[std::size_t(j)];
+    const double sigma = smoothed_depth_noise_m(z);
+    const Vec2d p = mean_position(cloud, j);
+    const double inside = beside_region_.depth(p);
+    walls_.push_back(kj);
+    state_[std::size_t(kj)] = 7;  // tried once only
+    if (inside < -3.0 * sigma) return;
+    if (!top_footprint) footprint(cloud, cluster, m, 1, lower_top_region_);
+    top_footprint = true;
+    if (inside <= lower_top_region_.depth(p)) return;
+    state_[std::size_t(kj)] = 4;
+    if (height[std::size_t(j)] < low && inside <= 6.0 * sigma) area_below += double(z) * z * inv_f2;
+  };
+  for (const int k : queue_)
+    for (const int j : {cluster[std::size_t(k)] - 1, cluster[std::size_t(k)] + 1, cluster[std::size_t(k)] - W,
+                        cluster[std::size_t(k)] + W})
+      take(j);
+  for (std::size_t q = 0; q < walls_.size(); ++q) {
+    if (state_[std::size_t(walls_[q])] != 4) continue;
+    const int i = cluster[std::size_t(walls_[q])];
+    for (const int j : {i - 1, i + 1, i - W, i + W}) take(j);
+  }
+  return area_below;
+}
+
+// The convex hull on the ground plane of the cluster points in `state` on their region's border
+// in the image (its corners lie there); false when it is no polygon.
+bool ObjectExtractor::footprint(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m, std::uint8_t state,
+                                ConvexRegion& region) {
+  const int W = cloud.width, n = cloud.size();
+  const auto same = [&](int j) {
+    const int kj = j >= 0 && j < n ? index_in_cluster_[std::size_t(j)] : -1;
+    return kj >= 0 && state_[std::size_t(kj)] == state;
+  };
+  hull_points_.clear();
+  for (int k = 0; k < m; ++k) {
+    if (state_[std::size_t(k)] != state) continue;
+    const int i = cluster[std::size_t(k)];
+    if (!same(i - 1) || !same(i + 1) || !same(i - W) || !same(i + W)) hull_points_.push_back(mean_position(cloud, i));
+  }
+  convex_hull(hull_points_, hull_);
+  region.assign(hull_, 0.0);
+  return hull_.size() >= 3;
+}
+
+// A cluster point's position on the ground plane, the mean over the cluster's points among its
+// 3 x 3 neighbours: a third of the sensor's noise, so that walls keep to their footprint's edge
+// (for split_stacked, while index_in_cluster_ marks the cluster).
+Vec2d ObjectExtractor::mean_position(const OrganizedCloud& cloud, int pixel) const {
+  const int W = cloud.width, H = cloud.height, v = pixel / W, u = pixel - v * W;
+  Vec2d sum = Vec2d::Zero();
+  int count = 0;
+  for (int dv = std::max(-1, -v); dv <= 1 && v + dv < H; ++dv)
+    for (int du = std::max(-1, -u); du <= 1 && u + du < W; ++du) {
+      const int j = pixel + dv * W + du;
+      if (index_in_cluster_[std::size_t(j)] < 0) continue;
+      sum += cloud.points[std::size_t(j)].head<2>().cast<double>();
+      ++count;
+    }
+  return sum / double(count);  // the pixel itself is in the cluster
 }
 
 void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object) {

@@ -89,6 +89,11 @@ class ObjectExtractor {
                                const std::vector<float>& height, double inv_f2, float min_height, double min_area,
                                float step);
   bool stands_beside(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m);
+  double beside_walls(const OrganizedCloud& cloud, const std::vector<float>& height, const std::vector<int>& cluster,
+                      int m, float low, double inv_f2);
+  Vec2d mean_position(const OrganizedCloud& cloud, int pixel) const;
+  bool footprint(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m, std::uint8_t state,
+                 ConvexRegion& region);
   void merge_bridged_pieces(const OrganizedCloud& cloud, const std::vector<float>& height, double focal_px);
   float sampled_height_quantile(const std::vector<int>& cluster, const std::vector<float>& height, double q);
   void absorb(std::size_t into, std::size_t from);
@@ -110,13 +115,14 @@ class ObjectExtractor {
   struct Piece {
     bool valid = false;
     Vec2d centre = Vec2d::Zero();
+    Vec3d top_centre = Vec3d::Zero();  // of the points near its top
     double flat_top_area = 0;
   };
   std::vector<Piece> pieces_;
   std::vector<std::vector<Vec3f>> rim_points_;  // per cluster, a sample of the points near its top
   // The stacked split's work: per pixel its index in the cluster at hand (-1 elsewhere); per
   // cluster point its flat-top component, state and the search queue.
-  std::vector<int> index_in_cluster_, plateau_of_, queue_, stack_work_;
+  std::vector<int> index_in_cluster_, plateau_of_, plateau_rank_, queue_, walls_, stack_work_;
   std::vector<std::uint8_t> state_;
   struct Plateau {
     int root = 0, pixels = 0;
@@ -126,8 +132,9 @@ class ObjectExtractor {
   std::vector<Plateau> plateaus_;
   std::vector<RejectedStructure> rejected_;
   std::vector<std::uint8_t> footprint_cells_;       // a rejected structure's footprint on the ground plane
-  std::vector<Vec2d> hull_points_, hull_;           // an upper part's footprint...
-  ConvexRegion beside_region_;                      // ...for the inside test
+  std::vector<Vec2d> hull_points_, hull_;           // an upper part's or a top's footprint...
+  ConvexRegion beside_region_, lower_top_region_;   // ...for the inside tests
+  Eigen::AlignedBox2d beside_box_;                  // the upper part's footprint's bounding box
   std::vector<std::vector<float>> object_heights_;  // the same per object, for extract's parallel describe
 };
 

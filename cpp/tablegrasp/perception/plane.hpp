@@ -1,7 +1,9 @@
 #pragma once
 // Planes, the least-squares plane fit and the 2D convex hull used by the support-plane stage.
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "tablegrasp/core/types.hpp"
@@ -81,6 +83,13 @@ class ConvexRegion {
     for (const Edge& e : edges_)
       if (e.normal.dot(p) < e.limit) return false;
     return valid_;
+  }
+  // How far inside p lies: its least distance to an edge's line, less the margin (negative
+  // outside; for a default or degenerate region, -infinity).
+  double depth(const Vec2d& p) const {
+    double least = valid_ ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+    for (const Edge& e : edges_) least = std::min(least, e.normal.dot(p) - e.limit);
+    return least;
   }
 
  private:
