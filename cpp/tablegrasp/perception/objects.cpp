@@ -383,9 +383,12 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
 void ObjectExtractor::absorb(std::size_t into, std::size_t from) {
   std::vector<int>& target = clusters_[into];
   std::vector<int>& source = clusters_[from];
-  detail::reserve_with_headroom(target, target.size() + source.size());
-  target.insert(target.end(), source.begin(), source.end());
-  std::sort(target.begin(), target.end());
+  // Both are in row order: one merge pass (a sort of the large one took 4 % of a crowded frame).
+  detail::reserve_with_headroom(merged_, target.size() + source.size());
+  merged_.resize(target.size() + source.size());
+  std::merge(target.begin(), target.end(), source.begin(), source.end(), merged_.begin());
+  detail::reserve_with_headroom(target, merged_.size());
+  target.assign(merged_.begin(), merged_.end());
   source.clear();
 }
 

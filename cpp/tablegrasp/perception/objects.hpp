@@ -112,6 +112,7 @@ class ObjectExtractor {
   std::vector<float> scratch_;                // heights, for the public describe and the container merge
   std::vector<float> rim_tops_, bases_;       // per cluster: top and lowest heights (the merges)
   std::vector<int> touching_;                 // clusters touching one (the bridged merge)
+  std::vector<int> merged_;                   // two clusters' points merged in row order (absorb)
   struct Piece {
     bool valid = false;
     Vec2d centre = Vec2d::Zero();
