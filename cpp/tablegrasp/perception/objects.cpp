@@ -987,8 +987,6 @@ bool ObjectExtractor::stands_beside(const OrganizedCloud& cloud, const std::vect
   constexpr double kMaxShareUnder = 0.1;
   constexpr int kShareStride = 3;  // the share from every third point
   if (!footprint(cloud, cluster, m, 3, beside_region_)) return false;
-  beside_box_.setEmpty();
-  for (const Vec2d& corner : hull_) beside_box_.extend(corner);
   int top = 0, under = 0;
   for (int k = 0; k < m; k += kShareStride) {
     if (state_[std::size_t(k)] != 1) continue;
@@ -999,12 +997,13 @@ bool ObjectExtractor::stands_beside(const OrganizedCloud& cloud, const std::vect
   return top > 0 && double(under) <= kMaxShareUnder * top;
 }
 
-// For split_stacked, after stands_beside: what the part beside the top (in queue_) takes, left in
-// walls_ as state 4 (beside those tried and not taken, state 7): what adjoins it in the image and lies under its
-// footprint or within three standard deviations outside it (positions and footprints of 3 x 3 means: its walls lie on
-// the footprint's edge), nearer to it than to the top's. Returned: the area of its walls going on down past the top
-// (lower than `low`, on the edge: within six standard deviations inside, as the footprint's hull spreads out by some of
-// the noise; what lies farther in is more likely a lower object's face under an overhanging upper one).
+// For split_stacked, after stands_beside: what the part beside the top (in queue_) takes, left
+// in walls_ as state 4 (with those tried and not taken, state 7). That is what adjoins it in the
+// image and lies under its footprint or within three standard deviations outside it (3 x 3 mean
+// positions and footprints: its walls lie on the footprint's edge), nearer to it than to the
+// top's. Returned: the area of those lower than `low` on the edge (within six standard deviations
+// inside, as the footprint's hull spreads out by some of the noise): its walls going on down past
+// the top. What lies farther in is more likely a lower object's face under an overhanging upper one.
 double ObjectExtractor::beside_walls(const OrganizedCloud& cloud, const std::vector<float>& height,
                                      const std::vector<int>& cluster, int m, float low, double inv_f2) {
   const int W = cloud.width, n = cloud.size();

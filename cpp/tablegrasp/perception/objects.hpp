@@ -122,7 +122,8 @@ class ObjectExtractor {
   std::vector<Piece> pieces_;
   std::vector<std::vector<Vec3f>> rim_points_;  // per cluster, a sample of the points near its top
   // The stacked split's work: per pixel its index in the cluster at hand (-1 elsewhere); per
-  // cluster point its flat-top component, state and the search queue.
+  // cluster point its flat-top component (by height rank), state, the search queue and the walls
+  // of a part beside a top.
   std::vector<int> index_in_cluster_, plateau_of_, plateau_rank_, queue_, walls_, stack_work_;
   std::vector<std::uint8_t> state_;
   struct Plateau {
@@ -135,7 +136,6 @@ class ObjectExtractor {
   std::vector<std::uint8_t> footprint_cells_;       // a rejected structure's footprint on the ground plane
   std::vector<Vec2d> hull_points_, hull_;           // an upper part's or a top's footprint...
   ConvexRegion beside_region_, lower_top_region_;   // ...for the inside tests
-  Eigen::AlignedBox2d beside_box_;                  // the upper part's footprint's bounding box
   std::vector<std::vector<float>> object_heights_;  // the same per object, for extract's parallel describe
 };
 
