@@ -329,6 +329,14 @@ void ObjectExtractor::keep_spare_objects(std::vector<ObjectSegment>& objects, st
   }
 }
 
+namespace {
+// The merges compare clusters pairwise: beyond this many clusters (noise, not a table) they are
+// skipped, so that no frame takes quadratic time...
+constexpr int kMaxClustersPaired = 64;
+// ...and so is the fragment merge's pairwise pre-test of image boxes beyond this many.
+constexpr int kMaxClustersBoxed = 256;
+}  // namespace
+
 // A small cluster right beside a much larger one (a cup's handle, the top disc of a folded cloth)
 // is part of it: merged when some pair of their points, at most about a centimetre apart in the
 // image (3 to 12 pixels), is within fragment_merge_factor times the cluster tolerance.
@@ -345,9 +353,26 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
   constexpr std::size_t kSizeRatio = 4;  // the larger one has at least this many times the points
   std::size_t largest = 0;
   for (std::size_t c = 0; c < num_clusters; ++c) largest = std::max(largest, clusters_[c].size());
+  // Each cluster's box in the image: a fragment looks only near the clusters large enough to take
+  // it, whose boxes come within kMaxReach of its own (most fragments in a crowded frame have none).
+  const bool paired = num_clusters_ <= kMaxClustersBoxed;
+  detail::reserve_with_headroom(image_boxes_, num_clusters);
+  detail::reserve_with_headroom(near_targets_, num_clusters);
+  image_boxes_.resize(num_clusters);
+  for (std::size_t c = 0; c < num_clusters; ++c) {
+    ImageBox& box = image_boxes_[c];
+    box = ImageBox{W, H, -1, -1};
+    for (int i : clusters_[c]) box.extend(i % W, i / W);
+  }
   for (std::size_t c = 0; c < num_clusters; ++c) {
     std::vector<int>& small = clusters_[c];
     if (kSizeRatio * small.size() > largest) continue;  // nothing is large enough to take it
+    near_targets_.clear();
+    for (std::size_t o = 0; o < num_clusters && paired; ++o)
+      if (o != c && clusters_[o].size() >= kSizeRatio * small.size() &&
+          image_boxes_[o].near(image_boxes_[c], kMaxReach))
+        near_targets_.push_back(int(o));
+    if (paired && near_targets_.empty()) continue;
     int target = -1;
     for (int i : small) {
       const int v = i / W, u = i - v * W;
@@ -356,9 +381,13 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
           cluster_of_[i - W] == int(c) && cluster_of_[i + W] == int(c))
         continue;
       const float z = cloud.depth_m[i];
+      const int reach = std::clamp(int(std::ceil(kReach_m * tolerance.focal_px / z)), kMinReach, kMaxReach);
+      const ImageBox window{u - reach, v - reach, u + reach, v + reach};
+      if (paired && std::none_of(near_targets_.begin(), near_targets_.end(),
+                                 [&](int o) { return image_boxes_[std::size_t(o)].near(window, 0); }))
+        continue;
       const float limit = float(params_.fragment_merge_factor * (tolerance.base_m + tolerance.per_m2 * z * z +
                                                                  tolerance.per_pixel * z / tolerance.focal_px));
-      const int reach = std::clamp(int(std::ceil(kReach_m * tolerance.focal_px / z)), kMinReach, kMaxReach);
       for (int dv = std::max(-reach, -v); dv <= reach && v + dv < H && target < 0; ++dv)
         for (int du = std::max(-reach, -u); du <= reach && u + du < W; ++du) {
           const int j = i + dv * W + du, other = cluster_of_[j];
@@ -372,6 +401,7 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
     }
     if (target < 0) continue;
     for (int i : small) cluster_of_[i] = target;
+    image_boxes_[std::size_t(target)].extend(image_boxes_[c]);
     absorb(std::size_t(target), c);
   }
   for (std::size_t c = 0; c < num_clusters; ++c)
@@ -402,9 +432,6 @@ void ObjectExtractor::compact_clusters() {
 
 namespace {
 constexpr std::size_t kQuantileSample = 2000;  // points a cluster's height quantiles are taken from, at most
-// The merges compare clusters pairwise: beyond this many clusters (noise, not a table) they are
-// skipped, so that no frame takes quadratic time.
-constexpr int kMaxClustersPaired = 64;
 }  // namespace
 
 // The q-quantile of a cluster's heights above the plane, from an even sample of its points.

@@ -1,6 +1,7 @@
 #pragma once
 // Objects on the support plane (article section 4.1, steps 6-8): candidates above the plane inside
 // its (shrunk) hull, clustered on the image grid, and each cluster's shape.
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -113,6 +114,18 @@ class ObjectExtractor {
   std::vector<float> rim_tops_, bases_;       // per cluster: top and lowest heights (the merges)
   std::vector<int> touching_;                 // clusters touching one (the bridged merge)
   std::vector<int> merged_;                   // two clusters' points merged in row order (absorb)
+  struct ImageBox {                           // pixel columns and rows, inclusive
+    int u0, v0, u1, v1;
+    void extend(int u, int v) {
+      u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+    }
+    void extend(const ImageBox& b) { extend(b.u0, b.v0), extend(b.u1, b.v1); }
+    bool near(const ImageBox& b, int gap) const {
+      return u0 <= b.u1 + gap && b.u0 <= u1 + gap && v0 <= b.v1 + gap && b.v0 <= v1 + gap;
+    }
+  };
+  std::vector<ImageBox> image_boxes_;  // per cluster (the fragment merge)
+  std::vector<int> near_targets_;      // the clusters a fragment may join
   struct Piece {
     bool valid = false;
     Vec2d centre = Vec2d::Zero();
