@@ -413,7 +413,7 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
 void ObjectExtractor::absorb(std::size_t into, std::size_t from) {
   std::vector<int>& target = clusters_[into];
   std::vector<int>& source = clusters_[from];
-  // Both are in row order: one merge pass (a sort of the large one took 4 % of a crowded frame).
+  // Both are in row order: one merge pass (a sort of the large one took 3 % of a crowded frame).
   detail::reserve_with_headroom(merged_, target.size() + source.size());
   merged_.resize(target.size() + source.size());
   std::merge(target.begin(), target.end(), source.begin(), source.end(), merged_.begin());
@@ -855,11 +855,11 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
             [](const Plateau& a, const Plateau& b) { return a.height_m() < b.height_m(); });
   for (std::size_t p = 0; p < plateaus_.size(); ++p) plateau_rank_[std::size_t(plateaus_[p].root)] = int(p);
   // Pieces of fewer than kMinPiecePixels are left out: noise makes such specks on any surface.
-  for (int& p : plateau_of_)
-    if (p >= 0)
-      p = plateaus_[std::size_t(plateau_rank_[std::size_t(p)])].pixels >= kMinPiecePixels
-              ? plateau_rank_[std::size_t(p)]
-              : -1;
+  for (int& p : plateau_of_) {
+    if (p < 0) continue;
+    const int rank = plateau_rank_[std::size_t(p)];
+    p = plateaus_[std::size_t(rank)].pixels >= kMinPiecePixels ? rank : -1;
+  }
   bool split = false;
   int examined = 0;
   // A top is the plateaus within kPlateauStep_m of the lowest one's height: what stands on a top,
