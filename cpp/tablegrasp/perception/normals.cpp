@@ -51,6 +51,44 @@ inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes 
   t = FloatLanes(SignedLanes(t) & (t == t));
   return (Lanes) __builtin_convertvector((detail::clamp(t, low, high) + shift) - shift, SignedLanes);
 }
+// One image row of normals and horizontal flags from its grid row (a grid pixel serves s pixels),
+// NaN and 0 where the pixel has no depth. Four pixels at a time for the strides 1 and 2.
+void write_block_row(const float* depth, const Vec3f* grid_normals, const std::uint8_t* grid_facing, int W, int s,
+                     Vec3f* normals, std::uint8_t* facing) {
+  const FloatLanes none = FloatLanes{} + std::numeric_limits<float>::quiet_NaN();
+  const auto write_four = [&](int x, FloatLanes nx, FloatLanes ny, FloatLanes nz, SignedLanes up_facing) {
+    const FloatLanes z = detail::load_lanes<FloatLanes>(depth + x);
+    const SignedLanes has_depth = z == z;
+    detail::store_interleaved(normals[x].data(), detail::select(has_depth, nx, none),
+                              detail::select(has_depth, ny, none), detail::select(has_depth, nz, none));
+    detail::store_bytes(facing + x, up_facing & has_depth);
+  };
+  int x = 0;
+  if (s == 1) {
+    for (; x + 4 <= W; x += 4) {
+      FloatLanes nx, ny, nz;
+      detail::load_interleaved(grid_normals[x].data(), nx, ny, nz);
+      write_four(x, nx, ny, nz, detail::load_bytes(grid_facing + x));
+    }
+  } else if (s == 2) {
+    for (; x + 8 <= W; x += 8) {
+      FloatLanes nx, ny, nz;
+      detail::load_interleaved(grid_normals[x / 2].data(), nx, ny, nz);
+      const SignedLanes up_facing = detail::load_bytes(grid_facing + x / 2);
+      write_four(x, __builtin_shufflevector(nx, nx, 0, 0, 1, 1), __builtin_shufflevector(ny, ny, 0, 0, 1, 1),
+                 __builtin_shufflevector(nz, nz, 0, 0, 1, 1),
+                 __builtin_shufflevector(up_facing, up_facing, 0, 0, 1, 1));
+      write_four(x + 4, __builtin_shufflevector(nx, nx, 2, 2, 3, 3), __builtin_shufflevector(ny, ny, 2, 2, 3, 3),
+                 __builtin_shufflevector(nz, nz, 2, 2, 3, 3),
+                 __builtin_shufflevector(up_facing, up_facing, 2, 2, 3, 3));
+    }
+  }
+  for (; x < W; ++x) {
+    const bool has_depth = depth[x] == depth[x];
+    normals[x] = has_depth ? grid_normals[x / s] : Vec3f::Constant(none[0]);
+    facing[x] = has_depth ? grid_facing[x / s] : std::uint8_t(0);
+  }
+}
 }  // namespace
 
 // The frame's constants, shared by every band.
@@ -185,55 +223,85 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
     }
   };
 
+  // Per grid row, three passes over plain arrays: the window sums (integer vectors), then the
+  // normals four at a time (the square roots and divisions overlap instead of each stalling the
+  // pixel loop), then every pixel of the block rows written once.
+  const int padded = (GW + 3) / 4 * 4;
+  band.sums.resize(std::size_t(padded) * 3);
+  band.grid_normals.resize(std::size_t(padded));
+  band.grid_facing.resize(std::size_t(padded));
+  FloatLanes* const sums = band.sums.data();
+  Vec3f* const grid_normals = band.grid_normals.data();
+  std::uint8_t* const grid_facing = band.grid_facing.data();
+  const Cell* const* const window_top = band.window_top.data();
+  const Cell* const* const window_bottom = band.window_bottom.data();
+  const bool adaptive = f.adaptive;
+  const float hole_share = f.hole_share, min_cos = f.min_cos;
+  const FloatLanes eye_x = FloatLanes{} + f.eye.x(), eye_y = FloatLanes{} + f.eye.y(), eye_z = FloatLanes{} + f.eye.z();
+  const FloatLanes up_x = FloatLanes{} + f.up.x(), up_y = FloatLanes{} + f.up.y(), up_z = FloatLanes{} + f.up.z();
+  const FloatLanes no_window = {0.0f, 0.0f, 0.0f, -1.0f};  // a hole limit below zero: no normal
+
   int built = base;  // integral rows base..built exist
   for (int gv = g0; gv < g1; ++gv) {
-    // The block rows of this grid row start without normals.
-    const std::size_t first = std::size_t(gv) * s * W;
-    const int block_rows = std::min(s, H - gv * s);
-    const std::size_t last = first + std::size_t(block_rows) * W;
-    std::fill(normals + first, normals + last, Vec3f::Constant(nan));
-    std::fill(facing + first, facing + last, std::uint8_t(0));
     while (built < std::min(GH - 1, gv + R)) build_row(built++);
     // The ring rows of every radius this grid row may use, looked up once.
     for (int r = 1; r <= R; ++r) {
       band.window_top[std::size_t(r)] = gv - r >= 0 ? ring_row(gv - r) : nullptr;
       band.window_bottom[std::size_t(r)] = gv + r < GH ? ring_row(gv + r) : nullptr;
     }
-    for (int gu = 0; gu < GW; ++gu) {
+    const std::size_t first = std::size_t(gv) * s * W;
+    // 1. Each grid pixel's window sums (row tangent, column tangent, jumps, holes) and its point
+    // with the holes its window may hold, three vectors a pixel.
+    for (int gu = 0; gu < padded; ++gu) {
+      FloatLanes* out = sums + std::size_t(gu) * 3;
+      out[0] = out[1] = FloatLanes{};
+      out[2] = no_window;
+      if (gu >= GW) continue;
       const std::size_t i = first + std::size_t(gu) * s;
       const float z = depth[i];
       if (!(z == z)) continue;
       // Window [gu - r, gu + r) x [gv - r, gv + r): those tangents reach one grid step further.
-      const int r = f.adaptive ? f.radius(z) : R;
-      const Cell* top = band.window_top[std::size_t(r)];
-      const Cell* bottom = band.window_bottom[std::size_t(r)];
+      const int r = adaptive ? f.radius(z) : R;
+      const Cell* top = window_top[r];
+      const Cell* bottom = window_bottom[r];
       if (gu - r < 0 || gu + r >= GW || !top || !bottom) continue;
-      // The window's sums: 2 x 4 x 3 reads for the tangents, 2 x 4 for the counts, as vectors.
       const Cell &a = top[gu - r], &b = top[gu + r], &c = bottom[gu - r], &d = bottom[gu + r];
       const Lanes first_half = (half(d.lane) - half(b.lane)) - (half(c.lane) - half(a.lane));
       const Lanes second_half = (half(d.lane + 4) - half(b.lane + 4)) - (half(c.lane + 4) - half(a.lane + 4));
-      const FloatLanes w0 = __builtin_convertvector((SignedLanes)first_half, FloatLanes);
-      const FloatLanes w1 = __builtin_convertvector((SignedLanes)second_half, FloatLanes);
-      // No depth jump in the window, and few enough holes (pairs with a pixel without depth).
-      if (w1[2] > 0.0f || w1[3] > f.hole_share * float(r * r)) continue;
-      const float w[6] = {w0[0], w0[1], w0[2], w0[3], w1[0], w1[1]};
-      const Vec3f tr{w[0], w[1], w[2]};
-      const Vec3f tc{w[3], w[4], w[5]};
-      Vec3f n = tr.cross(tc);
-      const float length = n.norm();
-      if (!(length > 0.0f)) continue;
-      n *= 1.0f / length;
-      if (n.dot(f.eye - points[i]) < 0.0f) n = -n;
-      const std::uint8_t up_facing = n.dot(f.up) >= f.min_cos;
-      // Written to the valid pixels of its block.
-      const int block_cols = std::min(s, W - gu * s);
-      for (int dv = 0; dv < block_rows; ++dv)
-        for (int du = 0; du < block_cols; ++du) {
-          const std::size_t j = i + std::size_t(dv) * W + du;
-          if (!(depth[j] == depth[j])) continue;
-          normals[j] = n;
-          facing[j] = up_facing;
-        }
+      out[0] = __builtin_convertvector((SignedLanes)first_half, FloatLanes);
+      out[1] = __builtin_convertvector((SignedLanes)second_half, FloatLanes);
+      const Vec3f& p = points[i];
+      out[2] = FloatLanes{p.x(), p.y(), p.z(), hole_share * float(r * r)};
+    }
+    // 2. Four normals at a time: the cross product of the window's tangents, normalized, turned
+    // towards the eye; NaN without a window, across a depth jump or with too many holes.
+    for (int gu = 0; gu < padded; gu += 4) {
+      const FloatLanes* in = sums + std::size_t(gu) * 3;
+      FloatLanes rx = in[0], ry = in[3], rz = in[6], cx = in[9];
+      FloatLanes cy = in[1], cz = in[4], jumps = in[7], holes = in[10];
+      FloatLanes px = in[2], py = in[5], pz = in[8], hole_limit = in[11];
+      detail::transpose(rx, ry, rz, cx);
+      detail::transpose(cy, cz, jumps, holes);
+      detail::transpose(px, py, pz, hole_limit);
+      // The same operations in the same order as Eigen's cross(), norm() and dot() on one pixel.
+      FloatLanes nx = ry * cz - rz * cy, ny = rz * cx - rx * cz, nz = rx * cy - ry * cx;
+      const FloatLanes length = detail::square_root(nx * nx + (ny * ny + nz * nz));
+      const SignedLanes valid = (jumps <= 0.0f) & (holes <= hole_limit) & (length > 0.0f);
+      const FloatLanes inverse = 1.0f / length;
+      nx *= inverse, ny *= inverse, nz *= inverse;
+      const SignedLanes away = nx * (eye_x - px) + ((ny * (eye_y - py)) + nz * (eye_z - pz)) < 0.0f;
+      nx = detail::select(away, -nx, nx), ny = detail::select(away, -ny, ny), nz = detail::select(away, -nz, nz);
+      const SignedLanes up_facing = valid & (nx * up_x + (ny * up_y + nz * up_z) >= min_cos);
+      const FloatLanes none = FloatLanes{} + nan;
+      detail::store_interleaved(grid_normals[gu].data(), detail::select(valid, nx, none),
+                                detail::select(valid, ny, none), detail::select(valid, nz, none));
+      detail::store_bytes(grid_facing + gu, up_facing & 1);
+    }
+    // 3. Every pixel of the block rows, once: its grid pixel's normal where it has depth.
+    const int block_rows = std::min(s, H - gv * s);
+    for (int dv = 0; dv < block_rows; ++dv) {
+      const std::size_t row = first + std::size_t(dv) * W;
+      write_block_row(depth + row, grid_normals, grid_facing, W, s, normals + row, facing + row);
     }
   }
 }

@@ -58,9 +58,11 @@ class NormalEstimator {
   // fits in cache is much faster than the whole (width + 1) x (height + 1) image.
   struct Band {
     std::vector<Cell> ring;
-    std::vector<float> tangents;                         // one row of tangents, metres, kLanes per grid pixel
-    std::vector<std::uint32_t> units;                    // the same row in integer units
     std::vector<const Cell*> window_top, window_bottom;  // ring rows per window radius
+    // One grid row: three vectors of sums a pixel, then its normal and horizontal flag.
+    std::vector<float __attribute__((vector_size(16)))> sums;
+    std::vector<Vec3f> grid_normals;
+    std::vector<std::uint8_t> grid_facing;
   };
   struct Frame;  // the frame's constants, shared by the bands (normals.cpp)
   void compute_band(const Frame& frame, int first_grid_row, int end_grid_row, Band& band) const;

@@ -86,6 +86,36 @@ inline FloatLanes clamp(FloatLanes v, FloatLanes low, FloatLanes high) {
 // |v|, lane by lane (the sign bit cleared; NaN stays NaN).
 inline FloatLanes absolute(FloatLanes v) { return FloatLanes(IntLanes(v) & 0x7fffffff); }
 
+// The square root of each lane, correctly rounded as the scalar one.
+inline FloatLanes square_root(FloatLanes v) {
+#if defined(__SSE2__)
+  return FloatLanes(_mm_sqrt_ps(__m128(v)));
+#else
+  return FloatLanes{__builtin_sqrtf(v[0]), __builtin_sqrtf(v[1]), __builtin_sqrtf(v[2]), __builtin_sqrtf(v[3])};
+#endif
+}
+
+// Four rows of four lanes transposed in place: lane k of row j becomes lane j of row k.
+inline void transpose(FloatLanes& a, FloatLanes& b, FloatLanes& c, FloatLanes& d) {
+  const FloatLanes ab_low = __builtin_shufflevector(a, b, 0, 4, 1, 5),
+                   ab_high = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+  const FloatLanes cd_low = __builtin_shufflevector(c, d, 0, 4, 1, 5),
+                   cd_high = __builtin_shufflevector(c, d, 2, 6, 3, 7);
+  a = __builtin_shufflevector(ab_low, cd_low, 0, 1, 4, 5);
+  b = __builtin_shufflevector(ab_low, cd_low, 2, 3, 6, 7);
+  c = __builtin_shufflevector(ab_high, cd_high, 0, 1, 4, 5);
+  d = __builtin_shufflevector(ab_high, cd_high, 2, 3, 6, 7);
+}
+
+// Bit k set where lane k is all ones (a comparison's true).
+inline int lane_bits(IntLanes v) {
+#if defined(__SSE2__)
+  return _mm_movemask_ps(__m128(v));
+#else
+  return (v[0] & 1) | (v[1] & 2) | (v[2] & 4) | (v[3] & 8);
+#endif
+}
+
 // The sum of the lanes.
 inline int lane_sum(IntLanes v) { return v[0] + v[1] + v[2] + v[3]; }
 
