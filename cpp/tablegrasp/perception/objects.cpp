@@ -1,6 +1,7 @@
 #include "tablegrasp/perception/objects.hpp"
 
 #include "tablegrasp/core/detail/buffers.hpp"
+#include "tablegrasp/core/detail/lanes.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/math.hpp"
 
@@ -117,39 +118,54 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
         int candidates = 0;
         std::fill(labels.begin() + std::ptrdiff_t(first_row) * W, labels.begin() + std::ptrdiff_t(end_row) * W, 0);
         std::fill(mask + std::ptrdiff_t(first_row) * W, mask + std::ptrdiff_t(end_row) * W, 0);
-        for (int v = std::max(1, first_row); v < std::min(H - 1, end_row); ++v)
-          for (int u = 1; u + 1 < W; ++u) {
-            const std::size_t i = std::size_t(v) * W + u;
-            const float h = heights[i];
-            if (!(h >= raw_min && h <= max_h + kHighBand_m)) continue;
-            const bool high = h > max_h;
-            if (!high) {
-              float sum = 0;
-              int count = 0;
-              for (int dv = -1; dv <= 1; ++dv) {
-                const float* row = heights + i + std::ptrdiff_t(dv) * W;
-                for (int du = -1; du <= 1; ++du)
-                  if (row[du] == row[du]) sum += row[du], ++count;
-              }
-              if (sum < min_h * float(count)) continue;
-              if (sum < noise_sigmas * smoothed_depth_noise_m(cloud.depth_m[i]) * float(count)) continue;
+        // The full test for pixel i of a row, which passed the raw height test.
+        const auto test = [&](std::size_t i, float h) {
+          const bool high = h > max_h;
+          if (!high) {
+            float sum = 0;
+            int count = 0;
+            for (int dv = -1; dv <= 1; ++dv) {
+              const float* row = heights + i + std::ptrdiff_t(dv) * W;
+              for (int du = -1; du <= 1; ++du)
+                if (row[du] == row[du]) sum += row[du], ++count;
             }
-            const Vec3f& p = points[i];
-            if (p.x() * p.x() + p.y() * p.y() > max_r2) continue;
-            const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
-            const Vec2d xy = foot.head<2>();
-            if (high) {
-              if (outer_region.contains(xy)) mask[i] = kHigh;
-              continue;
-            }
-            if (core_region.contains(xy))
-              mask[i] = kCore;
-            else if (outer_region.contains(xy))
-              mask[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
-            else
-              continue;
-            ++candidates;
+            if (sum < min_h * float(count)) return;
+            if (sum < noise_sigmas * smoothed_depth_noise_m(cloud.depth_m[i]) * float(count)) return;
           }
+          const Vec3f& p = points[i];
+          if (p.x() * p.x() + p.y() * p.y() > max_r2) return;
+          const Vec3d foot = p.cast<double>() - double(h) * plane.normal;
+          const Vec2d xy = foot.head<2>();
+          if (high) {
+            if (outer_region.contains(xy)) mask[i] = kHigh;
+            return;
+          }
+          if (core_region.contains(xy))
+            mask[i] = kCore;
+          else if (outer_region.contains(xy))
+            mask[i] = seen_edges_region.contains(xy) ? kOpen : kFringe;
+          else
+            return;
+          ++candidates;
+        };
+        // The raw height test four pixels at a time: most pixels (the table, the background, no
+        // depth) fail it, and a block of four that fails costs no branch per pixel.
+        const float raw_max = max_h + kHighBand_m;
+        for (int v = std::max(1, first_row); v < std::min(H - 1, end_row); ++v) {
+          const std::size_t row = std::size_t(v) * W;
+          int u = 1;
+          for (; u + 4 < W; u += 4) {
+            const detail::FloatLanes h = detail::load_lanes<detail::FloatLanes>(heights + row + u);
+            for (int bits = detail::lane_bits((h >= raw_min) & (h <= raw_max)); bits; bits &= bits - 1) {
+              const int k = __builtin_ctz(unsigned(bits));
+              test(row + u + k, h[k]);
+            }
+          }
+          for (; u + 1 < W; ++u) {
+            const float h = heights[row + u];
+            if (h >= raw_min && h <= raw_max) test(row + u, h);
+          }
+        }
         candidates_per_band[band] = candidates;
       });
   for (int c : candidates_per_band) num_candidates += c;
