@@ -61,25 +61,24 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
         const float limit = base + zn * (quadratic * zn + per_pixel * pixel_distance);
         return (cloud.points[j] - p).squaredNorm() <= limit * limit;
       };
-      // i's root, kept up to date across its neighbours (join() would look it up for each).
+      // i's root, kept up to date across its neighbours (join() would look it up for each). Inside
+      // an object most neighbours joined i's cluster already (through the rows above): their
+      // roots are compared first, and only the others pay for the distance test.
       int ri = root(i);
-      const auto join_with = [&](int j) {
+      const auto meet = [&](int j, float pixel_distance) {
+        if (!mask[j]) return;
         const int rj = root(j);
+        if (rj == ri || !close(j, pixel_distance)) return;
         if (rj < ri)
           parent_[ri] = rj, ri = rj;
-        else if (ri < rj)
+        else
           parent_[rj] = ri;
       };
       // The forward half of the (2k+1)^2 window: the rest of this row, then k rows below.
-      for (int du = 1; du <= k && u + du < W; ++du) {
-        const int j = i + du;
-        if (mask[j] && close(j, float(du))) join_with(j);
-      }
+      for (int du = 1; du <= k && u + du < W; ++du) meet(i + du, float(du));
       for (int dv = 1; dv <= k && v + dv < H; ++dv)
-        for (int du = std::max(-k, -u); du <= k && u + du < W; ++du) {
-          const int j = i + dv * W + du;
-          if (mask[j] && close(j, pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)])) join_with(j);
-        }
+        for (int du = std::max(-k, -u); du <= k && u + du < W; ++du)
+          meet(i + dv * W + du, pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)]);
     }
   }
 
