@@ -6,6 +6,7 @@
 
 #include "tablegrasp/core/camera.hpp"
 #include "tablegrasp/core/depth_image.hpp"
+#include "tablegrasp/core/detail/lanes.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/organized_cloud.hpp"
 #include "tablegrasp/core/thread_pool.hpp"
@@ -126,7 +127,9 @@ TEST(ThreadPool, RowBandsCoverTheRowsOnceOnAlignedStarts) {
           const RowBand b = row_band(rows, bands, k, align);
           EXPECT_EQ(b.begin, next);
           EXPECT_LE(b.begin, b.end);
-          if (b.begin < rows) EXPECT_EQ(b.begin % align, 0);
+          if (b.begin < rows) {
+            EXPECT_EQ(b.begin % align, 0);
+          }
           next = b.end;
         }
         EXPECT_EQ(next, rows) << rows << " rows, " << bands << " bands";
@@ -227,6 +230,32 @@ TEST(Pose, MakePoseChecksTheQuaternion) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("camera.T_base_camera"), std::string::npos);
   }
+}
+
+// The four-lane helpers the per-pixel loops are built from (normals, plane heights, objects).
+TEST(Lanes, TransposeSquareRootBitsAndInterleaving) {
+  using detail::FloatLanes;
+  FloatLanes a = {0, 1, 2, 3}, b = {4, 5, 6, 7}, c = {8, 9, 10, 11}, d = {12, 13, 14, 15};
+  detail::transpose(a, b, c, d);
+  const FloatLanes rows[4] = {a, b, c, d};
+  for (int j = 0; j < 4; ++j)
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(rows[j][k], float(4 * k + j));
+
+  const FloatLanes v = {2.0f, 0.3f, 1e-20f, 12345.678f};
+  const FloatLanes root = detail::square_root(v);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(root[k], std::sqrt(v[k]));  // correctly rounded, as the scalar one
+
+  EXPECT_EQ(detail::lane_bits(v > 1.0f), 0b1001);
+  EXPECT_EQ(detail::lane_bits(v < 0.0f), 0);
+
+  float packed[12];
+  for (int i = 0; i < 12; ++i) packed[i] = float(i);
+  FloatLanes x, y, z;
+  detail::load_interleaved(packed, x, y, z);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(y[k], float(3 * k + 1));
+  float again[12];
+  detail::store_interleaved(again, x, y, z);
+  for (int i = 0; i < 12; ++i) EXPECT_EQ(again[i], packed[i]);
 }
 
 }  // namespace
