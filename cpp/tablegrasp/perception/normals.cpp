@@ -141,18 +141,25 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
               max_r,
               float(4.0 * params_.max_hole_fraction),
               0.0f};
-  // A window holds (2 r)^2 tangents; wrapping sums stay exact while the true sum fits in int32. The
-  // clamp follows the largest radius this frame uses (its nearest point's), the same for every band.
-  int largest_r = fixed_r;
-  if (adaptive) {
-    float nearest = std::numeric_limits<float>::infinity();
-    for (int gv = 0; gv < frame.GH; ++gv)
-      for (int gu = 0; gu < frame.GW; ++gu) nearest = std::min(nearest, cloud.depth_m[frame.pixel(gu, gv)]);
-    largest_r = nearest < std::numeric_limits<float>::infinity() ? frame.radius(nearest) : 1;
-  }
-  frame.max_units = std::min(4194304.0f, std::floor(2147483647.0f / float(4 * largest_r * largest_r)));
+  // Each band's largest window radius is its nearest point's; the frame's is the largest of them.
+  // A window holds (2 r)^2 tangents; wrapping sums stay exact while the true sum fits in int32, so
+  // the tangents' clamp follows the frame's largest radius, the same for every band.
   const int bands = pool ? pool->size() : 1;
   if (int(bands_.size()) < bands) bands_.resize(std::size_t(bands));
+  int largest_r = fixed_r;
+  for (int k = 0; k < bands; ++k) {
+    const RowBand rows = row_band(frame.GH, bands, k);
+    int& r = bands_[std::size_t(k)].largest_radius;
+    r = fixed_r;
+    if (!adaptive) continue;
+    float nearest = std::numeric_limits<float>::infinity();
+    for (int gv = rows.begin; gv < rows.end; ++gv)
+      for (int gu = 0; gu < frame.GW; ++gu)
+        nearest = std::min(nearest, cloud.depth_m[frame.pixel(gu, gv)]);  // NaN is skipped
+    r = nearest < std::numeric_limits<float>::infinity() ? frame.radius(nearest) : 1;
+    largest_r = k == 0 ? r : std::max(largest_r, r);
+  }
+  frame.max_units = std::min(4194304.0f, std::floor(2147483647.0f / float(4 * largest_r * largest_r)));
   const auto run_band = [&](int k) {
     const RowBand rows = row_band(frame.GH, bands, k);
     compute_band(frame, rows.begin, rows.end, bands_[std::size_t(k)]);
@@ -165,13 +172,7 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
 void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) const {
   const OrganizedCloud& cloud = f.cloud;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  int R = f.fixed_r;
-  if (f.adaptive) {
-    float nearest = std::numeric_limits<float>::infinity();
-    for (int gv = g0; gv < g1; ++gv)
-      for (int gu = 0; gu < f.GW; ++gu) nearest = std::min(nearest, cloud.depth_m[f.pixel(gu, gv)]);  // NaN is skipped
-    R = nearest < std::numeric_limits<float>::infinity() ? f.radius(nearest) : 1;
-  }
+  const int R = band.largest_radius;
   const int stride = f.GW + 1;
   const int ring_rows = std::min(2 * R + 2, f.GH + 1);
   band.ring.resize(std::size_t(stride) * ring_rows);

@@ -58,6 +58,7 @@ class NormalEstimator {
   // fits in cache is much faster than the whole (width + 1) x (height + 1) image.
   struct Band {
     std::vector<Cell> ring;
+    int largest_radius = 1;                              // of its pixels' windows, in grid cells
     std::vector<const Cell*> window_top, window_bottom;  // ring rows per window radius
     // One grid row: three vectors of sums a pixel, then its normal and horizontal flag.
     std::vector<float __attribute__((vector_size(16)))> sums;
