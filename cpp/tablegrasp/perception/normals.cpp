@@ -231,6 +231,9 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   band.sums.resize(std::size_t(padded) * 3);
   band.grid_normals.resize(std::size_t(padded));
   band.grid_facing.resize(std::size_t(padded));
+  band.radii.resize(std::size_t(padded));
+  int* const radii = band.radii.data();
+  const FloatLanes radius_scale = FloatLanes{} + f.radius_scale, max_radius = FloatLanes{} + float(f.max_r);
   FloatLanes* const sums = band.sums.data();
   Vec3f* const grid_normals = band.grid_normals.data();
   std::uint8_t* const grid_facing = band.grid_facing.data();
@@ -241,6 +244,9 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   const FloatLanes eye_x = FloatLanes{} + f.eye.x(), eye_y = FloatLanes{} + f.eye.y(), eye_z = FloatLanes{} + f.eye.z();
   const FloatLanes up_x = FloatLanes{} + f.up.x(), up_y = FloatLanes{} + f.up.y(), up_z = FloatLanes{} + f.up.z();
   const FloatLanes no_window = {0.0f, 0.0f, 0.0f, -1.0f};  // a hole limit below zero: no normal
+  // A block of four grid pixels whose s x 1 pixels all lie in the image row: read as vectors.
+  const auto whole_block = [s, W](int gu) { return (gu + 4) * s <= W; };
+  const auto even = [](FloatLanes a, FloatLanes b) { return FloatLanes(__builtin_shufflevector(a, b, 0, 2, 4, 6)); };
 
   int built = base;  // integral rows base..built exist
   for (int gv = g0; gv < g1; ++gv) {
@@ -251,27 +257,47 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       band.window_bottom[std::size_t(r)] = gv + r < GH ? ring_row(gv + r) : nullptr;
     }
     const std::size_t first = std::size_t(gv) * s * W;
+    // 0. Each grid pixel's window radius, four at a time, or 0 where it has no window: no depth,
+    // or the window leaves the grid.
+    const SignedLanes gv_lanes = SignedLanes{} + gv, lane_offsets = {0, 1, 2, 3};
+    for (int gu = 0; gu < padded; gu += 4) {
+      const std::size_t i = first + std::size_t(gu) * s;
+      FloatLanes z;
+      if (whole_block(gu) && s == 1)
+        z = detail::load_lanes<FloatLanes>(depth + i);
+      else if (whole_block(gu) && s == 2)
+        z = even(detail::load_lanes<FloatLanes>(depth + i), detail::load_lanes<FloatLanes>(depth + i + 4));
+      else
+        for (int k = 0; k < 4; ++k) z[k] = gu + k < GW ? depth[i + std::size_t(k) * s] : nan;
+      // Frame::radius's arithmetic, lane by lane (the lanes without depth are dropped below).
+      const SignedLanes r =
+          adaptive ? __builtin_convertvector(detail::clamp(radius_scale / z + 0.5f, FloatLanes{} + 1.0f, max_radius),
+                                             SignedLanes)
+                   : SignedLanes{} + R;
+      const SignedLanes gu_lanes = lane_offsets + gu;
+      const SignedLanes inside =
+          (z == z) & (gu_lanes - r >= 0) & (gu_lanes + r < GW) & (gv_lanes - r >= 0) & (gv_lanes + r < GH);
+      detail::store_lanes(radii + gu, r & inside);
+    }
     // 1. Each grid pixel's window sums (row tangent, column tangent, jumps, holes) and its point
     // with the holes its window may hold, three vectors a pixel.
     for (int gu = 0; gu < padded; ++gu) {
       FloatLanes* out = sums + std::size_t(gu) * 3;
-      out[0] = out[1] = FloatLanes{};
-      out[2] = no_window;
-      if (gu >= GW) continue;
-      const std::size_t i = first + std::size_t(gu) * s;
-      const float z = depth[i];
-      if (!(z == z)) continue;
+      const int r = radii[gu];
+      if (r == 0) {
+        out[0] = out[1] = FloatLanes{};
+        out[2] = no_window;
+        continue;
+      }
       // Window [gu - r, gu + r) x [gv - r, gv + r): those tangents reach one grid step further.
-      const int r = adaptive ? f.radius(z) : R;
       const Cell* top = window_top[r];
       const Cell* bottom = window_bottom[r];
-      if (gu - r < 0 || gu + r >= GW || !top || !bottom) continue;
       const Cell &a = top[gu - r], &b = top[gu + r], &c = bottom[gu - r], &d = bottom[gu + r];
       const Lanes first_half = (half(d.lane) - half(b.lane)) - (half(c.lane) - half(a.lane));
       const Lanes second_half = (half(d.lane + 4) - half(b.lane + 4)) - (half(c.lane + 4) - half(a.lane + 4));
       out[0] = __builtin_convertvector((SignedLanes)first_half, FloatLanes);
       out[1] = __builtin_convertvector((SignedLanes)second_half, FloatLanes);
-      const Vec3f& p = points[i];
+      const Vec3f& p = points[first + std::size_t(gu) * s];
       out[2] = FloatLanes{p.x(), p.y(), p.z(), hole_share * float(r * r)};
     }
     // 2. Four normals at a time: the cross product of the window's tangents, normalized, turned

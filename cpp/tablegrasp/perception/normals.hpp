@@ -64,6 +64,7 @@ class NormalEstimator {
     std::vector<float __attribute__((vector_size(16)))> sums;
     std::vector<Vec3f> grid_normals;
     std::vector<std::uint8_t> grid_facing;
+    std::vector<int> radii;  // of the grid row's windows, 0 for none
   };
   struct Frame;  // the frame's constants, shared by the bands (normals.cpp)
   void compute_band(const Frame& frame, int first_grid_row, int end_grid_row, Band& band) const;
