@@ -224,9 +224,9 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
     }
   };
 
-  // Per grid row, three passes over plain arrays: the window sums (integer vectors), then the
-  // normals four at a time (the square roots and divisions overlap instead of each stalling the
-  // pixel loop), then every pixel of the block rows written once.
+  // Per grid row, four passes over plain arrays: the window radii four at a time, the window sums
+  // (integer vectors), the normals four at a time (the square roots and divisions overlap instead
+  // of each stalling the pixel loop), then every pixel of the block rows written once.
   const int padded = (GW + 3) / 4 * 4;
   band.sums.resize(std::size_t(padded) * 3);
   band.grid_normals.resize(std::size_t(padded));
