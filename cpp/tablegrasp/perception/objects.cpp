@@ -22,6 +22,13 @@ constexpr float kHighBand_m = 0.05;
 // camera (Kinect; Nguyen, Izadi and Lovell, 3DIMPVT 2012: 1.2 mm + 1.9 mm (z - 0.4 m)^2, 1 cm at
 // 2.5 m; the generator's sensor model too) over 3, nine pixels' noise being independent.
 float smoothed_depth_noise_m(float z) { return (0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f)) / 3.0f; }
+
+// Pixel i's four neighbours in a W x H image, -1 beyond its border (i - 1 of a row's first pixel
+// is the last pixel of the row above, not a neighbour).
+std::array<int, 4> four_neighbours(int i, int W, int H) {
+  const int v = i / W, u = i - v * W;
+  return {u > 0 ? i - 1 : -1, u + 1 < W ? i + 1 : -1, v > 0 ? i - W : -1, v + 1 < H ? i + W : -1};
+}
 }  // namespace
 
 void ObjectParams::visit(ParamVisitor& v) {
@@ -230,7 +237,7 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
   for (int c = 0; c < num_clusters_; ++c) largest = std::max(largest, clusters_[std::size_t(c)].size());
   detail::reserve_with_headroom(state_, largest);
   detail::reserve_with_headroom(queue_, largest);
-  const int W = cloud.width, n = cloud.size();
+  const int W = cloud.width, H = cloud.height, n = cloud.size();
   const std::size_t num_clusters = std::size_t(num_clusters_);
   bool changed = false;
   for (std::size_t c = 0; c < num_clusters; ++c) {
@@ -310,8 +317,8 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
       state_[seed] = 1;
       for (std::size_t q = 0; q < queue_.size(); ++q) {
         const int i = rest[std::size_t(queue_[q])];
-        for (const int j : {i - 1, i + 1, i - W, i + W}) {
-          if (j < 0 || j >= n) continue;
+        for (const int j : four_neighbours(i, W, H)) {
+          if (j < 0) continue;
           const int k = index_in_cluster_[std::size_t(j)];
           if (k >= 0 && !state_[std::size_t(k)]) state_[std::size_t(k)] = 1, queue_.push_back(k);
         }
@@ -935,8 +942,8 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
     }
     for (std::size_t q = 0; q < queue_.size(); ++q) {
       const int i = cluster[std::size_t(queue_[q])];
-      for (const int j : {i - 1, i + 1, i - W, i + W}) {
-        if (j < 0 || j >= int(cloud.size())) continue;
+      for (const int j : four_neighbours(i, W, H)) {
+        if (j < 0) continue;
         const int kj = index(j);
         if (kj < 0 || state_[std::size_t(kj)] != 0 || height[j] <= h_top + kWallAbove_m) continue;
         state_[std::size_t(kj)] = 2;
@@ -966,8 +973,8 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
       for (std::size_t q = 0; q < queue_.size(); ++q) {
         const int i = cluster[std::size_t(queue_[q])];
         area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
-        for (const int j : {i - 1, i + 1, i - W, i + W}) {
-          if (j < 0 || j >= int(cloud.size())) continue;
+        for (const int j : four_neighbours(i, W, H)) {
+          if (j < 0) continue;
           const int kj = index(j);
           if (kj < 0) continue;
           const std::uint8_t s = state_[std::size_t(kj)];
@@ -1049,12 +1056,12 @@ bool ObjectExtractor::stands_beside(const OrganizedCloud& cloud, const std::vect
 // the top. What lies farther in is more likely a lower object's face under an overhanging upper one.
 double ObjectExtractor::beside_walls(const OrganizedCloud& cloud, const std::vector<float>& height,
                                      const std::vector<int>& cluster, int m, float low, double inv_f2) {
-  const int W = cloud.width, n = cloud.size();
+  const int W = cloud.width, H = cloud.height;
   bool top_footprint = false;  // built when first needed
   double area_below = 0;
   walls_.clear();
   const auto take = [&](int j) {
-    const int kj = j >= 0 && j < n ? index_in_cluster_[std::size_t(j)] : -1;
+    const int kj = j >= 0 ? index_in_cluster_[std::size_t(j)] : -1;
     if (kj < 0 || state_[std::size_t(kj)] != 0) return;
     const float z = cloud.depth_m[std::size_t(j)];
     const double sigma = smoothed_depth_noise_m(z);
@@ -1070,13 +1077,11 @@ double ObjectExtractor::beside_walls(const OrganizedCloud& cloud, const std::vec
     if (height[std::size_t(j)] < low && inside <= 6.0 * sigma) area_below += double(z) * z * inv_f2;
   };
   for (const int k : queue_)
-    for (const int j : {cluster[std::size_t(k)] - 1, cluster[std::size_t(k)] + 1, cluster[std::size_t(k)] - W,
-                        cluster[std::size_t(k)] + W})
-      take(j);
+    for (const int j : four_neighbours(cluster[std::size_t(k)], W, H)) take(j);
   for (std::size_t q = 0; q < walls_.size(); ++q) {
     if (state_[std::size_t(walls_[q])] != 4) continue;
     const int i = cluster[std::size_t(walls_[q])];
-    for (const int j : {i - 1, i + 1, i - W, i + W}) take(j);
+    for (const int j : four_neighbours(i, W, H)) take(j);
   }
   return area_below;
 }
@@ -1085,16 +1090,17 @@ double ObjectExtractor::beside_walls(const OrganizedCloud& cloud, const std::vec
 // in the image (its corners lie there); false when it is no polygon.
 bool ObjectExtractor::footprint(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m, std::uint8_t state,
                                 ConvexRegion& region) {
-  const int W = cloud.width, n = cloud.size();
+  const int W = cloud.width, H = cloud.height;
   const auto same = [&](int j) {
-    const int kj = j >= 0 && j < n ? index_in_cluster_[std::size_t(j)] : -1;
+    const int kj = j >= 0 ? index_in_cluster_[std::size_t(j)] : -1;
     return kj >= 0 && state_[std::size_t(kj)] == state;
   };
   hull_points_.clear();
   for (int k = 0; k < m; ++k) {
     if (state_[std::size_t(k)] != state) continue;
     const int i = cluster[std::size_t(k)];
-    if (!same(i - 1) || !same(i + 1) || !same(i - W) || !same(i + W)) hull_points_.push_back(mean_position(cloud, i));
+    const std::array<int, 4> around = four_neighbours(i, W, H);
+    if (!std::all_of(around.begin(), around.end(), same)) hull_points_.push_back(mean_position(cloud, i));
   }
   convex_hull(hull_points_, hull_);
   region.assign(hull_, 0.0);
