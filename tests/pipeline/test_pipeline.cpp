@@ -18,11 +18,11 @@ using test::render_scene;
 
 // Open hull edges are where the surface may go on unseen: the image border's trace on the plane,
 // or a chord across a part of the table hidden behind an object. So beyond an open edge there is
-// table (or the image border), and beyond a closed one the table ends.
+// mostly table (or the image border), and beyond a closed one the table ends.
 TEST(Plane, HullEdgesOpenWhereTheTableGoesOnUnseen) {
   Pipeline pipeline;
-  int open_edges = 0, chords = 0, closed_edges = 0, closed_where_it_ends = 0;
-  for (int index = 0; index < 12; ++index) {
+  int open_edges = 0, chords = 0, chords_on_table = 0, closed_edges = 0, closed_where_it_ends = 0;
+  for (int index = 0; index < 24; ++index) {
     const auto f = render_scene(sim::Family::kTabletop, 41, index);
     const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
     ASSERT_TRUE(r.plane.found);
@@ -51,7 +51,7 @@ TEST(Plane, HullEdgesOpenWhereTheTableGoesOnUnseen) {
         ++open_edges;
         if (borders(a) & borders(b) & borders(middle)) continue;
         ++chords;
-        EXPECT_TRUE(on_table(middle + 0.02 * outward)) << "scene " << index << ": no table beyond open edge " << e;
+        chords_on_table += on_table(middle + 0.02 * outward);
       } else {
         ++closed_edges;
         closed_where_it_ends += !on_table(middle + 0.08 * outward);
@@ -60,6 +60,9 @@ TEST(Plane, HullEdgesOpenWhereTheTableGoesOnUnseen) {
   }
   EXPECT_GT(open_edges, 0);
   EXPECT_GT(chords, 0);
+  // Most chords cross table hidden behind objects; some run along its true edge, hidden by objects
+  // standing right at it: the image cannot tell those apart, and the edge stays open.
+  EXPECT_GE(chords_on_table, 0.75 * chords) << chords_on_table << " of " << chords << " chords with table beyond";
   EXPECT_GE(closed_where_it_ends, 0.9 * closed_edges)
       << open_edges << " open, " << chords << " chords, " << closed_edges << " closed";
 }

@@ -323,6 +323,24 @@ TEST(Pipeline, WallsAndCupboardsAreNoObjects) {
   EXPECT_GE(scenes_with_rejected, 6);
 }
 
+// Objects standing where the table around them is hidden (family "crowded": behind a large box,
+// at the table's far edge): the table is seen only in strips between the objects, whose normals'
+// windows all reach an object's edge. Those strips shape the hull too (inliers without a normal
+// behind a thing nearer), so the objects standing there are inside it. Each scene here lost one or
+// two objects to the hull when only horizontal inliers shaped it.
+TEST(Pipeline, ObjectsWhereTheTableAroundThemIsHiddenAreFound) {
+  eval::SegmentationScore total;
+  for (int index : {10, 11, 14, 20, 22, 26, 27, 29}) {
+    const auto f = render_scene(sim::Family::kCrowded, 2026, index, false, 640);
+    const auto [truth, valid] = truth_and_valid(f);
+    const eval::SegmentationScore s =
+        eval::score_segmentation(truth, Pipeline().segment(f.rendering.depth, f.scene.camera).labels, valid);
+    total += s;
+  }
+  EXPECT_GE(total.found_objects, total.true_objects - 1);
+  EXPECT_GE(double(total.found_objects) / total.predicted_objects, 0.98);
+}
+
 // A crowded table (family "crowded") with the camera pose unknown: the support found is the table
 // under the objects, not the floor (with the old rule, the largest plane unless the one above the
 // floor held 20 % of its points, scene 29 took the floor here, and scenes 2 and 36 too in the CLI's

@@ -25,6 +25,11 @@ constexpr double kEdgeSupport_m = 0.03;     // ...and boundary points this close
 constexpr double kEdgeMiddleStart = 0.15;   // ...when along the edge's middle: from this share of its length...
 constexpr double kEdgeMiddleEnd = 0.85;     // ...to this one
 constexpr int kMinBorderSearch_px = 8;      // the border search reaches at least this far at any resolution
+constexpr int kOccluderSearch_px = 24;      // an inlier without a normal looks this far (at 640 wide) for the
+constexpr int kMinOccluderSearch_px = 4;    // thing that broke its window (at least this far at any resolution)...
+constexpr int kOccluderSamples = 8;         // ...at this many pixels per direction
+constexpr int kFlatStep_px = 8;             // the inliers this far (at 640 wide) around it tell whether it lies
+constexpr int kMinFlatStep_px = 2;          // on a flat surface (at least this far at any resolution)
 constexpr float kNearerBy_m = 0.02f;        // a pixel beyond the boundary is nearer (an object in front) by more
 constexpr float kNearerByPerDepth = 0.03f;  // than the larger of these two (the second times the depth)
 }  // namespace
@@ -34,22 +39,41 @@ constexpr float kNearerByPerDepth = 0.03f;  // than the larger of these two (the
 class RegionBoundary {
  public:
   RegionBoundary(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const std::vector<float>& height,
-                 const std::vector<int>& cell_region, int cells_wide, int region, const Plane& plane,
-                 double inlier_distance_m)
+                 const Vec3f* normals, std::uint8_t* behind_cells, const std::vector<int>& cell_region, int cells_wide,
+                 int region, const Plane& plane, double inlier_distance_m)
       : cloud_(cloud),
         mask_(mask),
         height_(height),
+        normals_(normals),
+        behind_cells_(behind_cells),
         cell_region_(cell_region),
         cells_wide_(cells_wide),
         region_(region),
         plane_(plane),
         threshold_(float(inlier_distance_m)),
-        search_px_(std::max(kMinBorderSearch_px, kBorderSearch_px * cloud.width / 640)) {}
+        search_px_(std::max(kMinBorderSearch_px, kBorderSearch_px * cloud.width / 640)),
+        occluder_search_px_(std::max(kMinOccluderSearch_px, kOccluderSearch_px * cloud.width / 640)),
+        flat_step_px_(std::max(kMinFlatStep_px, kFlatStep_px * cloud.width / 640)) {}
 
-  // A horizontal inlier (mask 2) of the region.
+  // A point of the region that shapes its hull: a horizontal inlier (mask 2), or (with normals) an
+  // inlier without a normal on the flat surface just behind a thing standing nearer. Between
+  // objects on a crowded table the surface is seen in strips whose normals' windows all reach an
+  // object's edge; without them the hull stops short of the objects at its far edge. The feet of
+  // walls and objects, near the plane but facing sideways, stay out: they would stretch it.
   bool in_region(int u, int v) const {
-    return mask_[std::size_t(v) * cloud_.width + u] == 2 &&
-           cell_region_[std::size_t(v / kCell) * cells_wide_ + u / kCell] == region_;
+    const std::size_t i = std::size_t(v) * cloud_.width + u;
+    const std::uint8_t m = mask_[i];
+    if (!m || (m == 1 && !normals_)) return false;
+    const std::size_t cell = std::size_t(v / kCell) * cells_wide_ + u / kCell;
+    if (cell_region_[cell] != region_) return false;
+    if (m == 2) return true;
+    // Whether the cell lies behind a thing is found once, by its first pixel without a normal that
+    // is asked: the walks cost tens of steps, and the row and column scans ask most pixels of the
+    // bands around objects.
+    std::uint8_t& behind = behind_cells_[cell];
+    if (behind == kNotBehind || normals_[i].x() == normals_[i].x()) return false;
+    if (behind == kUnknown) behind = behind_object(u, v) ? kBehind : kNotBehind;
+    return behind == kBehind && flat_around(u, v, 1, 0) && flat_around(u, v, 0, 1);
   }
 
   // Which image borders pixel (u, v) is at (bits: left, right, top, bottom).
@@ -80,6 +104,48 @@ class RegionBoundary {
 
  private:
   static constexpr std::ptrdiff_t kBorder = -1, kNothing = -2;
+  static constexpr std::uint8_t kUnknown = 0, kBehind = 1, kNotBehind = 2;  // behind_cells_
+
+  // Whether flat_step_px_ along (du, dv) on either side of inlier (u, v) lies another inlier that
+  // is farther from it along the plane than across: the surface around it is flat. On a wall's
+  // band at the plane's height, the pixels above and below rise off the plane or stay over one spot.
+  bool flat_around(int u, int v, int du, int dv) const {
+    const std::size_t i = std::size_t(v) * cloud_.width + u;
+    for (const int side : {-1, 1}) {
+      const int x = u + side * du * flat_step_px_, y = v + side * dv * flat_step_px_;
+      if (x < 0 || y < 0 || x >= cloud_.width || y >= cloud_.height) continue;
+      const std::size_t j = std::size_t(y) * cloud_.width + x;
+      if (!mask_[j]) continue;
+      const Vec3f d = cloud_.points[j] - cloud_.points[i];
+      const float rise = height_[j] - height_[i];
+      if (rise * rise < d.squaredNorm() - rise * rise) return true;  // across^2 < along^2
+    }
+    return false;
+  }
+
+  // Whether a depth jump to something above the plane and nearer lies within occluder_search_px_
+  // of (u, v) along a row or a column, before the walk meets a horizontal inlier (whose window
+  // the jump did not break): the surface at (u, v) is seen going on behind that thing. The walks
+  // look at kOccluderSamples pixels each: a jump shows between samples too, and a column's
+  // pixels are a cache line apart each.
+  bool behind_object(int u, int v) const {
+    const int stride = std::max(1, occluder_search_px_ / kOccluderSamples);
+    for (const auto& [du, dv] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
+      float previous = cloud_.depth_m[std::size_t(v) * cloud_.width + u];
+      for (int step = stride; step <= occluder_search_px_; step += stride) {
+        const int x = u + du * step, y = v + dv * step;
+        if (x < 0 || y < 0 || x >= cloud_.width || y >= cloud_.height) break;
+        const std::size_t i = std::size_t(y) * cloud_.width + x;
+        const float depth = cloud_.depth_m[i];
+        if (depth != depth) continue;  // no depth
+        if (mask_[i] == 2) break;
+        if (depth < previous - std::max(kNearerBy_m, kNearerByPerDepth * previous) && height_[i] > threshold_)
+          return true;
+        previous = depth;
+      }
+    }
+    return false;
+  }
 
   // From pixel (u, v) along (du, dv), past the pixels on the plane (near the image border their
   // normals are unknown) and those without depth: the first other pixel, kBorder when the walk
@@ -97,11 +163,13 @@ class RegionBoundary {
   const OrganizedCloud& cloud_;
   const std::vector<std::uint8_t>& mask_;
   const std::vector<float>& height_;
+  const Vec3f* normals_;        // nullptr: horizontal inliers only
+  std::uint8_t* behind_cells_;  // per cell: kUnknown (0), kBehind or kNotBehind
   const std::vector<int>& cell_region_;
   int cells_wide_, region_;
   const Plane& plane_;
   float threshold_;
-  int search_px_;
+  int search_px_, occluder_search_px_, flat_step_px_;
 };
 
 void SupportPlaneParams::visit(ParamVisitor& v) {
@@ -240,9 +308,10 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   return best_support > 0;
 }
 
-void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m,
-                              double max_z_m, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
-                              std::vector<float>& height, ThreadPool* pool, const std::vector<std::uint8_t>* taken) {
+void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals,
+                              const std::vector<std::uint8_t>& horizontal, double min_z_m, double max_z_m,
+                              SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height,
+                              ThreadPool* pool, const std::vector<std::uint8_t>* taken) {
   out.found = false;
   out.reason.clear();
   out.hull.clear();
@@ -309,8 +378,8 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
           int* bridges = bridge_counts + std::size_t(v / kCell) * cw;
           int u = 0;
           // One cell's four pixels at a time, without branches: lanes are -1 where a test holds.
-          // Mask 2: horizontal too. Only those shape the hull: the feet of walls and objects are
-          // near the plane but not horizontal, and would stretch it.
+          // Mask 2: horizontal too. Those shape the hull, and of the rest only the ones without a
+          // normal behind things standing on the plane (RegionBoundary::in_region).
           for (; u + kCell <= W; u += kCell) {
             const int i = v * W + u;
             FloatLanes x, y, z;
@@ -346,7 +415,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
       },
       kCell);
   for (int n : inliers_per_band) out.num_inliers += n;
-  hull_of_largest_region(cloud, inlier_mask, height, out);
+  hull_of_largest_region(cloud, inlier_mask, height, normals.data(), out);
   if (out.hull.size() < 3) {
     out.reason = "the plane's inliers span no area";
     return;
@@ -370,15 +439,18 @@ void SupportPlaneFinder::hull_without_bridges(const OrganizedCloud& cloud, const
       cell_count_[std::size_t(v / kCell) * cw + u / kCell] += inlier_mask[std::size_t(v) * W + u] == 2;
   out.hull.clear();
   out.hull_edge_open.clear();
-  hull_of_largest_region(cloud, inlier_mask, height, out);
+  hull_of_largest_region(cloud, inlier_mask, height, nullptr, out);
 }
 
 void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
-                                                const std::vector<float>& height, SupportPlane& out) {
+                                                const std::vector<float>& height, const Vec3f* normals,
+                                                SupportPlane& out) {
   const int cw = (cloud.width + kCell - 1) / kCell, ch = (cloud.height + kCell - 1) / kCell;
   const int region = largest_inlier_region(cw, ch);
   if (region < 0) return;
-  const RegionBoundary boundary(cloud, mask, height, cell_parent_, cw, region, out.plane, params_.inlier_distance_m);
+  behind_cells_.assign(cell_parent_.size(), 0);
+  const RegionBoundary boundary(cloud, mask, height, normals, behind_cells_.data(), cell_parent_, cw, region, out.plane,
+                                params_.inlier_distance_m);
   hull_points_.clear();
   hull_sides_.clear();
   edge_support_.clear();
@@ -386,8 +458,18 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
   const std::size_t max_ends = 2 * std::size_t(cloud.width + cloud.height);
   hull_points_.reserve(max_ends), hull_sides_.reserve(max_ends), edge_support_.reserve(max_ends);
   hull_input_.reserve(max_ends), vertex_sides_.reserve(max_ends);
+  // The region's first and last cells per cell row and per cell column bound the scans.
+  top_cell_.assign(cw, -1), bottom_cell_.assign(cw, -1), left_cell_.assign(ch, -1), right_cell_.assign(ch, -1);
+  for (int cy = 0; cy < ch; ++cy)
+    for (int cx = 0; cx < cw; ++cx)
+      if (cell_parent_[std::size_t(cy) * cw + cx] == region) {
+        if (top_cell_[cx] < 0) top_cell_[cx] = cy;
+        bottom_cell_[cx] = cy;
+        if (left_cell_[cy] < 0) left_cell_[cy] = cx;
+        right_cell_[cy] = cx;
+      }
   collect_row_ends(cloud, boundary);
-  collect_column_ends(cloud, boundary, cw, ch, region);
+  collect_column_ends(cloud, boundary);
   hull_input_ = hull_points_;  // sorted by the hull; hull_sides_ follows hull_points_' order
   convex_hull(hull_input_, out.hull);
   simplify_convex_polygon(out.hull, kHullTolerance_m);
@@ -434,11 +516,13 @@ int SupportPlaneFinder::largest_inlier_region(int cw, int ch) {
 void SupportPlaneFinder::collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary) {
   const int W = cloud.width, H = cloud.height;
   for (int v = 0; v < H; ++v) {
+    const int cy = v / kCell;
+    if (left_cell_[cy] < 0) continue;
     int first = -1, last = -1;
-    for (int u = 0; u < W && first < 0; ++u)
+    for (int u = left_cell_[cy] * kCell, end = std::min(W, (right_cell_[cy] + 1) * kCell); u < end && first < 0; ++u)
       if (boundary.in_region(u, v)) first = u;
     if (first < 0) continue;
-    for (int u = W - 1; u >= first && last < 0; --u)
+    for (int u = std::min(W, (right_cell_[cy] + 1) * kCell) - 1; u >= first && last < 0; --u)
       if (boundary.in_region(u, v)) last = u;
     for (int u : {first, last}) {
       hull_points_.push_back(boundary.on_plane(u, v));
@@ -451,17 +535,8 @@ void SupportPlaneFinder::collect_row_ends(const OrganizedCloud& cloud, const Reg
 
 // Each column's outermost horizontal inliers, too, support the edges the surface was seen to end
 // along (a table's far and near edges run across the image rows).
-void SupportPlaneFinder::collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary, int cw,
-                                             int ch, int region) {
+void SupportPlaneFinder::collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary) {
   const int W = cloud.width, H = cloud.height;
-  top_cell_.assign(cw, -1);
-  bottom_cell_.assign(cw, -1);
-  for (int cy = 0; cy < ch; ++cy)
-    for (int cx = 0; cx < cw; ++cx)
-      if (cell_parent_[std::size_t(cy) * cw + cx] == region) {
-        if (top_cell_[cx] < 0) top_cell_[cx] = cy;
-        bottom_cell_[cx] = cy;
-      }
   for (int u = 0; u < W; ++u) {
     const int cx = u / kCell;
     if (top_cell_[cx] < 0) continue;

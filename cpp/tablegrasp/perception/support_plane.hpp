@@ -59,16 +59,17 @@ class SupportPlaneFinder {
   // parts of it in the image: the parts are then one surface.
   SupportPlaneFinder(const SupportPlaneParams& params, double max_object_height_m);
 
-  // `horizontal[i]` != 0 where the normal is within max_tilt_deg of +z. The plane is sought among
-  // the horizontal points with base z in [min_z_m, max_z_m] (the search space's heights: with a
-  // known pose min_height_m and max_height_m). Reused outputs: `inlier_mask`
-  // 1 for plane inliers, 2 for those that are horizontal too; `height` the signed distance of
-  // every point to the plane (NaN for invalid points) when a plane was found. With a pool, the
-  // per-pixel passes run in row bands on its threads. Points with `taken[i]` != 0 (those of surfaces
-  // found before) are neither candidates nor inliers.
-  void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m, double max_z_m,
-            SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height,
-            ThreadPool* pool = nullptr, const std::vector<std::uint8_t>* taken = nullptr);
+  // `horizontal[i]` != 0 where the normal `normals[i]` (NaN: none) is within max_tilt_deg of +z.
+  // The plane is sought among the horizontal points with base z in [min_z_m, max_z_m] (the search
+  // space's heights: with a known pose min_height_m and max_height_m). Its hull is shaped by the
+  // horizontal inliers and by the inliers without a normal seen behind things standing on it.
+  // Reused outputs: `inlier_mask` 1 for plane inliers, 2 for those that are horizontal too;
+  // `height` the signed distance of every point to the plane (NaN for invalid points) when a plane
+  // was found. With a pool, the per-pixel passes run in row bands on its threads. Points with
+  // `taken[i]` != 0 (those of surfaces found before) are neither candidates nor inliers.
+  void find(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals, const std::vector<std::uint8_t>& horizontal,
+            double min_z_m, double max_z_m, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
+            std::vector<float>& height, ThreadPool* pool = nullptr, const std::vector<std::uint8_t>* taken = nullptr);
 
   // The extent of the last find()'s surface by its horizontal inliers alone: the hull of their
   // largest region, without cells covered by things standing on it or inliers facing sideways,
@@ -92,12 +93,12 @@ class SupportPlaneFinder {
                           const Keep& keep);
   bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);
   // The hull and its open edges: the largest connected inlier region, its rows' and columns' ends.
+  // With `normals`, inliers without a normal behind things standing nearer shape it too.
   void hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
-                              const std::vector<float>& height, SupportPlane& out);
+                              const std::vector<float>& height, const Vec3f* normals, SupportPlane& out);
   int largest_inlier_region(int cells_wide, int cells_high);
   void collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary);
-  void collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary, int cells_wide, int cells_high,
-                           int region);
+  void collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary);
   void classify_hull_edges(SupportPlane& out);
 
   SupportPlaneParams params_;
@@ -110,6 +111,8 @@ class SupportPlaneFinder {
   std::vector<std::uint8_t> hull_sides_, vertex_sides_;  // image borders a hull point's pixel is at
   std::vector<Vec2d> edge_support_;                      // region boundary points away from the image border
   std::vector<int> top_cell_, bottom_cell_;              // per cell column: first and last cell row of the region
+  std::vector<int> left_cell_, right_cell_;              // per cell row: its first and last cell column
+  std::vector<std::uint8_t> behind_cells_;               // RegionBoundary's per-cell cache
 };
 
 // Camera pose estimated from a plane seen in the camera frame: base z along the plane normal,
