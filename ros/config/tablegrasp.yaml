@@ -49,7 +49,7 @@ tracker:  # multi-object tracker
   odometry_rotation_noise_deg: 0.3  # odometry heading noise per frame
   gate_chi2: 16.0  # squared Mahalanobis distance beyond which a detection never joins a track
   max_association_distance_m: 0.15  # distance beyond which a detection never joins a track
-  extent_weight: 0.3  # association cost per 5 cm of extent difference
+  extent_weight: 0.3  # association cost per 5 cm of extent difference (of a detection cut by the image border: where it is larger)
   lost_frame_cost: 1.0  # association cost per frame (up to 10) a track went without a detection
   extent_smoothing: 0.3  # weight of a new extent in the track's smoothed extent
   coasting_velocity_decay: 0.5  # a coasting track's velocity shrinks by this factor per frame (objects on tables stop)

@@ -296,6 +296,36 @@ TEST(Tracker, ObjectCutByTheImageBorder) {
   EXPECT_TRUE(other.tracks().empty());
 }
 
+// A box and a slim object beside it, out of view while the robot looks elsewhere (their tracks
+// grow as uncertain as its odometry); it turns back, and the box comes into view first, cut by the
+// image border: its detection is a sliver as narrow as the slim object and about as far from both
+// tracks. It is the box's: a cut box is smaller than its object, never larger, so its narrowness
+// costs nothing. Counting the extent difference both ways gave it to the slim object's track, and
+// the neighbours' identities cascaded.
+TEST(Tracker, CutDetectionKeepsItsObjectsTrackBesideASlimNeighbour) {
+  Tracker tracker;
+  const Camera camera = forward_camera();
+  const Detection box{Vec3d(1.5, -0.75, 0.8), Vec3d(0.08, 0.16, 0.15)};
+  const Detection slim{Vec3d(1.5, -0.63, 0.8), Vec3d(0.06, 0.05, 0.15)};
+  for (int k = 0; k < 3; ++k) tracker.update({box, slim}, std::nullopt, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 2u);
+  const int box_id = tracker.tracks()[0].detection == 0 ? tracker.tracks()[0].id : tracker.tracks()[1].id;
+  const double away = deg_to_rad(60), back = away + deg_to_rad(7.6);
+  tracker.update({}, planar(0, 0, -away), 0.1, &camera);
+  for (int k = 0; k < 20; ++k) tracker.update({}, planar(0, 0, 0), 0.1, &camera);
+  // Turned back to 7.6 degrees left of the start: the box reaches beyond the image's right
+  // border; its visible part is a 4 cm sliver at the border.
+  const Pose turned = planar(0, 0, deg_to_rad(7.6));
+  const Vec3d box_now = turned.inverse() * box.position, slim_now = turned.inverse() * slim.position;
+  const Detection sliver{Vec3d(box_now.x(), box_now.y() + 0.06, 0.8), Vec3d(0.08, 0.04, 0.15)};
+  ASSERT_NEAR((sliver.position - box_now).norm(), (sliver.position - slim_now).norm(), 0.01);
+  tracker.update({sliver}, planar(0, 0, back), 0.1, &camera);
+  int taken_by = -1;
+  for (const Track& t : tracker.tracks())
+    if (t.detection == 0) taken_by = t.id;
+  EXPECT_EQ(taken_by, box_id);
+}
+
 // The segmentation split a pen in two: the half its track does not take starts no track, while a
 // detection beside the pen does.
 TEST(Tracker, PiecesOfASplitObjectStartNoTrack) {

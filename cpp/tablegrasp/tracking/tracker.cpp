@@ -23,7 +23,9 @@ void TrackerParams::visit(ParamVisitor& v) {
   v.field("gate_chi2", gate_chi2, "squared Mahalanobis distance beyond which a detection never joins a track");
   v.field("max_association_distance_m", max_association_distance_m,
           "distance beyond which a detection never joins a track");
-  v.field("extent_weight", extent_weight, "association cost per 5 cm of extent difference");
+  v.field(
+      "extent_weight", extent_weight,
+      "association cost per 5 cm of extent difference (of a detection cut by the image border: where it is larger)");
   v.field("lost_frame_cost", lost_frame_cost, "association cost per frame (up to 10) a track went without a detection");
   v.field("extent_smoothing", extent_smoothing, "weight of a new extent in the track's smoothed extent");
   v.field("coasting_velocity_decay", coasting_velocity_decay,
@@ -336,7 +338,7 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
     for (int b = 0; b < m; ++b) {
       const Detection& d = detections[b];
       if (std::size_t(a) >= live) {
-        cost_[std::size_t(a) * m + b] = remembered_cost(t, d);
+        cost_[std::size_t(a) * m + b] = remembered_cost(t, d, detection_cut_[b]);
         continue;
       }
       const Vec3d y = d.position - t.position;
@@ -344,9 +346,8 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
       if (y.squaredNorm() > max_distance * max_distance) continue;
       const double d2 = y.dot(innovation_covariance(params_, t, d, detection_cut_[b]).ldlt().solve(y));
       if (!(d2 <= params_.gate_chi2)) continue;
-      cost_[std::size_t(a) * m + b] =
-          d2 + params_.extent_weight * (d.extent_m - t.extent_m).cwiseAbs().sum() / kExtentCostUnit_m +
-          params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses + t.unseen);
+      cost_[std::size_t(a) * m + b] = d2 + extent_cost(t, d, detection_cut_[b]) +
+                                      params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses + t.unseen);
     }
   }
 }
@@ -435,7 +436,7 @@ void Tracker::drop_lost_tracks() {
 // stood, and the detection is no larger than it (a part of it may still be hidden); then the cost
 // of a track lost for long plus the extent difference plus the squared offset in units of
 // memory_distance_m.
-double Tracker::remembered_cost(const Track& m, const Detection& d) const {
+double Tracker::remembered_cost(const Track& m, const Detection& d, bool cut) const {
   const double margin = params_.memory_distance_m;
   const Vec3d offset = d.position - m.position;
   const double c = std::cos(m.yaw_rad), s = std::sin(m.yaw_rad);
@@ -446,9 +447,18 @@ double Tracker::remembered_cost(const Track& m, const Detection& d) const {
   if (d.extent_m.head<2>().maxCoeff() > m.extent_m.head<2>().maxCoeff() + 2 * margin ||
       d.extent_m.z() > m.extent_m.z() + margin)
     return kForbiddenCost;
-  return params_.lost_frame_cost * kMaxLostFramesCost +
-         params_.extent_weight * (d.extent_m - m.extent_m).cwiseAbs().sum() / kExtentCostUnit_m +
+  return params_.lost_frame_cost * kMaxLostFramesCost + extent_cost(m, d, cut) +
          offset.squaredNorm() / std::max(margin * margin, 1e-6);
+}
+
+// The association cost of the extent difference. A detection cut by the image border is the
+// visible part of its object: smaller than the track along some axes, never larger. Counted both
+// ways, a box coming into view was given to a thin neighbour's track, whose size its visible
+// sliver matched, and the neighbours' identities cascaded.
+double Tracker::extent_cost(const Track& t, const Detection& d, bool cut) const {
+  const Vec3d difference = d.extent_m - t.extent_m;
+  const double sum = cut ? difference.cwiseMax(0.0).sum() : difference.cwiseAbs().sum();
+  return params_.extent_weight * sum / kExtentCostUnit_m;
 }
 
 // A track's state from a detection alone: at its position, standing still, as uncertain as it.

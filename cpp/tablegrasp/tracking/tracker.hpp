@@ -110,7 +110,8 @@ class Tracker {
   void return_to_memory(const std::vector<int>& match, std::size_t live);
   void drop_lost_tracks();
   void start_tracks(const std::vector<Detection>& detections);
-  double remembered_cost(const Track& m, const Detection& d) const;
+  double remembered_cost(const Track& m, const Detection& d, bool cut) const;
+  double extent_cost(const Track& t, const Detection& d, bool cut) const;
   void restart_at(Track& t, const Detection& d) const;
   void move_tracks(const Pose& T_new_old);
   void correct_odometry(const std::vector<Detection>& detections, const std::vector<int>& match, double dt);
