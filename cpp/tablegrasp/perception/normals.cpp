@@ -51,7 +51,7 @@ inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes 
   t = FloatLanes(SignedLanes(t) & (t == t));
   return (Lanes) __builtin_convertvector((detail::clamp(t, low, high) + shift) - shift, SignedLanes);
 }
-// One image row of normals and horizontal flags from its grid row (a grid pixel serves s pixels),
+// One image row of normals and facing flags from its grid row (a grid pixel serves s pixels),
 // NaN and 0 where the pixel has no depth. Four pixels at a time for the strides 1 and 2.
 void write_block_row(const float* depth, const Vec3f* grid_normals, const std::uint8_t* grid_facing, int W, int s,
                      Vec3f* normals, std::uint8_t* facing) {
@@ -322,7 +322,7 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       const FloatLanes none = FloatLanes{} + nan;
       detail::store_interleaved(grid_normals[gu].data(), detail::select(valid, nx, none),
                                 detail::select(valid, ny, none), detail::select(valid, nz, none));
-      detail::store_bytes(grid_facing + gu, up_facing & 1);
+      detail::store_bytes(grid_facing + gu, (up_facing & kFacing) | (~valid & kNoNormal));
     }
     // 3. Every pixel of the block rows, once: its grid pixel's normal where it has depth.
     const int block_rows = std::min(s, H - gv * s);

@@ -17,6 +17,9 @@
 
 namespace tablegrasp::perception {
 
+// The values of NormalEstimator::compute's `facing` output.
+constexpr std::uint8_t kFacing = 1, kNoNormal = 2;
+
 struct NormalParams {
   int smoothing_radius_px = 5;            // half size of the square window (fixed window)
   double max_depth_change_factor = 0.04;  // neighbours differing by more than this * depth break the window
@@ -39,8 +42,9 @@ class NormalEstimator {
  public:
   explicit NormalEstimator(const NormalParams& params);
   // Writes one normal per pixel into `normals` (NaN where there is none), reusing its buffer, and
-  // into `facing` 1 where the normal is within acos(min_cos) of `up` (the horizontal points, in
-  // the same pass so that nobody reads the normals again for it). `focal_px` is needed for the
+  // into `facing` kFacing where the normal is within acos(min_cos) of `up` (the horizontal points,
+  // in the same pass so that nobody reads the normals again for it), kNoNormal where a pixel with
+  // depth has no normal (its window broken), else 0. `focal_px` is needed for the
   // depth-dependent window only. With a pool, row bands run on its threads.
   void compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<Vec3f>& normals,
                std::vector<std::uint8_t>& facing, double focal_px = 0.0, ThreadPool* pool = nullptr);

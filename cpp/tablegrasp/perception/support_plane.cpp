@@ -2,6 +2,7 @@
 #include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/detail/lanes.hpp"
 #include "tablegrasp/core/math.hpp"
+#include "tablegrasp/perception/normals.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -39,12 +40,12 @@ constexpr float kNearerByPerDepth = 0.03f;  // than the larger of these two (the
 class RegionBoundary {
  public:
   RegionBoundary(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const std::vector<float>& height,
-                 const Vec3f* normals, std::uint8_t* behind_cells, const std::vector<int>& cell_region, int cells_wide,
+                 bool surface_behind, std::uint8_t* behind_cells, const std::vector<int>& cell_region, int cells_wide,
                  int region, const Plane& plane, double inlier_distance_m)
       : cloud_(cloud),
         mask_(mask),
         height_(height),
-        normals_(normals),
+        surface_behind_(surface_behind),
         behind_cells_(behind_cells),
         cell_region_(cell_region),
         cells_wide_(cells_wide),
@@ -55,15 +56,16 @@ class RegionBoundary {
         occluder_search_px_(std::max(kMinOccluderSearch_px, kOccluderSearch_px * cloud.width / 640)),
         flat_step_px_(std::max(kMinFlatStep_px, kFlatStep_px * cloud.width / 640)) {}
 
-  // A point of the region that shapes its hull: a horizontal inlier (mask 2), or (with normals) an
-  // inlier without a normal on the flat surface just behind a thing standing nearer. Between
-  // objects on a crowded table the surface is seen in strips whose normals' windows all reach an
-  // object's edge; without them the hull stops short of the objects at its far edge. The feet of
-  // walls and objects, near the plane but facing sideways, stay out: they would stretch it.
+  // A point of the region that shapes its hull: a horizontal inlier (mask 2), or (with
+  // surface_behind) an inlier without a normal (mask 3) on the flat surface just behind a thing
+  // standing nearer. Between objects on a crowded table the surface is seen in strips whose
+  // normals' windows all reach an object's edge; without them the hull stops short of the objects
+  // at its far edge. The feet of walls and objects, near the plane but facing sideways (mask 1),
+  // stay out: they would stretch it.
   bool in_region(int u, int v) const {
     const std::size_t i = std::size_t(v) * cloud_.width + u;
     const std::uint8_t m = mask_[i];
-    if (!m || (m == 1 && !normals_)) return false;
+    if (m != 2 && !(m == 3 && surface_behind_)) return false;
     const std::size_t cell = std::size_t(v / kCell) * cells_wide_ + u / kCell;
     if (cell_region_[cell] != region_) return false;
     if (m == 2) return true;
@@ -71,7 +73,7 @@ class RegionBoundary {
     // is asked: the walks cost tens of steps, and the row and column scans ask most pixels of the
     // bands around objects.
     std::uint8_t& behind = behind_cells_[cell];
-    if (behind == kNotBehind || normals_[i].x() == normals_[i].x()) return false;
+    if (behind == kNotBehind) return false;
     if (behind == kUnknown) behind = behind_object(u, v) ? kBehind : kNotBehind;
     return behind == kBehind && flat_around(u, v, 1, 0) && flat_around(u, v, 0, 1);
   }
@@ -163,7 +165,7 @@ class RegionBoundary {
   const OrganizedCloud& cloud_;
   const std::vector<std::uint8_t>& mask_;
   const std::vector<float>& height_;
-  const Vec3f* normals_;        // nullptr: horizontal inliers only
+  bool surface_behind_;         // false: horizontal inliers only
   std::uint8_t* behind_cells_;  // per cell: kUnknown (0), kBehind or kNotBehind
   const std::vector<int>& cell_region_;
   int cells_wide_, region_;
@@ -221,7 +223,7 @@ void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const s
     const std::uint8_t* marked = mask.data();
     int found = 0;
     for (int i = first_row * W, end = end_row * W; i < end; ++i)
-      if (marked[i] && keep(i)) out[found++] = i;
+      if (marked[i] == kFacing && keep(i)) out[found++] = i;
     found_per_band[band] = found;
   });
   num_candidates_ = found_per_band[0];
@@ -308,10 +310,9 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   return best_support > 0;
 }
 
-void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals,
-                              const std::vector<std::uint8_t>& horizontal, double min_z_m, double max_z_m,
-                              SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height,
-                              ThreadPool* pool, const std::vector<std::uint8_t>* taken) {
+void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m,
+                              double max_z_m, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
+                              std::vector<float>& height, ThreadPool* pool, const std::vector<std::uint8_t>* taken) {
   out.found = false;
   out.reason.clear();
   out.hull.clear();
@@ -378,8 +379,9 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec
           int* bridges = bridge_counts + std::size_t(v / kCell) * cw;
           int u = 0;
           // One cell's four pixels at a time, without branches: lanes are -1 where a test holds.
-          // Mask 2: horizontal too. Those shape the hull, and of the rest only the ones without a
-          // normal behind things standing on the plane (RegionBoundary::in_region).
+          // Mask 1 + the facing flag: 2 horizontal too, 3 without a normal. The horizontal ones
+          // shape the hull, and those without a normal behind things standing on the plane
+          // (RegionBoundary::in_region).
           for (; u + kCell <= W; u += kCell) {
             const int i = v * W + u;
             FloatLanes x, y, z;
@@ -389,7 +391,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec
             const IntLanes free = is_taken ? load_bytes(is_taken + i) == 0 : IntLanes{} - 1;
             const IntLanes bridge = (h > threshold) & (h <= bridge_height) & free;
             const IntLanes inlier = (absolute(h) <= threshold) & (x * x + y * y <= max_r2) & free;
-            store_bytes(mask + i, inlier & (1 - (load_bytes(is_horizontal + i) != 0)));
+            store_bytes(mask + i, inlier & (1 + load_bytes(is_horizontal + i)));
             const int cell_inliers = -lane_sum(inlier);
             counts[u / kCell] += cell_inliers;
             bridges[u / kCell] -= lane_sum(bridge);
@@ -406,7 +408,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec
               continue;
             }
             if (!(std::abs(h) <= threshold) || p[0] * p[0] + p[1] * p[1] > max_r2) continue;
-            mask[i] = is_horizontal[i] ? 2 : 1;
+            mask[i] = std::uint8_t(1 + is_horizontal[i]);
             ++inliers;
             ++counts[u / kCell];
           }
@@ -415,7 +417,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<Vec
       },
       kCell);
   for (int n : inliers_per_band) out.num_inliers += n;
-  hull_of_largest_region(cloud, inlier_mask, height, normals.data(), out);
+  hull_of_largest_region(cloud, inlier_mask, height, true, out);
   if (out.hull.size() < 3) {
     out.reason = "the plane's inliers span no area";
     return;
@@ -439,18 +441,18 @@ void SupportPlaneFinder::hull_without_bridges(const OrganizedCloud& cloud, const
       cell_count_[std::size_t(v / kCell) * cw + u / kCell] += inlier_mask[std::size_t(v) * W + u] == 2;
   out.hull.clear();
   out.hull_edge_open.clear();
-  hull_of_largest_region(cloud, inlier_mask, height, nullptr, out);
+  hull_of_largest_region(cloud, inlier_mask, height, false, out);
 }
 
 void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
-                                                const std::vector<float>& height, const Vec3f* normals,
+                                                const std::vector<float>& height, bool surface_behind,
                                                 SupportPlane& out) {
   const int cw = (cloud.width + kCell - 1) / kCell, ch = (cloud.height + kCell - 1) / kCell;
   const int region = largest_inlier_region(cw, ch);
   if (region < 0) return;
   behind_cells_.assign(cell_parent_.size(), 0);
-  const RegionBoundary boundary(cloud, mask, height, normals, behind_cells_.data(), cell_parent_, cw, region, out.plane,
-                                params_.inlier_distance_m);
+  const RegionBoundary boundary(cloud, mask, height, surface_behind, behind_cells_.data(), cell_parent_, cw, region,
+                                out.plane, params_.inlier_distance_m);
   hull_points_.clear();
   hull_sides_.clear();
   edge_support_.clear();

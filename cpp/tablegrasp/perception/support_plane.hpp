@@ -59,17 +59,18 @@ class SupportPlaneFinder {
   // parts of it in the image: the parts are then one surface.
   SupportPlaneFinder(const SupportPlaneParams& params, double max_object_height_m);
 
-  // `horizontal[i]` != 0 where the normal `normals[i]` (NaN: none) is within max_tilt_deg of +z.
-  // The plane is sought among the horizontal points with base z in [min_z_m, max_z_m] (the search
-  // space's heights: with a known pose min_height_m and max_height_m). Its hull is shaped by the
-  // horizontal inliers and by the inliers without a normal seen behind things standing on it.
-  // Reused outputs: `inlier_mask` 1 for plane inliers, 2 for those that are horizontal too;
+  // `horizontal[i]` is kFacing where the normal is within max_tilt_deg of +z and kNoNormal where
+  // a pixel has no normal (NormalEstimator::compute's `facing`). The plane is sought among the
+  // horizontal points with base z in [min_z_m, max_z_m] (the search space's heights: with a known
+  // pose min_height_m and max_height_m). Its hull is shaped by the horizontal inliers and by the
+  // inliers without a normal seen behind things standing on it. Reused outputs: `inlier_mask` 1
+  // for plane inliers, 2 for those that are horizontal too, 3 for those without a normal;
   // `height` the signed distance of every point to the plane (NaN for invalid points) when a plane
   // was found. With a pool, the per-pixel passes run in row bands on its threads. Points with
   // `taken[i]` != 0 (those of surfaces found before) are neither candidates nor inliers.
-  void find(const OrganizedCloud& cloud, const std::vector<Vec3f>& normals, const std::vector<std::uint8_t>& horizontal,
-            double min_z_m, double max_z_m, SupportPlane& out, std::vector<std::uint8_t>& inlier_mask,
-            std::vector<float>& height, ThreadPool* pool = nullptr, const std::vector<std::uint8_t>* taken = nullptr);
+  void find(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& horizontal, double min_z_m, double max_z_m,
+            SupportPlane& out, std::vector<std::uint8_t>& inlier_mask, std::vector<float>& height,
+            ThreadPool* pool = nullptr, const std::vector<std::uint8_t>* taken = nullptr);
 
   // The extent of the last find()'s surface by its horizontal inliers alone: the hull of their
   // largest region, without cells covered by things standing on it or inliers facing sideways,
@@ -79,7 +80,7 @@ class SupportPlaneFinder {
   void hull_without_bridges(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
                             const std::vector<float>& height, SupportPlane& out);
 
-  // The dominant plane among the points marked in `facing_up` (normal within `max_angle_rad` of
+  // The dominant plane among the points marked kFacing in `facing_up` (normal within `max_angle_rad` of
   // `up`; any height, any distance), and how many of them it holds. Used to estimate the camera
   // pose when it is unknown.
   bool dominant_plane(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& facing_up, const Vec3d& up,
@@ -93,9 +94,9 @@ class SupportPlaneFinder {
                           const Keep& keep);
   bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);
   // The hull and its open edges: the largest connected inlier region, its rows' and columns' ends.
-  // With `normals`, inliers without a normal behind things standing nearer shape it too.
+  // With `surface_behind`, inliers without a normal behind things standing nearer shape it too.
   void hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
-                              const std::vector<float>& height, const Vec3f* normals, SupportPlane& out);
+                              const std::vector<float>& height, bool surface_behind, SupportPlane& out);
   int largest_inlier_region(int cells_wide, int cells_high);
   void collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary);
   void collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary);

@@ -170,8 +170,8 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
       const int width = cloud_.width;
       for_each_row_band(&pool_, cloud_.height, [R, cos_tilt, normals, facing, width](int first_row, int end_row, int) {
         for (int i = first_row * width; i < end_row * width; ++i) {
-          if (normals[i].x() == normals[i].x()) normals[i] = R * normals[i];  // NaN: no normal...
-          facing[i] = normals[i].z() >= cos_tilt;                             // ...and compares false
+          if (normals[i].x() == normals[i].x())  // else no normal: kNoNormal (or 0 without depth) stays
+            facing[i] = (normals[i] = R * normals[i]).z() >= cos_tilt ? perception::kFacing : 0;
         }
       });
     } else {
@@ -189,8 +189,8 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
     }
   } else {
     stage.restart();
-    plane_finder_.find(cloud_, normals_, facing_up_, params_.support_plane.min_height_m,
-                       params_.support_plane.max_height_m, r.plane, r.plane_mask, height_, &pool_);
+    plane_finder_.find(cloud_, facing_up_, params_.support_plane.min_height_m, params_.support_plane.max_height_m,
+                       r.plane, r.plane_mask, height_, &pool_);
   }
   if (cloud_.num_valid == 0) r.plane.reason = "no valid depth in the frame";
   r.planes.resize(r.plane.found ? 1 : 0);  // the first one's storage kept
@@ -215,7 +215,7 @@ void Pipeline::find_support_in_estimated_frame(int dominant_support) {
   const perception::SupportPlaneParams& sp = params_.support_plane;
   perception::SupportPlane& plane = result_.plane;
   const auto find = [&](double min_z, double max_z) {
-    plane_finder_.find(cloud_, normals_, facing_up_, min_z, max_z, plane, result_.plane_mask, height_, &pool_);
+    plane_finder_.find(cloud_, facing_up_, min_z, max_z, plane, result_.plane_mask, height_, &pool_);
   };
   find(sp.min_height_m, sp.max_height_m);
   // Above: a fair share of the dominant plane's points, or wider than any object's top.
@@ -285,7 +285,7 @@ void Pipeline::find_more_surfaces() {
     r.planes.resize(k + 2);
     MoreSurface& more = more_surfaces_[k];
     perception::SupportPlane& next = r.planes[k + 1];
-    plane_finder_.find(cloud_, normals_, facing_up_, min_z, max_z, next, more.mask, more.height, &pool_, &taken_);
+    plane_finder_.find(cloud_, facing_up_, min_z, max_z, next, more.mask, more.height, &pool_, &taken_);
     // A plane through a few leftover points may be tilted into the floor: a surface is in the window.
     // One over a surface found before must be wider than an object's top, and by its horizontal
     // points alone at least as wide as a surface beside: objects' tops at one height beside a wall

@@ -43,7 +43,7 @@ struct SegmentationResult {
   std::vector<perception::ObjectSegment> objects;       // ordered by surface; each knows its own
   std::vector<perception::RejectedStructure> rejected;  // structures that are no objects (walls), and why
   std::vector<std::uint16_t> labels;                    // per pixel: 0 none, i object i
-  std::vector<std::uint8_t> plane_mask;                 // per pixel: 1 on the support plane
+  std::vector<std::uint8_t> plane_mask;                 // per pixel: nonzero on the plane (2 horizontal, 3 no normal)
   Pose T_base_camera = Pose::Identity();                // as given, or estimated
   bool pose_estimated = false;                          // true when the camera pose was estimated from the scene
   std::string pose_reason;                              // why the pose could not be estimated, when it could not
