@@ -108,6 +108,8 @@ class RegionBoundary {
   static constexpr std::ptrdiff_t kBorder = -1, kNothing = -2;
   static constexpr std::uint8_t kUnknown = 0, kBehind = 1, kNotBehind = 2;  // behind_cells_
 
+  bool in_image(int x, int y) const { return x >= 0 && y >= 0 && x < cloud_.width && y < cloud_.height; }
+
   // Whether flat_step_px_ along (du, dv) on either side of inlier (u, v) lies another inlier that
   // is farther from it along the plane than across: the surface around it is flat. On a wall's
   // band at the plane's height, the pixels above and below rise off the plane or stay over one spot.
@@ -115,7 +117,7 @@ class RegionBoundary {
     const std::size_t i = std::size_t(v) * cloud_.width + u;
     for (const int side : {-1, 1}) {
       const int x = u + side * du * flat_step_px_, y = v + side * dv * flat_step_px_;
-      if (x < 0 || y < 0 || x >= cloud_.width || y >= cloud_.height) continue;
+      if (!in_image(x, y)) continue;
       const std::size_t j = std::size_t(y) * cloud_.width + x;
       if (!mask_[j]) continue;
       const Vec3f d = cloud_.points[j] - cloud_.points[i];
@@ -136,7 +138,7 @@ class RegionBoundary {
       float previous = cloud_.depth_m[std::size_t(v) * cloud_.width + u];
       for (int step = stride; step <= occluder_search_px_; step += stride) {
         const int x = u + du * step, y = v + dv * step;
-        if (x < 0 || y < 0 || x >= cloud_.width || y >= cloud_.height) break;
+        if (!in_image(x, y)) break;
         const std::size_t i = std::size_t(y) * cloud_.width + x;
         const float depth = cloud_.depth_m[i];
         if (depth != depth) continue;  // no depth
@@ -155,7 +157,7 @@ class RegionBoundary {
   std::ptrdiff_t first_beyond(int u, int v, int du, int dv) const {
     for (int step = 1; step <= search_px_; ++step) {
       const int x = u + du * step, y = v + dv * step;
-      if (x < 0 || y < 0 || x >= cloud_.width || y >= cloud_.height) return kBorder;
+      if (!in_image(x, y)) return kBorder;
       const std::size_t i = std::size_t(y) * cloud_.width + x;
       if (!mask_[i] && cloud_.valid(int(i))) return std::ptrdiff_t(i);
     }
