@@ -104,9 +104,8 @@ void BM_Normals(benchmark::State& state) {
   perception::NormalParams params;
   params.stride_px = int(state.range(1));
   perception::NormalEstimator estimator(params);
-  std::vector<Vec3f> normals;
-  std::vector<std::uint8_t> facing;
-  for (auto _ : state) estimator.compute(cloud, Vec3f::UnitZ(), 0.94f, normals, facing, f.camera.intrinsics.fx);
+  std::vector<std::uint8_t> facing;  // as the pipeline runs it: the normals stay on their grid
+  for (auto _ : state) estimator.compute(cloud, Vec3f::UnitZ(), 0.94f, facing, f.camera.intrinsics.fx);
 }
 BENCHMARK(BM_Normals)->Args({640, 0})->Args({640, 1})->Args({160, 0})->Unit(benchmark::kMillisecond);
 

@@ -180,6 +180,57 @@ TEST(Normals, KeptThroughScatteredHolesButNeverAcrossJumps) {
   EXPECT_LT(errors[errors.size() / 2], 1.0);
 }
 
+TEST(Normals, KeptOnTheGridTurnedAndWrittenOutAsTheFullOutput) {
+  // The pipeline keeps the normals on their grid, turns them into the pose it finds, and writes
+  // them per pixel only when asked: the same values as computing them in that frame's cloud.
+  const auto f = render_scene(sim::Family::kClutter, 4, 0, false);
+  OrganizedCloud cloud;
+  back_project(f.rendering.depth, f.scene.camera.intrinsics, Pose::Identity(), cloud);
+  const Eigen::Matrix3f R = f.scene.camera.T_base_camera->linear().cast<float>();
+  const float min_cos = 0.95f;
+  for (int stride : {1, 2, 3}) {
+    NormalParams params;
+    params.stride_px = stride;
+    NormalEstimator estimator(params);
+    std::vector<Vec3f> full, written;
+    std::vector<std::uint8_t> full_facing, facing;
+    estimator.compute(cloud, -Vec3f::UnitY(), min_cos, full, full_facing, f.scene.camera.intrinsics.fx);
+    estimator.compute(cloud, -Vec3f::UnitY(), min_cos, facing, f.scene.camera.intrinsics.fx);
+    EXPECT_EQ(facing, full_facing);
+    estimator.write_normals(cloud, written);
+    const auto same_or_both_nan = [](const Vec3f& a, const Vec3f& b) { return a == b || (a != a && b != b); };
+    ASSERT_EQ(written.size(), full.size());
+    EXPECT_TRUE(std::equal(full.begin(), full.end(), written.begin(), same_or_both_nan)) << "stride " << stride;
+
+    estimator.turn(R, min_cos, cloud, facing);
+    estimator.write_normals(cloud, written);
+    int horizontal = 0;
+    for (std::size_t i = 0; i < full.size(); ++i) {
+      if (!(full[i] == full[i])) {
+        ASSERT_EQ(facing[i], full_facing[i]);  // kNoNormal, or 0 without depth
+        ASSERT_FALSE(written[i] == written[i]);
+        continue;
+      }
+      const Vec3f turned = R * full[i];
+      ASSERT_EQ(written[i], turned);
+      ASSERT_EQ(facing[i], turned.z() >= min_cos ? perception::kFacing : 0);
+      horizontal += facing[i] == perception::kFacing;
+    }
+    EXPECT_GT(horizontal, cloud.size() / 10) << "stride " << stride;  // the table, seen in the base frame
+  }
+  // Another frame's size is refused.
+  NormalEstimator estimator{NormalParams{}};
+  std::vector<Vec3f> normals;
+  std::vector<std::uint8_t> facing;
+  EXPECT_THROW(estimator.write_normals(cloud, normals), InvalidArgument);
+  estimator.compute(cloud, Vec3f::UnitZ(), min_cos, facing);
+  OrganizedCloud smaller;
+  smaller.width = cloud.width / 2;
+  smaller.height = cloud.height;
+  EXPECT_NE(test::error_of([&] { estimator.turn(R, min_cos, smaller, facing); }).find("normals were computed for"),
+            std::string::npos);
+}
+
 TEST(Normals, RejectsBadParameters) {
   NormalParams p;
   p.smoothing_radius_px = 0;

@@ -52,16 +52,18 @@ inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes 
   return (Lanes) __builtin_convertvector((detail::clamp(t, low, high) + shift) - shift, SignedLanes);
 }
 // One image row of normals and facing flags from its grid row (a grid pixel serves s pixels),
-// NaN and 0 where the pixel has no depth. Four pixels at a time for the strides 1 and 2.
+// NaN and 0 where the pixel has no depth; either output may be null. Four pixels at a time for the
+// strides 1 and 2.
 void write_block_row(const float* depth, const Vec3f* grid_normals, const std::uint8_t* grid_facing, int W, int s,
                      Vec3f* normals, std::uint8_t* facing) {
   const FloatLanes none = FloatLanes{} + std::numeric_limits<float>::quiet_NaN();
   const auto write_four = [&](int x, FloatLanes nx, FloatLanes ny, FloatLanes nz, SignedLanes up_facing) {
     const FloatLanes z = detail::load_lanes<FloatLanes>(depth + x);
     const SignedLanes has_depth = z == z;
-    detail::store_interleaved(normals[x].data(), detail::select(has_depth, nx, none),
-                              detail::select(has_depth, ny, none), detail::select(has_depth, nz, none));
-    detail::store_bytes(facing + x, up_facing & has_depth);
+    if (normals)
+      detail::store_interleaved(normals[x].data(), detail::select(has_depth, nx, none),
+                                detail::select(has_depth, ny, none), detail::select(has_depth, nz, none));
+    if (facing) detail::store_bytes(facing + x, up_facing & has_depth);
   };
   int x = 0;
   if (s == 1) {
@@ -85,8 +87,8 @@ void write_block_row(const float* depth, const Vec3f* grid_normals, const std::u
   }
   for (; x < W; ++x) {
     const bool has_depth = depth[x] == depth[x];
-    normals[x] = has_depth ? grid_normals[x / s] : Vec3f::Constant(none[0]);
-    facing[x] = has_depth ? grid_facing[x / s] : std::uint8_t(0);
+    if (normals) normals[x] = has_depth ? grid_normals[x / s] : Vec3f::Constant(none[0]);
+    if (facing) facing[x] = has_depth ? grid_facing[x / s] : std::uint8_t(0);
   }
 }
 }  // namespace
@@ -96,9 +98,10 @@ struct NormalEstimator::Frame {
   const OrganizedCloud& cloud;
   Vec3f up, eye;
   float min_cos;
-  Vec3f* normals;
-  std::uint8_t* facing;
-  int W, H, s, GW, GH;
+  Vec3f* grid_normals;        // the grid's rows, grid_stride apart
+  std::uint8_t* grid_facing;  // the same
+  std::uint8_t* facing;       // every pixel's
+  int W, H, s, GW, GH, grid_stride;
   float factor;  // max_depth_change_factor
   bool adaptive;
   float radius_scale;  // adaptive window: radius in grid cells = radius_scale / depth
@@ -113,13 +116,20 @@ struct NormalEstimator::Frame {
 
 void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<Vec3f>& normals,
                               std::vector<std::uint8_t>& facing, double focal_px, ThreadPool* pool) {
+  compute(cloud, up, min_cos, facing, focal_px, pool);
+  write_normals(cloud, normals, pool);
+}
+
+void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos,
+                              std::vector<std::uint8_t>& facing, double focal_px, ThreadPool* pool) {
   const int W = cloud.width, H = cloud.height;
-  // Every pixel is written by its band (NaN where there is no normal).
-  normals.resize(std::size_t(W) * H);
-  facing.resize(std::size_t(W) * H);
+  facing.resize(std::size_t(W) * H);  // every pixel is written by its band
   // The grid the normals are computed on: every s-th pixel of every s-th row. Each grid normal
-  // serves its s x s block of pixels.
+  // serves its s x s block of pixels. Its rows are padded to whole sets of four lanes.
   const int s = params_.stride_px > 0 ? params_.stride_px : (W >= 320 ? 2 : 1);
+  grid_ = Grid{W, H, s, (W + s - 1) / s, (H + s - 1) / s, ((W + s - 1) / s + 3) / 4 * 4};
+  grid_normals_.resize(std::size_t(grid_.stride) * grid_.height);
+  grid_facing_.resize(std::size_t(grid_.stride) * grid_.height);
   const bool adaptive = params_.depth_dependent_window && focal_px > 0.0;
   const int fixed_r = std::max(1, (params_.smoothing_radius_px + s / 2) / s);
   const int max_r = adaptive ? std::max(1, 100 / s) : fixed_r;
@@ -127,13 +137,15 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
               up,
               cloud.viewpoint.cast<float>(),
               min_cos,
-              normals.data(),
+              grid_normals_.data(),
+              grid_facing_.data(),
               facing.data(),
               W,
               H,
               s,
-              (W + s - 1) / s,
-              (H + s - 1) / s,
+              grid_.width,
+              grid_.height,
+              grid_.stride,
               float(params_.max_depth_change_factor),
               adaptive,
               float(params_.smoothing_radius_m * focal_px / s),
@@ -167,6 +179,55 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
   run_tasks(pool, bands, run_band);
 }
 
+void NormalEstimator::check_grid_of(const OrganizedCloud& cloud) const {
+  if (cloud.width != grid_.image_width || cloud.height != grid_.image_height || grid_normals_.empty())
+    throw InvalidArgument("normals: the cloud (" + std::to_string(cloud.width) + "x" + std::to_string(cloud.height) +
+                          ") is not the one the normals were computed for");
+}
+
+// Calls body(gv, first pixel, block rows) for every grid row gv, in row bands on the pool.
+template <class Body>
+void NormalEstimator::for_each_grid_row(const Grid& g, ThreadPool* pool, Body&& body) {
+  for_each_row_band(pool, g.height, [&](int first, int end, int) {
+    for (int gv = first; gv < end; ++gv)
+      body(gv, std::size_t(gv) * g.step * g.image_width, std::min(g.step, g.image_height - gv * g.step));
+  });
+}
+
+void NormalEstimator::turn(const Eigen::Matrix3f& R, float min_cos, const OrganizedCloud& cloud,
+                           std::vector<std::uint8_t>& facing, ThreadPool* pool) {
+  check_grid_of(cloud);
+  const int W = grid_.image_width, GW = grid_.width, s = grid_.step;
+  facing.resize(std::size_t(W) * grid_.image_height);
+  const float* depth = cloud.depth_m.data();
+  for_each_grid_row(grid_, pool, [&](int gv, std::size_t first, int block_rows) {
+    Vec3f* const normals = grid_normals_.data() + std::size_t(gv) * grid_.stride;
+    std::uint8_t* const grid_facing = grid_facing_.data() + std::size_t(gv) * grid_.stride;
+    for (int gu = 0; gu < GW; ++gu)
+      if (normals[gu].x() == normals[gu].x())  // else no normal: kNoNormal (or 0 without depth) stays
+        grid_facing[gu] = (normals[gu] = R * normals[gu]).z() >= min_cos ? kFacing : 0;
+    for (int dv = 0; dv < block_rows; ++dv) {
+      const std::size_t row = first + std::size_t(dv) * W;
+      write_block_row(depth + row, normals, grid_facing, W, s, nullptr, facing.data() + row);
+    }
+  });
+}
+
+void NormalEstimator::write_normals(const OrganizedCloud& cloud, std::vector<Vec3f>& normals, ThreadPool* pool) const {
+  check_grid_of(cloud);
+  const int W = grid_.image_width, s = grid_.step;
+  normals.resize(std::size_t(W) * grid_.image_height);
+  const float* depth = cloud.depth_m.data();
+  for_each_grid_row(grid_, pool, [&](int gv, std::size_t first, int block_rows) {
+    const std::size_t grid_row = std::size_t(gv) * grid_.stride;
+    for (int dv = 0; dv < block_rows; ++dv) {
+      const std::size_t row = first + std::size_t(dv) * W;
+      write_block_row(depth + row, grid_normals_.data() + grid_row, grid_facing_.data() + grid_row, W, s,
+                      normals.data() + row, nullptr);
+    }
+  });
+}
+
 // Grid rows [g0, g1). The band's integral image starts r rows above it (r: the largest window
 // radius its pixels use), so it needs nothing from the other bands.
 void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) const {
@@ -191,7 +252,6 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   const float* depth = cloud.depth_m.data();
   const Vec3f* points = cloud.points.data();
   const float factor = f.factor, max_units = f.max_units;
-  Vec3f* const normals = f.normals;
   std::uint8_t* const facing = f.facing;
   const auto build_row = [&, depth, points](int gv) {
     const bool last_row = gv + 1 == GH;
@@ -227,16 +287,12 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   // Per grid row, four passes over plain arrays: the window radii four at a time, the window sums
   // (integer vectors), the normals four at a time (the square roots and divisions overlap instead
   // of each stalling the pixel loop), then every pixel of the block rows written once.
-  const int padded = (GW + 3) / 4 * 4;
+  const int padded = f.grid_stride;
   band.sums.resize(std::size_t(padded) * 3);
-  band.grid_normals.resize(std::size_t(padded));
-  band.grid_facing.resize(std::size_t(padded));
   band.radii.resize(std::size_t(padded));
   int* const radii = band.radii.data();
   const FloatLanes radius_scale = FloatLanes{} + f.radius_scale, max_radius = FloatLanes{} + float(f.max_r);
   FloatLanes* const sums = band.sums.data();
-  Vec3f* const grid_normals = band.grid_normals.data();
-  std::uint8_t* const grid_facing = band.grid_facing.data();
   const Cell* const* const window_top = band.window_top.data();
   const Cell* const* const window_bottom = band.window_bottom.data();
   const bool adaptive = f.adaptive;
@@ -257,6 +313,8 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       band.window_bottom[std::size_t(r)] = gv + r < GH ? ring_row(gv + r) : nullptr;
     }
     const std::size_t first = std::size_t(gv) * s * W;
+    Vec3f* const grid_normals = f.grid_normals + std::size_t(gv) * padded;
+    std::uint8_t* const grid_facing = f.grid_facing + std::size_t(gv) * padded;
     // 0. Each grid pixel's window radius, four at a time, or 0 where it has no window: no depth,
     // or the window leaves the grid.
     const SignedLanes gv_lanes = SignedLanes{} + gv, lane_offsets = {0, 1, 2, 3};
@@ -324,11 +382,12 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
                                 detail::select(valid, ny, none), detail::select(valid, nz, none));
       detail::store_bytes(grid_facing + gu, (up_facing & kFacing) | (~valid & kNoNormal));
     }
-    // 3. Every pixel of the block rows, once: its grid pixel's normal where it has depth.
+    // 3. Every pixel of the block rows, once: its grid pixel's facing flag where it has depth (the
+    // normals stay on the grid).
     const int block_rows = std::min(s, H - gv * s);
     for (int dv = 0; dv < block_rows; ++dv) {
       const std::size_t row = first + std::size_t(dv) * W;
-      write_block_row(depth + row, grid_normals, grid_facing, W, s, normals + row, facing + row);
+      write_block_row(depth + row, grid_normals, grid_facing, W, s, nullptr, facing + row);
     }
   }
 }

@@ -41,13 +41,25 @@ struct NormalParams {
 class NormalEstimator {
  public:
   explicit NormalEstimator(const NormalParams& params);
-  // Writes one normal per pixel into `normals` (NaN where there is none), reusing its buffer, and
-  // into `facing` kFacing where the normal is within acos(min_cos) of `up` (the horizontal points,
-  // in the same pass so that nobody reads the normals again for it), kNoNormal where a pixel with
-  // depth has no normal (its window broken), else 0. `focal_px` is needed for the
-  // depth-dependent window only. With a pool, row bands run on its threads.
+  // Writes into `facing` kFacing where a pixel's normal is within acos(min_cos) of `up` (the
+  // horizontal points, in the same pass so that nobody reads the normals again for it), kNoNormal
+  // where a pixel with depth has no normal (its window broken), else 0, reusing its buffer. The
+  // normals stay on the estimator's grid (a normal serves stride_px x stride_px pixels) until
+  // write_normals. `focal_px` is needed for the depth-dependent window only. With a pool, row
+  // bands run on its threads.
+  void compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<std::uint8_t>& facing,
+               double focal_px = 0.0, ThreadPool* pool = nullptr);
+  // The same, and every pixel's normal into `normals` (NaN where there is none).
   void compute(const OrganizedCloud& cloud, const Vec3f& up, float min_cos, std::vector<Vec3f>& normals,
                std::vector<std::uint8_t>& facing, double focal_px = 0.0, ThreadPool* pool = nullptr);
+  // The last frame's normals turned by R into a frame whose z axis is up (a pose found after
+  // them), and `facing` marked again: kFacing where a turned normal's z is at least min_cos.
+  // `cloud` is the one they were computed on (its depth says which pixels have one); InvalidArgument
+  // for another size.
+  void turn(const Eigen::Matrix3f& R, float min_cos, const OrganizedCloud& cloud, std::vector<std::uint8_t>& facing,
+            ThreadPool* pool = nullptr);
+  // Every pixel's normal of the last frame (NaN where there is none), from the grid.
+  void write_normals(const OrganizedCloud& cloud, std::vector<Vec3f>& normals, ThreadPool* pool = nullptr) const;
 
  private:
   // One integral-image cell, eight lanes so that whole cells add as vectors: the sums of the row
@@ -64,17 +76,25 @@ class NormalEstimator {
     std::vector<Cell> ring;
     int largest_radius = 1;                              // of its pixels' windows, in grid cells
     std::vector<const Cell*> window_top, window_bottom;  // ring rows per window radius
-    // One grid row: three vectors of sums a pixel, then its normal and horizontal flag.
+    // One grid row: three vectors of sums a pixel.
     std::vector<float __attribute__((vector_size(16)))> sums;
-    std::vector<Vec3f> grid_normals;
-    std::vector<std::uint8_t> grid_facing;
     std::vector<int> radii;  // of the grid row's windows, 0 for none
+  };
+  // The last frame's grid: every step-th pixel of every step-th row, its rows `stride` apart.
+  struct Grid {
+    int image_width = 0, image_height = 0, step = 1, width = 0, height = 0, stride = 0;
   };
   struct Frame;  // the frame's constants, shared by the bands (normals.cpp)
   void compute_band(const Frame& frame, int first_grid_row, int end_grid_row, Band& band) const;
+  void check_grid_of(const OrganizedCloud& cloud) const;
+  template <class Body>
+  static void for_each_grid_row(const Grid& grid, ThreadPool* pool, Body&& body);
 
   NormalParams params_;
   std::vector<Band> bands_;
+  Grid grid_;
+  std::vector<Vec3f> grid_normals_;        // the grid's normals, NaN where none
+  std::vector<std::uint8_t> grid_facing_;  // and their facing flags (as compute's `facing`)
 };
 
 }  // namespace tablegrasp::perception

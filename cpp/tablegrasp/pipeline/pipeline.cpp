@@ -105,6 +105,7 @@ Pipeline::Pipeline(const PipelineParams& params)
 
 const SegmentationResult& Pipeline::segment(const DepthImage& depth, const Camera& camera) {
   const Stopwatch total;
+  forget_normals();
   camera.validate();
   back_project(depth, camera.intrinsics, camera.T_base_camera.value_or(Pose::Identity()), cloud_, &pool_);
   check_plausible_depth(cloud_, depth_sample_);
@@ -116,6 +117,7 @@ const SegmentationResult& Pipeline::segment(const DepthImage& depth, const Camer
 const SegmentationResult& Pipeline::segment_cloud(const OrganizedCloud& cloud_in_camera,
                                                   const std::optional<Pose>& T_base_camera, double focal_px) {
   const Stopwatch total;
+  forget_normals();
   if (cloud_in_camera.points.size() != std::size_t(cloud_in_camera.size()) ||
       cloud_in_camera.depth_m.size() != std::size_t(cloud_in_camera.size()) || cloud_in_camera.size() == 0)
     throw InvalidArgument("organized cloud buffers do not match its " + std::to_string(cloud_in_camera.width) + "x" +
@@ -129,6 +131,18 @@ const SegmentationResult& Pipeline::segment_cloud(const OrganizedCloud& cloud_in
   }
   run(T_base_camera.has_value(), focal_px, total);
   return result_;
+}
+
+// The normals are written out per pixel when someone asks for them: the pipeline itself needs only
+// their facing flags.
+const std::vector<Vec3f>& Pipeline::normals() const {
+  if (normals_on_grid_ && normals_.empty()) normal_estimator_.write_normals(cloud_, normals_);
+  return normals_;
+}
+
+void Pipeline::forget_normals() {
+  normals_on_grid_ = false;
+  normals_.clear();
 }
 
 void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
@@ -148,8 +162,8 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
   const float cos_tilt = float(std::cos(deg_to_rad(params_.support_plane.max_tilt_deg)));
   Stopwatch stage;
   normal_estimator_.compute(cloud_, pose_known ? Vec3f(Vec3f::UnitZ()) : Vec3f(-Vec3f::UnitY()),
-                            pose_known ? cos_tilt : float(std::cos(max_up_angle)), normals_, facing_up_, focal_px,
-                            &pool_);
+                            pose_known ? cos_tilt : float(std::cos(max_up_angle)), facing_up_, focal_px, &pool_);
+  normals_on_grid_ = true;
   r.timing.normals_ms = stage.elapsed_ms();
 
   if (!pose_known) {
@@ -164,16 +178,7 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
       r.T_base_camera = perception::base_from_plane(plane);
       r.pose_estimated = true;
       transform_cloud(r.T_base_camera, cloud_, pool_);
-      const Eigen::Matrix3f R = r.T_base_camera.linear().cast<float>();
-      Vec3f* const normals = normals_.data();
-      std::uint8_t* const facing = facing_up_.data();
-      const int width = cloud_.width;
-      for_each_row_band(&pool_, cloud_.height, [R, cos_tilt, normals, facing, width](int first_row, int end_row, int) {
-        for (int i = first_row * width; i < end_row * width; ++i) {
-          if (normals[i].x() == normals[i].x())  // else no normal: kNoNormal (or 0 without depth) stays
-            facing[i] = (normals[i] = R * normals[i]).z() >= cos_tilt ? perception::kFacing : 0;
-        }
-      });
+      normal_estimator_.turn(r.T_base_camera.linear().cast<float>(), cos_tilt, cloud_, facing_up_, &pool_);
     } else {
       r.T_base_camera = Pose::Identity();
       r.pose_reason = "no plane facing up in the image: the camera pose cannot be estimated";

@@ -71,7 +71,8 @@ class Pipeline {
                                           const std::optional<Pose>& T_base_camera, double focal_px);
 
   const OrganizedCloud& cloud() const { return cloud_; }  // the last frame's cloud, base frame
-  const std::vector<Vec3f>& normals() const { return normals_; }
+  // The last frame's normals, base frame (NaN where none; empty after a failed frame).
+  const std::vector<Vec3f>& normals() const;
   // Every point's signed distance to the last frame's support plane (NaN without a plane).
   const std::vector<float>& heights() const { return height_; }
   // The same for the last frame's support surface `surface` (an index into planes).
@@ -86,6 +87,7 @@ class Pipeline {
   void grasp_frame(grasping::Frame& out, int surface = 0) const;  // into `out`, its plane's storage reused
 
  private:
+  void forget_normals();
   void run(bool pose_known, double focal_px, const Stopwatch& total);
   // The support plane in a base frame estimated from the dominant plane facing up (see run).
   void find_support_in_estimated_frame(int dominant_support);
@@ -100,7 +102,8 @@ class Pipeline {
   perception::SupportPlaneFinder plane_finder_;
   perception::ObjectExtractor object_extractor_;
   OrganizedCloud cloud_;
-  std::vector<Vec3f> normals_;
+  bool normals_on_grid_ = false;         // the last frame's normals are on normal_estimator_'s grid
+  mutable std::vector<Vec3f> normals_;   // ...and written out per pixel when normals() is first asked
   std::vector<std::uint8_t> facing_up_;  // horizontal points (or, pose unknown, those facing the image's up)
   std::vector<float> height_;            // signed distance to the support plane per pixel
   // The dominant plane's result, kept while a plane under it is tried (pose estimated).
