@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 
 namespace tablegrasp::perception {
@@ -213,19 +214,41 @@ SupportPlaneFinder::SupportPlaneFinder(const SupportPlaneParams& params, double 
   params_.validate();
 }
 
-template <class Keep>
 void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
-                                            ThreadPool* pool, const Keep& keep) {
+                                            const SearchSpace& space, ThreadPool* pool) {
   // Each band writes from its first pixel's index on; the bands' lists then close up in order.
+  // Four pixels at a time, without branches but one that skips those with no candidate: each
+  // pixel's index is stored, and the end moves past it where it is kept.
   const int W = cloud.width;
   candidates_.resize(std::size_t(cloud.size()));
   int found_per_band[ThreadPool::kMaxThreads] = {};
+  const float min_z = space.min_z_m, max_z = space.max_z_m, max_r2 = space.max_squared_distance_m2;
+  const std::uint8_t* const taken = space.taken;
   for_each_row_band(pool, cloud.height, [&, W](int first_row, int end_row, int band) {
     int* out = candidates_.data() + std::size_t(first_row) * W;
     const std::uint8_t* marked = mask.data();
-    int found = 0;
-    for (int i = first_row * W, end = end_row * W; i < end; ++i)
-      if (marked[i] == kFacing && keep(i)) out[found++] = i;
+    const float* points = cloud.points.data()->data();
+    int found = 0, i = first_row * W;
+    const int end = end_row * W;
+    for (; i + 4 <= end; i += 4) {
+      IntLanes keep = load_bytes(marked + i) == kFacing;
+      if (!detail::lane_bits(keep)) continue;
+      FloatLanes x, y, z;
+      load_interleaved(points + 3 * std::size_t(i), x, y, z);
+      keep &= (z <= max_z) & (z >= min_z) & (x * x + y * y <= max_r2);
+      if (taken) keep &= load_bytes(taken + i) == 0;
+      const int bits = detail::lane_bits(keep);
+      for (int k = 0; k < 4; ++k) {
+        out[found] = i + k;
+        found += (bits >> k) & 1;
+      }
+    }
+    for (; i < end; ++i) {  // a band's last pixels when its size is no multiple of four
+      const float* p = points + 3 * std::size_t(i);
+      if (marked[i] == kFacing && p[2] <= max_z && p[2] >= min_z && p[0] * p[0] + p[1] * p[1] <= max_r2 &&
+          !(taken && taken[i]))
+        out[found++] = i;
+    }
     found_per_band[band] = found;
   });
   num_candidates_ = found_per_band[0];
@@ -326,10 +349,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   const float max_z = float(max_z_m), min_z = float(min_z_m);
   const float max_r2 = float(params_.max_distance_m * params_.max_distance_m);
   const std::uint8_t* const is_taken = taken ? taken->data() : nullptr;
-  collect_candidates(cloud, horizontal, pool, [points = cloud.points.data(), max_z, min_z, max_r2, is_taken](int i) {
-    const Vec3f& p = points[i];
-    return p.z() <= max_z && p.z() >= min_z && p.x() * p.x() + p.y() * p.y() <= max_r2 && !(is_taken && is_taken[i]);
-  });
+  collect_candidates(cloud, horizontal, SearchSpace{min_z, max_z, max_r2, is_taken}, pool);
   out.num_horizontal = num_candidates_;
   const auto no_plane = [&] { std::fill(inlier_mask.begin(), inlier_mask.end(), std::uint8_t(0)); };
   if (out.num_horizontal < params_.min_inliers) {
@@ -609,7 +629,8 @@ bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::
                                         const Vec3d& up, double max_angle_rad, Plane& plane, int& support,
                                         ThreadPool* pool) {
   const float min_cos = float(std::cos(max_angle_rad));
-  collect_candidates(cloud, facing_up, pool, [](int) { return true; });
+  const float anywhere = std::numeric_limits<float>::infinity();
+  collect_candidates(cloud, facing_up, SearchSpace{-anywhere, anywhere, anywhere, nullptr}, pool);
   support = 0;
   if (num_candidates_ < params_.min_inliers) return false;
   return ransac(cloud, up, min_cos, plane, support) && support >= params_.min_inliers;

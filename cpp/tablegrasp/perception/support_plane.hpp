@@ -87,11 +87,16 @@ class SupportPlaneFinder {
                       double max_angle_rad, Plane& plane, int& support, ThreadPool* pool = nullptr);
 
  private:
-  // The pixels i with mask[i] set that keep(i) accepts, in row order, into the first
-  // num_candidates_ entries of candidates_.
-  template <class Keep>
-  void collect_candidates(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, ThreadPool* pool,
-                          const Keep& keep);
+  // Where candidates are taken: base z in [min_z_m, max_z_m], x^2 + y^2 at most
+  // max_squared_distance_m2 (around the robot), not taken[i] (when given).
+  struct SearchSpace {
+    float min_z_m, max_z_m, max_squared_distance_m2;
+    const std::uint8_t* taken;
+  };
+  // The pixels i with mask[i] == kFacing in `space`, in row order, into the first num_candidates_
+  // entries of candidates_.
+  void collect_candidates(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const SearchSpace& space,
+                          ThreadPool* pool);
   bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);
   // The hull and its open edges: the largest connected inlier region, its rows' and columns' ends.
   // With `surface_behind`, inliers without a normal behind things standing nearer shape it too.
