@@ -86,9 +86,27 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   // another cluster within the image radius its tolerance can reach at its depth. This joins
   // what the fixed window misses (points close in 3D but a few pixels apart, e.g. across a
   // dropout line), so that no cluster that a 3D Euclidean clustering keeps whole is split.
+  // Most border pixels have no other cluster in reach (an object's outline against the table): a
+  // coarse grid of blocks that knows which hold one cluster only lets those skip their window.
   const float inv_focal = float(1.0 / tolerance.focal_px);
-  for (int i : members_) first_root_[i] = root(i);  // labels after the first pass, flat
+  const int blocks_wide = (W + kBlock - 1) / kBlock;
+  block_label_.assign(std::size_t(blocks_wide) * ((H + kBlock - 1) / kBlock), kNoCluster);
+  for (int i : members_) {
+    const int label = first_root_[i] = root(i);  // labels after the first pass, flat
+    const int v = i / W, u = i - v * W;
+    int& block = block_label_[std::size_t(v / kBlock) * blocks_wide + u / kBlock];
+    block = block == kNoCluster || block == label ? label : kSeveralClusters;
+  }
   const auto first = [&](int j) { return mask[j] ? first_root_[j] : -1; };
+  // Whether every candidate within K pixels of (u, v) is in cluster `label`.
+  const auto alone = [&](int u, int v, int K, int label) {
+    for (int bv = std::max(0, v - K) / kBlock; bv <= std::min(H - 1, v + K) / kBlock; ++bv)
+      for (int bu = std::max(0, u - K) / kBlock; bu <= std::min(W - 1, u + K) / kBlock; ++bu) {
+        const int block = block_label_[std::size_t(bv) * blocks_wide + bu];
+        if (block != kNoCluster && block != label) return false;
+      }
+    return true;
+  };
   for (int i : members_) {
     const int v = i / W, u = i - v * W;
     const int li = first_root_[i];
@@ -98,7 +116,7 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     const float z = cloud.depth_m[i];
     const float reach = base + quadratic * z * z;
     const int K = std::min(8, int(std::ceil(reach / (z * inv_focal))));
-    if (K <= k) continue;  // the first pass saw all of it
+    if (K <= k || alone(u, v, K, li)) continue;  // the first pass saw all of it, or there is nothing to join
     const Vec3f& p = cloud.points[i];
     for (int dv = std::max(-K, -v); dv <= K && v + dv < H; ++dv) {
       const int row = i + dv * W;

@@ -30,7 +30,10 @@ class OrganizedClustering {
               int min_points, int window_px, std::vector<std::vector<int>>& clusters);
 
  private:
+  static constexpr int kBlock = 8;  // pixels per side of the border pass's blocks
+  static constexpr int kNoCluster = -1, kSeveralClusters = -2;
   std::vector<int> parent_, first_root_, slot_, members_;
+  std::vector<int> block_label_;  // per block: kNoCluster, the one cluster its candidates are in, or kSeveralClusters
   std::vector<float> pixel_distance_;  // sqrt(du^2 + dv^2) over the forward window
 };
 

@@ -133,8 +133,11 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
             int count = 0;
             for (int dv = -1; dv <= 1; ++dv) {
               const float* row = heights + i + std::ptrdiff_t(dv) * W;
-              for (int du = -1; du <= 1; ++du)
-                if (row[du] == row[du]) sum += row[du], ++count;
+              for (int du = -1; du <= 1; ++du) {  // NaN (no depth) adds nothing, without a branch
+                const bool valid = row[du] == row[du];
+                sum += valid ? row[du] : 0.0f;
+                count += valid;
+              }
             }
             if (sum < min_h * float(count)) return;
             if (sum < noise_sigmas * smoothed_depth_noise_m(cloud.depth_m[i]) * float(count)) return;
