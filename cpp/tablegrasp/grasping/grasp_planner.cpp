@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "tablegrasp/core/detail/buffers.hpp"
+#include "tablegrasp/core/detail/lanes.hpp"
 #include "tablegrasp/core/math.hpp"
 #include "tablegrasp/core/stopwatch.hpp"
 #include "tablegrasp/perception/plane.hpp"
@@ -322,17 +323,18 @@ const char* rejection_name(Rejection r) {
 // ---- planner ---------------------------------------------------------------------------------
 
 struct GraspPlanner::Work {
-  std::vector<Vec3f> points;           // the target's points
-  std::vector<Vec3f> thinned;          // ... on the object voxel grid (kd-tree input)
-  std::vector<Vec3f> top_band;         // points near the top
-  std::vector<Vec3f> top_samples;      // ... one per top voxel
-  std::vector<Vec2d> band_xy;          // points at the side grasp's finger height (x-y)
-  std::vector<Vec2d> hull_input;       // ... the hull's candidates
-  std::vector<Vec2d> hull_xy;          // ... their convex hull
-  std::vector<Vec3f> upper;            // ... those high enough to be between top-grasp fingers
-  std::vector<Vec3f> coarse;           // the target's points on the top voxel grid (for the ridge)
-  RadiusGrid coarse_grid;              // ... their neighbours within the opening
-  std::vector<Eigen::Vector4f> cells;  // voxel grid scratch, all zero between uses
+  std::vector<Vec3f> points;             // the target's points
+  std::vector<Vec3f> thinned;            // ... on the object voxel grid (kd-tree input)
+  std::vector<Vec3f> top_band;           // points near the top
+  std::vector<Vec3f> top_samples;        // ... one per top voxel
+  std::vector<Vec2d> band_xy;            // points at the side grasp's finger height (x-y)
+  std::vector<Vec2d> hull_input;         // ... the hull's candidates
+  std::vector<Vec2d> hull_xy;            // ... their convex hull
+  std::vector<Vec3f> upper;              // ... those high enough to be between top-grasp fingers, highest first
+  std::vector<double> upper_x, upper_y;  // ... their x and y (the width scan's inputs, one array per axis)
+  std::vector<Vec3f> coarse;             // the target's points on the top voxel grid (for the ridge)
+  RadiusGrid coarse_grid;                // ... their neighbours within the opening
+  std::vector<Eigen::Vector4f> cells;    // voxel grid scratch, all zero between uses
   std::vector<std::uint32_t> cell_of;
   std::vector<Vec2d> extremes;
   std::vector<std::uint32_t> found;
@@ -343,6 +345,7 @@ struct GraspPlanner::Work {
   void reserve(std::size_t num_points) {
     for (auto* b : {&points, &thinned, &top_band, &top_samples, &upper, &coarse})
       detail::reserve_with_headroom(*b, num_points);
+    for (auto* b : {&upper_x, &upper_y}) detail::reserve_with_headroom(*b, num_points);
     detail::reserve_with_headroom(band_xy, num_points + 2);  // all points when too few are high enough
     detail::reserve_with_headroom(found, num_points);
   }
@@ -620,6 +623,9 @@ void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
   for (const Vec3f& p : w.thinned)
     if (p.z() >= lowest_tips - finger_drop) w.upper.push_back(p);
   std::sort(w.upper.begin(), w.upper.end(), [](const Vec3f& a, const Vec3f& b) { return a.z() > b.z(); });
+  w.upper_x.resize(w.upper.size());
+  w.upper_y.resize(w.upper.size());
+  for (std::size_t k = 0; k < w.upper.size(); ++k) w.upper_x[k] = w.upper[k].x(), w.upper_y[k] = w.upper[k].y();
   detail::reserve_with_headroom(out.candidates,
                                 out.candidates.size() + 2 * robot_.arms().size() * w.top_samples.size());
   for (const Vec3f& sample : w.top_samples) {
@@ -690,17 +696,49 @@ Rejection GraspPlanner::measure_top_width(const Target& t, const Vec2d& s, doubl
   // must be material there, or the grasp is at the object's end and closes beside it.
   double lo = 0.0, hi = 0.0;
   bool contact = false;
-  for (const Vec3f& p : w.upper) {
-    if (p.z() < lowest) break;
-    const Vec2d d = p.head<2>().cast<double>() - s;
+  // The points above the fingers' lower edge, two at a time without a branch (whether a point is
+  // in the slab is a coin toss), the width's early exit every few pairs. The extremes and flags do
+  // not depend on the order the points come in.
+  const std::size_t n = std::size_t(
+      std::partition_point(w.upper.begin(), w.upper.end(), [lowest](const Vec3f& p) { return p.z() >= lowest; }) -
+      w.upper.begin());
+  const double *xs = w.upper_x.data(), *ys = w.upper_y.data();
+  using detail::DoubleLanes, detail::Int64Lanes;
+  DoubleLanes low = {}, high = {};
+  Int64Lanes any_contact = {}, any_ahead = {}, any_behind = {};
+  const auto fits = [&] {
+    lo = std::min(low[0], low[1]), hi = std::max(high[0], high[1]);
+    return -lo <= half_fit && hi <= half_fit;
+  };
+  constexpr std::size_t kPairsPerCheck = 8;
+  std::size_t j = 0;
+  while (j + 2 <= n && fits()) {
+    for (const std::size_t end = std::min(n, j + 2 * kPairsPerCheck); j + 2 <= end; j += 2) {
+      // Vec2d's dot() and squaredNorm(), written out in their order.
+      const DoubleLanes dx = detail::load_lanes<DoubleLanes>(xs + j) - s.x(),
+                        dy = detail::load_lanes<DoubleLanes>(ys + j) - s.y();
+      const DoubleLanes along = dx * x.x() + dy * x.y(), across = dx * y.x() + dy * y.y();
+      const Int64Lanes in = (along >= -slab_behind) & (along <= slab_ahead) & (dx * dx + dy * dy <= reach2);
+      low = in ? (across < low ? across : low) : low;
+      high = in ? (across > high ? across : high) : high;
+      any_contact |= in & (along <= edge_behind);
+      any_ahead |= in & (along >= pad_quarter);
+      any_behind |= in & (along <= -pad_quarter);
+    }
+  }
+  contact = !flat_tips && (any_contact[0] | any_contact[1]);
+  ahead = any_ahead[0] | any_ahead[1];
+  behind = any_behind[0] | any_behind[1];
+  if (fits() && j < n) {  // an odd one last
+    const Vec2d d = Vec2d(xs[j], ys[j]) - s;
     const double along = d.dot(x);
-    if (along < -slab_behind || along > slab_ahead || d.squaredNorm() > reach2) continue;
-    const double across = d.dot(y);
-    lo = std::min(lo, across), hi = std::max(hi, across);
-    contact = contact || (!flat_tips && along <= edge_behind);
-    ahead = ahead || along >= pad_quarter;
-    behind = behind || along <= -pad_quarter;
-    if (-lo > half_fit || hi > half_fit) break;
+    if (along >= -slab_behind && along <= slab_ahead && d.squaredNorm() <= reach2) {
+      const double across = d.dot(y);
+      lo = std::min(lo, across), hi = std::max(hi, across);
+      contact = contact || (!flat_tips && along <= edge_behind);
+      ahead = ahead || along >= pad_quarter;
+      behind = behind || along <= -pad_quarter;
+    }
   }
   width_m = hi - lo + params_.object_voxel_m;
   if (-lo > half_fit || hi > half_fit) return Rejection::kWidth;
