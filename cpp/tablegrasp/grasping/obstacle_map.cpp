@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tablegrasp/core/detail/lanes.hpp"
 #include "tablegrasp/core/errors.hpp"
 
 namespace tablegrasp::grasping {
@@ -27,15 +28,27 @@ void ObstacleMap::build(View<Vec3f> cloud, View<float> height, View<std::uint16_
   cell_of_.reserve(cloud.size()), points_.reserve(cloud.size()), sorted_.reserve(cloud.size());
   std::vector<Point>& staged = points_;  // first in cloud order, then sorted by cell below
   const float lo = float(min_height_m), hi = float(max_height_m);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const float h = height[i];
-    if (!(labels[i] > 0 || (h >= lo && h <= hi))) continue;  // NaN heights fail both
+  const auto stage = [&](std::size_t i) {
     const Vec3f& p = cloud[i];
-    const int cx = int(std::floor((p.x() - origin_.x()) / cell_)), cy = int(std::floor((p.y() - origin_.y()) / cell_));
-    if (cx < 0 || cy < 0 || cx >= cols_ || cy >= rows_) continue;
+    // Offsets in cells; truncation is the floor for those in the map (NaN fails the test too).
+    const double fx = (p.x() - origin_.x()) / cell_, fy = (p.y() - origin_.y()) / cell_;
+    if (!(fx >= 0 && fy >= 0 && fx < cols_ && fy < rows_)) return;
     staged.push_back({p.x(), p.y(), labels[i]});
-    cell_of_.push_back(cy * cols_ + cx);
+    cell_of_.push_back(int(fy) * cols_ + int(fx));
+  };
+  // Obstacles: object points, and points at the heights given. Four pixels at a time: most are
+  // neither (the table, the floor, no depth), and a block of four that holds none costs no branch
+  // per pixel. NaN heights fail the test.
+  std::size_t i = 0;
+  for (; i + 4 <= cloud.size(); i += 4) {
+    const auto h = detail::load_lanes<detail::FloatLanes>(height.data() + i);
+    const auto label =
+        __builtin_convertvector(detail::load_lanes<detail::Uint16Lanes>(labels.data() + i), detail::IntLanes);
+    for (int bits = detail::lane_bits((label > 0) | ((h >= lo) & (h <= hi))); bits; bits &= bits - 1)
+      stage(i + std::size_t(__builtin_ctz(unsigned(bits))));
   }
+  for (; i < cloud.size(); ++i)
+    if (labels[i] > 0 || (height[i] >= lo && height[i] <= hi)) stage(i);
   // Counting sort by cell.
   cell_start_.assign(num_cells + 1, 0);
   for (int c : cell_of_) ++cell_start_[c + 1];
