@@ -49,12 +49,15 @@ void BM_Loop(benchmark::State& state) {
   grasping::Frame frame;
   std::vector<tracking::Detection> detections;
   std::vector<grasping::ObjectGrasps> plans;
-  std::vector<double> segment_ms, track_ms, plan_ms;
+  std::vector<double> segment_ms, track_ms, plan_ms, normals_ms, plane_ms, objects_ms;
   std::size_t k = 0, objects = 0, planned = 0;
   for (auto _ : state) {
     Stopwatch clock;
     const SegmentationResult& r = pipeline.segment(s.frames[k++ % s.frames.size()], s.scene.camera);
     segment_ms.push_back(clock.elapsed_ms());
+    normals_ms.push_back(r.timing.normals_ms);
+    plane_ms.push_back(r.timing.plane_ms);
+    objects_ms.push_back(r.timing.objects_ms);
     clock.restart();
     tracking::detections_of(r.objects, detections);
     tracker.update(detections, Pose::Identity(), 1.0 / 30, &s.scene.camera);
@@ -68,6 +71,9 @@ void BM_Loop(benchmark::State& state) {
     planned = std::size_t(std::count_if(plans.begin(), plans.end(), [](const auto& p) { return p.chosen(); }));
   }
   state.counters["segment_ms"] = median(segment_ms);
+  state.counters["normals_ms"] = median(normals_ms);  // the segmentation's larger stages, within segment_ms
+  state.counters["plane_ms"] = median(plane_ms);
+  state.counters["objects_ms"] = median(objects_ms);
   state.counters["track_ms"] = median(track_ms);
   state.counters["plan_ms"] = median(plan_ms);
   state.counters["objects"] = double(objects);

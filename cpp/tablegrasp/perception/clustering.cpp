@@ -87,7 +87,9 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   // what the fixed window misses (points close in 3D but a few pixels apart, e.g. across a
   // dropout line), so that no cluster that a 3D Euclidean clustering keeps whole is split.
   // Most border pixels have no other cluster in reach (an object's outline against the table): a
-  // coarse grid of blocks that knows which hold one cluster only lets those skip their window.
+  // coarse grid of blocks knows which blocks hold candidates of one cluster only, and the window
+  // is visited block by block, passing over those of the pixel's own cluster or of none. The order
+  // of the joins does not matter: the clusters are the connected pieces either way.
   const float inv_focal = float(1.0 / tolerance.focal_px);
   const int blocks_wide = (W + kBlock - 1) / kBlock;
   block_label_.assign(std::size_t(blocks_wide) * ((H + kBlock - 1) / kBlock), kNoCluster);
@@ -98,15 +100,6 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     block = block == kNoCluster || block == label ? label : kSeveralClusters;
   }
   const auto first = [&](int j) { return mask[j] ? first_root_[j] : -1; };
-  // Whether every candidate within K pixels of (u, v) is in cluster `label`.
-  const auto alone = [&](int u, int v, int K, int label) {
-    for (int bv = std::max(0, v - K) / kBlock; bv <= std::min(H - 1, v + K) / kBlock; ++bv)
-      for (int bu = std::max(0, u - K) / kBlock; bu <= std::min(W - 1, u + K) / kBlock; ++bu) {
-        const int block = block_label_[std::size_t(bv) * blocks_wide + bu];
-        if (block != kNoCluster && block != label) return false;
-      }
-    return true;
-  };
   for (int i : members_) {
     const int v = i / W, u = i - v * W;
     const int li = first_root_[i];
@@ -116,25 +109,30 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     const float z = cloud.depth_m[i];
     const float reach = base + quadratic * z * z;
     const int K = std::min(8, int(std::ceil(reach / (z * inv_focal))));
-    if (K <= k || alone(u, v, K, li)) continue;  // the first pass saw all of it, or there is nothing to join
+    if (K <= k) continue;  // the first pass saw all of it
     const Vec3f& p = cloud.points[i];
-    for (int dv = std::max(-K, -v); dv <= K && v + dv < H; ++dv) {
-      const int row = i + dv * W;
-      for (int du = std::max(-K, -u); du <= K && u + du < W; ++du) {
-        const int j = row + du;
-        const int lj = first(j);
-        if (lj < 0 || lj == li) continue;
-        const float zn = std::min(z, cloud.depth_m[j]);
-        const float limit = base + quadratic * zn * zn;
-        if ((cloud.points[j] - p).squaredNorm() <= limit * limit) join(i, j);
+    const int u0 = std::max(0, u - K), u1 = std::min(W - 1, u + K), v0 = std::max(0, v - K),
+              v1 = std::min(H - 1, v + K);
+    for (int bv = v0 / kBlock; bv <= v1 / kBlock; ++bv)
+      for (int bu = u0 / kBlock; bu <= u1 / kBlock; ++bu) {
+        const int block = block_label_[std::size_t(bv) * blocks_wide + bu];
+        if (block == kNoCluster || block == li) continue;
+        for (int y = std::max(v0, bv * kBlock); y <= std::min(v1, bv * kBlock + kBlock - 1); ++y)
+          for (int x = std::max(u0, bu * kBlock); x <= std::min(u1, bu * kBlock + kBlock - 1); ++x) {
+            const int j = y * W + x;
+            const int lj = first(j);
+            if (lj < 0 || lj == li) continue;
+            const float zn = std::min(z, cloud.depth_m[j]);
+            const float limit = base + quadratic * zn * zn;
+            if ((cloud.points[j] - p).squaredNorm() <= limit * limit) join(i, j);
+          }
       }
-    }
   }
 
   // Gather: count per root, keep the large ones, fill in row order.
   slot_.resize(std::size_t(n));  // only the members' entries are used: cleared here, not the whole image
   for (int i : members_) slot_[i] = 0;
-  for (int i : members_) ++slot_[root(i)];
+  for (int i : members_) ++slot_[first_root_[i] = root(i)];  // the final labels, flat
   // Every cluster's buffer takes the largest cluster: the clusters' order changes when one comes or
   // goes, and then each buffer holds another cluster than the last frame's.
   int largest = 0;
@@ -154,7 +152,7 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     }
   }
   for (int i : members_) {
-    const int s = slot_[root(i)];
+    const int s = slot_[first_root_[i]];
     if (s < 0) clusters[-s - 1].push_back(i);
   }
   return kept;
