@@ -251,9 +251,10 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   const int W = f.W, H = f.H, s = f.s, GW = f.GW, GH = f.GH;
   const float* depth = cloud.depth_m.data();
   const Vec3f* points = cloud.points.data();
+  const std::size_t num_points = cloud.points.size();
   const float factor = f.factor, max_units = f.max_units;
   std::uint8_t* const facing = f.facing;
-  const auto build_row = [&, depth, points](int gv) {
+  const auto build_row = [&, depth, points, num_points](int gv) {
     const bool last_row = gv + 1 == GH;
     const FloatLanes high = FloatLanes{} + max_units, low = -high, shift = FloatLanes{} + kRoundingShift;
     const Cell* above = ring_row(gv);
@@ -271,9 +272,18 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       // neighbour is too far in depth, else a hole.
       const bool whole = std::abs(zr - zc) <= limit && std::abs(zd - zc) <= limit;
       if (whole) {
-        const Vec3f &p = points[i], &pr = points[right], &pd = points[down];
-        const FloatLanes row_tangent = {pr.x() - p.x(), pr.y() - p.y(), pr.z() - p.z(), pd.x() - p.x()};
-        const FloatLanes column_tangent = {pd.y() - p.y(), pd.z() - p.z(), 0.0f, 0.0f};
+        FloatLanes row_tangent, column_tangent;  // lanes 0-2 and 3-5 of a cell: the row's, then the column's
+        if (down + 1 < num_points) {             // a point read as four floats takes the next one's x too
+          const FloatLanes p = detail::load_lanes<FloatLanes>(points[i].data()),
+                           to_right = detail::load_lanes<FloatLanes>(points[right].data()) - p,
+                           to_down = detail::load_lanes<FloatLanes>(points[down].data()) - p;
+          row_tangent = __builtin_shufflevector(to_right, to_down, 0, 1, 2, 4);
+          column_tangent = __builtin_shufflevector(to_down, FloatLanes{}, 1, 2, 4, 4);
+        } else {
+          const Vec3f &p = points[i], &pr = points[right], &pd = points[down];
+          row_tangent = FloatLanes{pr.x() - p.x(), pr.y() - p.y(), pr.z() - p.z(), pd.x() - p.x()};
+          column_tangent = FloatLanes{pd.y() - p.y(), pd.z() - p.z(), 0.0f, 0.0f};
+        }
         run_row += to_units(row_tangent, low, high, shift);
         run_column += to_units(column_tangent, low, high, shift);
       } else {
