@@ -326,6 +326,37 @@ TEST(Tracker, CutDetectionKeepsItsObjectsTrackBesideASlimNeighbour) {
   EXPECT_EQ(taken_by, box_id);
 }
 
+// A board put down in front of a cup hides it: the board is not the cup (it stands between the
+// cup and the camera, on one line of sight), and when the board goes, the cup coming out from
+// behind it is not the board. The cup keeps its identity throughout.
+TEST(Tracker, AnObjectPutInFrontOfAnotherIsNotIt) {
+  Tracker tracker;
+  const Camera camera = forward_camera();  // at (0, 0, 1), looking along +x
+  const Detection cup{Vec3d(1.2, 0.0, 0.8), Vec3d(0.08, 0.08, 0.1)};
+  const Detection board{Vec3d(1.08, 0.01, 0.87), Vec3d(0.25, 0.04, 0.25), deg_to_rad(90)};
+  for (int k = 0; k < 5; ++k) tracker.update({cup}, std::nullopt, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const int cup_id = tracker.tracks()[0].id;
+  const auto id_of = [&](int detection) {
+    for (const Track& t : tracker.tracks())
+      if (t.detection == detection) return t.id;
+    return -1;
+  };
+  for (int k = 0; k < 20; ++k) {
+    tracker.update({board}, std::nullopt, 0.1, &camera);
+    ASSERT_NE(id_of(0), cup_id) << "frame " << k << " with the board";
+  }
+  tracker.update({cup}, std::nullopt, 0.1, &camera);
+  EXPECT_EQ(id_of(0), cup_id);
+  // Beside the cup rather than in front of it, the board would have been the cup moved (within the
+  // gate): the rule is about the line of sight only.
+  Tracker beside_tracker;
+  for (int k = 0; k < 5; ++k) beside_tracker.update({cup}, std::nullopt, 0.1, &camera);
+  const Detection moved{Vec3d(1.2, 0.1, 0.8), Vec3d(0.08, 0.08, 0.1)};
+  beside_tracker.update({moved}, std::nullopt, 0.1, &camera);
+  EXPECT_EQ(beside_tracker.tracks()[0].detection, 0);
+}
+
 // The segmentation split a pen in two: the half its track does not take starts no track, while a
 // detection beside the pen does.
 TEST(Tracker, PiecesOfASplitObjectStartNoTrack) {

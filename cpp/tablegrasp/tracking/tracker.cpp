@@ -159,6 +159,9 @@ constexpr double kViewMarginShare = 0.02;
 constexpr double kExtentCostUnit_m = 0.05;
 // ...and frames unseen up to this many.
 constexpr int kMaxLostFramesCost = 10;
+// Two boxes on one line of sight are two objects when they lie this much farther apart along it
+// than their half depths.
+constexpr double kLineOfSightSlack_m = 0.02;
 // The assignment's cost of a gated (forbidden) pair.
 constexpr double kForbiddenCost = 1e18;
 // Odometry correction: tracks with at least this many hits are landmarks...
@@ -187,6 +190,33 @@ bool wholly_in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d
     if (!in_view(camera, T_camera_base, corner)) return false;
   }
   return true;
+}
+
+// A box's size along a horizontal unit direction (x along its major axis, at `yaw`).
+double size_along(const Vec3d& extent, double yaw, const Vec2d& direction) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return extent.x() * std::abs(c * direction.x() + s * direction.y()) +
+         extent.y() * std::abs(-s * direction.x() + c * direction.y());
+}
+
+// Whether one of two boxes stands behind the other on the camera's line of sight (horizontally):
+// farther from the eye by more than their half depths and a slack, and within the nearer one's
+// half width across the ray (it hides the other). Then they are two objects: one does not move
+// from behind another to in front of it between frames. A board put down in front of a cup is not
+// the cup, nor is the cup coming out from behind the board when it goes. Returns 1 when q is the
+// farther, -1 when p is, 0 when neither hides the other.
+int which_is_behind(const Vec3d& eye, const Vec3d& p, const Vec3d& p_extent, double p_yaw, const Vec3d& q,
+                    const Vec3d& q_extent, double q_yaw) {
+  const Vec2d ray = (0.5 * (p + q) - eye).head<2>();
+  if (!(ray.norm() > kMinViewDepth_m)) return 0;
+  const Vec2d along = ray.normalized(), across(-along.y(), along.x());
+  const Vec2d offset = (q - p).head<2>();
+  const double behind = offset.dot(along);  // > 0: q is farther
+  const double half_depths = 0.5 * (size_along(p_extent, p_yaw, along) + size_along(q_extent, q_yaw, along));
+  if (std::abs(behind) <= half_depths + kLineOfSightSlack_m) return 0;
+  const double nearer_width = behind > 0 ? size_along(p_extent, p_yaw, across) : size_along(q_extent, q_yaw, across);
+  if (std::abs(offset.dot(across)) >= 0.5 * nearer_width) return 0;
+  return behind > 0 ? 1 : -1;
 }
 
 // Whether a detection is a piece of a track's object: its centre within the track's width and
@@ -289,7 +319,8 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   detail::reserve_with_headroom(tracks_, live + memory_.size());
   tracks_.insert(tracks_.end(), memory_.begin(), memory_.end());
   memory_.clear();
-  association_costs(detections, live);
+  const Vec3d eye = view ? Vec3d(view->T_base_camera->translation()) : Vec3d::Zero();
+  association_costs(detections, live, view ? &eye : nullptr);
   const std::vector<int>& match = assignment_.solve(cost_, int(tracks_.size()), int(detections.size()), kForbiddenCost);
   if (params_.correct_odometry) correct_odometry(detections, match, dt_s);
   correct_tracks(detections, match, view, T_camera_base, live);
@@ -327,7 +358,7 @@ void Tracker::mark_cut_detections(const std::vector<Detection>& detections, cons
 // Cost of every (track, detection) pair: squared Mahalanobis distance plus extent difference plus
 // the frames the track went unseen; gated pairs are forbidden. Rows from `live` on are remembered
 // tracks (see remembered_cost).
-void Tracker::association_costs(const std::vector<Detection>& detections, std::size_t live) {
+void Tracker::association_costs(const std::vector<Detection>& detections, std::size_t live, const Vec3d* eye) {
   const int n = int(tracks_.size()), m = int(detections.size());
   // Room for the next frame too: its tracks will be about as many as this frame's detections.
   const std::size_t side = std::size_t(std::max(n, m));
@@ -346,6 +377,12 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
       if (y.squaredNorm() > max_distance * max_distance) continue;
       const double d2 = y.dot(innovation_covariance(params_, t, d, detection_cut_[b]).ldlt().solve(y));
       if (!(d2 <= params_.gate_chi2)) continue;
+      // One behind the other on a line of sight: two objects. A detection cut by the image border
+      // (the visible part of its object: its centre is not the object's) only when it is the
+      // farther one, coming out from behind the track's object.
+      const int behind =
+          eye ? which_is_behind(*eye, t.position, t.extent_m, t.yaw_rad, d.position, d.extent_m, d.yaw_rad) : 0;
+      if (behind > 0 || (behind < 0 && !detection_cut_[b])) continue;
       cost_[std::size_t(a) * m + b] = d2 + extent_cost(t, d, detection_cut_[b]) +
                                       params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses + t.unseen);
     }

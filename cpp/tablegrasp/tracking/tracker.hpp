@@ -82,6 +82,9 @@ class Tracker {
   // tracks are aligned to their detections first (a planar turn and shift, robust to an object
   // that moved), which removes the odometry's per-frame error from every track.
   // A detection cut by the image border measures its track loosely (its box is the visible part).
+  // With the view known, a track and an uncut detection one behind the other on the camera's line
+  // of sight are two objects, never associated: a board put down in front of a cup is not the cup,
+  // nor is the cup coming out from behind the board.
   // A detection inside the footprint of a track another detection updated is a piece of that
   // object (the segmentation split it) and starts no track. A confirmed track dropped for want of
   // detections is remembered where it stood (see remembered()): a later detection there, no
@@ -104,7 +107,8 @@ class Tracker {
                            double dt_s) const;
   void predict(const std::optional<Pose>& T_prev_curr, double dt);
   void mark_cut_detections(const std::vector<Detection>& detections, const Camera* view, const Pose& T_camera_base);
-  void association_costs(const std::vector<Detection>& detections, std::size_t live);
+  // `eye`: the camera's position (base frame) when the view is known.
+  void association_costs(const std::vector<Detection>& detections, std::size_t live, const Vec3d* eye);
   void correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match, const Camera* view,
                       const Pose& T_camera_base, std::size_t live);
   void return_to_memory(const std::vector<int>& match, std::size_t live);
