@@ -345,7 +345,7 @@ struct GraspPlanner::Work {
   void reserve(std::size_t num_points) {
     for (auto* b : {&points, &thinned, &top_band, &top_samples, &upper, &coarse})
       detail::reserve_with_headroom(*b, num_points);
-    for (auto* b : {&upper_x, &upper_y}) detail::reserve_with_headroom(*b, num_points);
+    for (auto* b : {&upper_x, &upper_y}) detail::reserve_with_headroom(*b, num_points + 1);
     detail::reserve_with_headroom(band_xy, num_points + 2);  // all points when too few are high enough
     detail::reserve_with_headroom(found, num_points);
   }
@@ -623,8 +623,9 @@ void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
   for (const Vec3f& p : w.thinned)
     if (p.z() >= lowest_tips - finger_drop) w.upper.push_back(p);
   std::sort(w.upper.begin(), w.upper.end(), [](const Vec3f& a, const Vec3f& b) { return a.z() > b.z(); });
-  w.upper_x.resize(w.upper.size());
-  w.upper_y.resize(w.upper.size());
+  // One more entry than points: the width scan reads them in pairs.
+  w.upper_x.assign(w.upper.size() + 1, 0.0);
+  w.upper_y.assign(w.upper.size() + 1, 0.0);
   for (std::size_t k = 0; k < w.upper.size(); ++k) w.upper_x[k] = w.upper[k].x(), w.upper_y[k] = w.upper[k].y();
   detail::reserve_with_headroom(out.candidates,
                                 out.candidates.size() + 2 * robot_.arms().size() * w.top_samples.size());
@@ -711,14 +712,15 @@ Rejection GraspPlanner::measure_top_width(const Target& t, const Vec2d& s, doubl
     return -lo <= half_fit && hi <= half_fit;
   };
   constexpr std::size_t kPairsPerCheck = 8;
-  std::size_t j = 0;
-  while (j + 2 <= n && fits()) {
-    for (const std::size_t end = std::min(n, j + 2 * kPairsPerCheck); j + 2 <= end; j += 2) {
+  const Int64Lanes lane = {0, 1};  // an odd count's last pair holds one point: the other lane is left out
+  for (std::size_t j = 0; j < n && fits();) {
+    for (const std::size_t end = std::min(n, j + 2 * kPairsPerCheck); j < end; j += 2) {
       // Vec2d's dot() and squaredNorm(), written out in their order.
       const DoubleLanes dx = detail::load_lanes<DoubleLanes>(xs + j) - s.x(),
                         dy = detail::load_lanes<DoubleLanes>(ys + j) - s.y();
       const DoubleLanes along = dx * x.x() + dy * x.y(), across = dx * y.x() + dy * y.y();
-      const Int64Lanes in = (along >= -slab_behind) & (along <= slab_ahead) & (dx * dx + dy * dy <= reach2);
+      const Int64Lanes in = (lane + std::int64_t(j) < std::int64_t(n)) & (along >= -slab_behind) &
+                            (along <= slab_ahead) & (dx * dx + dy * dy <= reach2);
       low = in ? (across < low ? across : low) : low;
       high = in ? (across > high ? across : high) : high;
       any_contact |= in & (along <= edge_behind);
@@ -726,20 +728,10 @@ Rejection GraspPlanner::measure_top_width(const Target& t, const Vec2d& s, doubl
       any_behind |= in & (along <= -pad_quarter);
     }
   }
+  fits();  // lo and hi from the lanes
   contact = !flat_tips && (any_contact[0] | any_contact[1]);
   ahead = any_ahead[0] | any_ahead[1];
   behind = any_behind[0] | any_behind[1];
-  if (fits() && j < n) {  // an odd one last
-    const Vec2d d = Vec2d(xs[j], ys[j]) - s;
-    const double along = d.dot(x);
-    if (along >= -slab_behind && along <= slab_ahead && d.squaredNorm() <= reach2) {
-      const double across = d.dot(y);
-      lo = std::min(lo, across), hi = std::max(hi, across);
-      contact = contact || (!flat_tips && along <= edge_behind);
-      ahead = ahead || along >= pad_quarter;
-      behind = behind || along <= -pad_quarter;
-    }
-  }
   width_m = hi - lo + params_.object_voxel_m;
   if (-lo > half_fit || hi > half_fit) return Rejection::kWidth;
   if (flat_tips ? !(ahead && behind) : !contact) return Rejection::kContact;
