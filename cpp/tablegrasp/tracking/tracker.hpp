@@ -82,9 +82,10 @@ class Tracker {
   // tracks are aligned to their detections first (a planar turn and shift, robust to an object
   // that moved), which removes the odometry's per-frame error from every track.
   // A detection cut by the image border measures its track loosely (its box is the visible part).
-  // With the view known, a track and an uncut detection one behind the other on the camera's line
-  // of sight are two objects, never associated: a board put down in front of a cup is not the cup,
-  // nor is the cup coming out from behind the board.
+  // With the view known, a track and a detection one behind the other on the camera's line of
+  // sight are two objects, never associated: a board put down in front of a cup is not the cup,
+  // nor is the cup coming out from behind the board. A detection cut by the image border counts
+  // only when it is the farther one (its centre is its visible part's).
   // A detection inside the footprint of a track another detection updated is a piece of that
   // object (the segmentation split it) and starts no track. A confirmed track dropped for want of
   // detections is remembered where it stood (see remembered()): a later detection there, no
