@@ -22,7 +22,7 @@ support_plane:  # search space and RANSAC support plane
   seed: 0  # RANSAC random seed
   max_surfaces: 1  # support surfaces reported (shelf boards, a side table), each with its objects; 1: the largest only
 objects:  # object candidates, clustering and shape
-  min_height_m: 0.006  # least height above the plane (3 x 3 smoothed) of an object point
+  min_height_m: 0.006  # least height above the plane of an object point: of its 3 x 3 mean, or of a thin ridge's line of three (a pen at a low resolution)
   min_height_noise_sigmas: 2.0  # that smoothed height also exceeds this many standard deviations of its noise at the point's depth, sigma(z) / 3 (Kinect: sigma(z) = 1.2 mm + 1.9 mm (z - 0.4 m)^2; 0: off): sensor noise far away is no object
   max_height_m: 0.5  # a structure rising beyond this above the plane is no object (a wall, a cupboard); the objects standing against it are kept
   hull_margin_m: 0.01  # shrink the plane's convex hull by this before the inside test (shelf walls)

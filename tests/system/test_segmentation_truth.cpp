@@ -1,6 +1,7 @@
 // Segmentation scored against the generated scenes' truth (eval::score_segmentation, score_overlap).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -321,6 +322,43 @@ TEST(Pipeline, WallsAndCupboardsAreNoObjects) {
   EXPECT_GE(double(total.found_objects) / total.true_objects, 0.95);
   EXPECT_GE(double(total.found_objects) / total.predicted_objects, 0.95);
   EXPECT_GE(scenes_with_rejected, 6);
+}
+
+// Pens (1 cm thick) at 160 x 120, one or two pixels wide: the 3 x 3 mean height halves theirs, and
+// most were lost. Along the pen the mean of three pixels keeps it (a thin ridge on the table), and
+// the pen's pixels above the minimum height that no line fits join the pieces found.
+TEST(Pipeline, PensAtALowResolutionAreFound) {
+  eval::SegmentationScore pens;
+  for (const sim::Family family : {sim::Family::kClutter, sim::Family::kTabletop, sim::Family::kAgainstWall})
+    for (int index = 0; index < 40; ++index) {
+      const auto f = render_scene(family, 2026, index, false, 160);
+      auto [truth, valid] = truth_and_valid(f);
+      // Only the pens count as true objects.
+      std::vector<std::uint32_t> pen_labels;
+      for (const sim::ObjectTruth& o : f.scene.objects)
+        if (o.type == "pen") pen_labels.push_back(o.label);
+      if (pen_labels.empty()) continue;
+      for (auto& t : truth)
+        if (std::find(pen_labels.begin(), pen_labels.end(), t) == pen_labels.end()) t = 0;
+      // Pens of 20 valid pixels on (a pen 1.2 m away is some 25 pixels long here).
+      pens += eval::score_segmentation(truth, Pipeline().segment(f.rendering.depth, f.scene.camera).labels, valid, 20);
+    }
+  ASSERT_GE(pens.true_objects, 12);
+  EXPECT_GE(pens.found_objects, pens.true_objects - 1) << pens.found_objects << " of " << pens.true_objects;
+}
+
+// Real Kinect tables are not flat to the millimetre: at OSD's far table edges bands of pixels lie
+// 5-7 mm above the fitted plane, some lines of three above the minimum height. They are no
+// ridges (their sides are as high), and these frames keep their objects and no false ones (the
+// line test without the ridge condition made one false object in each).
+TEST(Pipeline, RealTablesWarpedByMillimetresMakeNoThinObjects) {
+  const OsdFrames osd;
+  if (!osd.present()) GTEST_SKIP() << osd.dir() << " is not here";
+  for (const char* name : {"learn2", "learn3", "learn7", "learn9", "learn10", "learn12", "learn14", "learn38"}) {
+    const auto s = osd.score(name);
+    EXPECT_EQ(s.found_objects, s.true_objects) << name;
+    EXPECT_EQ(s.false_positives(), 0) << name;
+  }
 }
 
 // Objects standing where the table around them is hidden (family "crowded": behind a large box,

@@ -142,15 +142,17 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   for (int i : members_) {
     if (parent_[i] != i) continue;
     if (slot_[i] >= min_points) {
-      if (int(clusters.size()) <= kept) clusters.emplace_back();
-      clusters[kept].clear();
-      detail::reserve_with_headroom(clusters[kept], std::size_t(largest));
       slot_[i] = -(kept + 1);  // mark the root with its cluster slot
       ++kept;
     } else {
       slot_[i] = 0;
     }
   }
+  // Grown, a few buffers more than this frame needs: a noise speck more in the next frame takes a
+  // buffer that is there already.
+  if (clusters.size() < std::size_t(kept)) clusters.resize(std::size_t(kept) + std::size_t(kept) / 4 + 4);
+  for (std::vector<int>& cluster : clusters) detail::reserve_with_headroom(cluster, std::size_t(largest));
+  for (int k = 0; k < kept; ++k) clusters[std::size_t(k)].clear();
   for (int i : members_) {
     const int s = slot_[first_root_[i]];
     if (s < 0) clusters[-s - 1].push_back(i);

@@ -17,6 +17,9 @@ class OrganizedClustering {
     double per_m2 = 0.0;     // times depth squared: sensor noise and disparity steps
     double per_pixel = 0.0;  // times the pixel footprint (depth / focal length) and the pixel distance
     double focal_px = 525.0;
+    // The distance within which two points `pixels` apart in the image join, at the nearer one's
+    // depth z (the formula below; cluster() evaluates it in float).
+    double limit_m(double z, double pixels) const { return base_m + z * (per_m2 * z + per_pixel * pixels / focal_px); }
   };
   // `mask[i]` != 0 marks candidates. Two neighbours join when their distance is at most the
   // tolerance, evaluated at the nearer one's depth z:

@@ -23,6 +23,45 @@ constexpr float kHighBand_m = 0.05;
 // 2.5 m; the generator's sensor model too) over 3, nine pixels' noise being independent.
 float smoothed_depth_noise_m(float z) { return (0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f)) / 3.0f; }
 
+// A thin object (a pen one or two pixels wide at a low resolution) loses half its height in the
+// 3 x 3 mean; the mean along the best of eight lines of three pixels through it keeps it (the four
+// directions of the neighbours, and four knight's moves for the slopes between). It is a ridge on
+// the surface: that line stands `min_sum` (summed over three) above the parallel lines two pixels
+// away on both sides, and those are not below the surface by more than `table_sum` (a table warped
+// by some millimetres, its disparity steps and a silhouette's corner above the floor are no
+// ridges). A line's mean has sqrt(3) times the noise of the 3 x 3 mean, and the best of eight is
+// taken: twice sqrt(3) the sigmas, so it works near the camera only, where the noise is low. `h`
+// points at pixel (u, v)'s height; a NaN (no depth) fails a line, and a side without depth.
+constexpr float kLineSigmas = 2.0f * 1.7320508f;
+// Out of line: few pixels need it, and inlined it would keep the candidate test from being inlined.
+[[gnu::noinline]] bool on_thin_ridge(const float* h, int u, int v, int W, int H, float min_sum, float table_sum) {
+  if (u < 3 || u + 3 >= W || v < 3 || v + 3 >= H) return false;
+  const std::ptrdiff_t w = W;
+  // Each line's step along it (one pixel, or a knight's move for the slopes between) and across.
+  constexpr int kLines = 8;
+  const std::ptrdiff_t along[kLines] = {1, w, w + 1, w - 1, w + 2, w - 2, 2 * w + 1, 2 * w - 1};
+  const std::ptrdiff_t across[kLines] = {w, 1, w - 1, w + 1, w, w, 1, 1};
+  // A side's sum over its pixels with depth, scaled to three (NaN when none has: it fails).
+  const auto side = [h](std::ptrdiff_t centre, std::ptrdiff_t d) {
+    float sum = 0;
+    int count = 0;
+    for (const std::ptrdiff_t o : {centre - d, centre, centre + d}) {
+      const bool valid = h[o] == h[o];
+      sum += valid ? h[o] : 0.0f;
+      count += valid;
+    }
+    return count > 0 ? sum * 3.0f / float(count) : std::numeric_limits<float>::quiet_NaN();
+  };
+  for (int k = 0; k < kLines; ++k) {
+    const std::ptrdiff_t d = along[k];
+    const float line = h[-d] + h[0] + h[d];
+    if (!(line >= min_sum)) continue;  // most lines: no side is looked at
+    const float a = side(2 * across[k], d), b = side(-2 * across[k], d);
+    if (line - a >= min_sum && line - b >= min_sum && a >= -table_sum && b >= -table_sum) return true;
+  }
+  return false;
+}
+
 // Pixel i's four neighbours in a W x H image, -1 beyond its border (i - 1 of a row's first pixel
 // is the last pixel of the row above, not a neighbour).
 std::array<int, 4> four_neighbours(int i, int W, int H) {
@@ -32,7 +71,9 @@ std::array<int, 4> four_neighbours(int i, int W, int H) {
 }  // namespace
 
 void ObjectParams::visit(ParamVisitor& v) {
-  v.field("min_height_m", min_height_m, "least height above the plane (3 x 3 smoothed) of an object point");
+  v.field("min_height_m", min_height_m,
+          "least height above the plane of an object point: of its 3 x 3 mean, or of a thin ridge's line of three (a "
+          "pen at a low resolution)");
   v.field(
       "min_height_noise_sigmas", min_height_noise_sigmas,
       "that smoothed height also exceeds this many standard deviations of its noise at the point's depth, "
@@ -97,10 +138,11 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   }
   labels.resize(std::size_t(n));  // zeroed row by row in the candidate pass
   const Plane& plane = support.plane;
-  // A candidate needs its raw height above half the minimum and
-  // its 3 x 3 mean height above the minimum: a pen 1 cm high stands out of sensor noise and
-  // disparity steps after smoothing, while the raw height keeps the table pixels beside tall
-  // objects out. Only the few pixels passing the raw test pay for the mean.
+  // A candidate needs its raw height above half the minimum and its 3 x 3 mean height above the
+  // minimum, or to lie on a thin ridge (on_thin_ridge): a pen 1 cm high stands out of sensor noise
+  // and disparity steps after smoothing, while the raw height keeps the table pixels beside tall
+  // objects out. Only the few pixels passing the raw test pay for the mean. A pixel failing the
+  // mean but itself above the minimum is left for attach_weak_pixels.
   // Inside the shrunk hull a point is "core"; in a band beyond it, "fringe", or "open" where the
   // band lies beyond open hull edges only (the image border, or a corner hidden behind an object:
   // the surface may go on there). A cluster stays when enough of it is core or open, and keeps its
@@ -115,6 +157,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const float raw_min = 0.5f * min_h, noise_sigmas = float(params_.min_height_noise_sigmas);
   const float max_r2 = float(max_distance_m * max_distance_m);
   mask_.resize(std::size_t(n));
+  weak_pixels_.resize(std::size_t(band_count(pool, H)));
   int candidates_per_band[ThreadPool::kMaxThreads] = {};
   for_each_row_band(
       pool, H, [&, W, H, raw_min, max_h, min_h, noise_sigmas, max_r2](int first_row, int end_row, int band) {
@@ -123,10 +166,14 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
         const Vec3f* points = cloud.points.data();
         std::uint8_t* mask = mask_.data();
         int candidates = 0;
+        // Room for every pixel of the band: no frame reallocates it (pages are only touched as used).
+        std::vector<int>& weak_pixels = weak_pixels_[std::size_t(band)];
+        weak_pixels.clear();
+        weak_pixels.reserve(std::size_t(end_row - first_row) * std::size_t(W));
         std::fill(labels.begin() + std::ptrdiff_t(first_row) * W, labels.begin() + std::ptrdiff_t(end_row) * W, 0);
         std::fill(mask + std::ptrdiff_t(first_row) * W, mask + std::ptrdiff_t(end_row) * W, 0);
         // The full test for pixel i of a row, which passed the raw height test.
-        const auto test = [&](std::size_t i, float h) {
+        const auto test = [&](std::size_t i, float h) __attribute__((always_inline)) {
           const bool high = h > max_h;
           if (!high) {
             float sum = 0;
@@ -139,8 +186,17 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
                 count += valid;
               }
             }
-            if (sum < min_h * float(count)) return;
-            if (sum < noise_sigmas * smoothed_depth_noise_m(cloud.depth_m[i]) * float(count)) return;
+            // Failing the mean, a pixel itself above the minimum lies on a thin ridge, or is left
+            // for attach_weak_pixels.
+            const float noise = smoothed_depth_noise_m(cloud.depth_m[i]);
+            if (sum < min_h * float(count) || sum < noise_sigmas * noise * float(count)) {
+              if (h < min_h) return;
+              if (!on_thin_ridge(heights + i, int(i % std::size_t(W)), int(i / std::size_t(W)), W, H,
+                                 3.0f * std::max(min_h, kLineSigmas * noise_sigmas * noise), 3.0f * min_h)) {
+                weak_pixels.push_back(int(i));
+                return;
+              }
+            }
           }
           const Vec3f& p = points[i];
           if (p.x() * p.x() + p.y() * p.y() > max_r2) return;
@@ -195,8 +251,10 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   // footprints (z / f)^2 add up to at least min_size_m^2, whatever the resolution.
   const double inv_f2 = 1.0 / (tolerance.focal_px * tolerance.focal_px);
   const double min_area = params_.min_size_m * params_.min_size_m;
-  std::size_t kept = 0, largest = 0;  // every object's pixel buffer takes the largest (see cluster())
+  // Every object's pixel buffer takes the largest (see cluster()) and every weak pixel it may be given.
+  std::size_t kept = 0, largest = 0;
   for (int c = 0; c < num_clusters_; ++c) largest = std::max(largest, clusters_[std::size_t(c)].size());
+  for (const std::vector<int>& weak_pixels : weak_pixels_) largest += weak_pixels.size();
   for (int c = 0; c < num_clusters_; ++c) {
     const std::vector<int>& cluster = clusters_[std::size_t(c)];
     std::size_t core = 0;
@@ -218,6 +276,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
     for (int i : object.pixels) labels[i] = std::uint16_t(object.id);
   }
   keep_spare_objects(objects, kept);
+  attach_weak_pixels(cloud, tolerance, objects, labels, largest);
   // Their shapes, each from its own pixels and with its own scratch buffer (sized for the largest,
   // as the pixel buffers are).
   if (object_heights_.size() < kept) object_heights_.resize(kept);
@@ -347,6 +406,51 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
   if (changed) compact_clusters();
 }
 
+// A pixel at least min_height_m above the plane that failed the smoothed tests (a thin object's
+// edge, a pen's pixel no line of three fits) belongs to the object of the eight neighbours it is
+// within the cluster tolerance of, when they are of one object only: it joins no two, makes no
+// object of noise, and spreads nowhere (all are decided on the labels the clusters left).
+void ObjectExtractor::attach_weak_pixels(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance,
+                                         std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels,
+                                         std::size_t largest) {
+  const int W = cloud.width;
+  attached_.assign(objects.size(), 0);
+  detail::reserve_with_headroom(merged_, largest);
+  const std::uint16_t* label = labels.data();
+  constexpr float kDiagonal = 1.41421356f;
+  for (const std::vector<int>& weak_pixels : weak_pixels_)
+    for (const int i : weak_pixels) {  // never on the image's border (see the candidate pass)
+      const Vec3f& p = cloud.points[std::size_t(i)];
+      const float z = cloud.depth_m[std::size_t(i)];
+      std::uint16_t id = 0;
+      bool one = true;
+      for (const auto& [j, pixels] :
+           {std::pair{i - W - 1, kDiagonal}, std::pair{i - W, 1.0f}, std::pair{i - W + 1, kDiagonal},
+            std::pair{i - 1, 1.0f}, std::pair{i + 1, 1.0f}, std::pair{i + W - 1, kDiagonal}, std::pair{i + W, 1.0f},
+            std::pair{i + W + 1, kDiagonal}}) {
+        const std::uint16_t l = label[j];
+        if (l == 0 || l == id) continue;
+        const float limit = float(tolerance.limit_m(std::min(z, cloud.depth_m[std::size_t(j)]), pixels));
+        if ((cloud.points[std::size_t(j)] - p).squaredNorm() > limit * limit) continue;
+        one &= id == 0;
+        id = l;
+      }
+      if (id == 0 || !one) continue;
+      objects[std::size_t(id - 1)].pixels.push_back(i);
+      ++attached_[std::size_t(id - 1)];
+    }
+  // Each object's attached pixels follow its own, both in row order: one merge.
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    if (attached_[k] == 0) continue;
+    std::vector<int>& pixels = objects[k].pixels;
+    const auto tail = pixels.end() - attached_[k];
+    for (auto q = tail; q != pixels.end(); ++q) labels[std::size_t(*q)] = std::uint16_t(objects[k].id);
+    merged_.resize(pixels.size());
+    std::merge(pixels.begin(), tail, tail, pixels.end(), merged_.begin());
+    pixels.assign(merged_.begin(), merged_.end());
+  }
+}
+
 // Fewer objects than the last frame: the ones beyond `kept` go to the spares, buffers and all.
 void ObjectExtractor::keep_spare_objects(std::vector<ObjectSegment>& objects, std::size_t kept) {
   while (objects.size() > kept) {
@@ -412,8 +516,7 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
       if (paired && std::none_of(near_targets_.begin(), near_targets_.end(),
                                  [&](int o) { return image_boxes_[std::size_t(o)].near(window, 0); }))
         continue;
-      const float limit = float(params_.fragment_merge_factor * (tolerance.base_m + tolerance.per_m2 * z * z +
-                                                                 tolerance.per_pixel * z / tolerance.focal_px));
+      const float limit = float(params_.fragment_merge_factor * tolerance.limit_m(z, 1.0));
       for (int dv = std::max(-reach, -v); dv <= reach && v + dv < H && target < 0; ++dv)
         for (int du = std::max(-reach, -u); du <= reach && u + du < W; ++du) {
           const int j = i + dv * W + du, other = cluster_of_[j];
@@ -581,6 +684,7 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
   for (std::size_t c = 0; c < num_clusters; ++c)
     for (int i : clusters_[c]) cluster_of_[std::size_t(i)] = int(c);
   bool merged = false;
+  detail::reserve_with_headroom(touching_, num_clusters);  // all the others, at most
   for (std::size_t u = 0; u < num_clusters; ++u) {
     if (clusters_[u].empty()) continue;
     // The clusters touching it in the image.

@@ -14,7 +14,7 @@
 namespace tablegrasp::perception {
 
 struct ObjectParams {
-  double min_height_m = 0.006;           // least height above the plane (after 3 x 3 smoothing) of an object point...
+  double min_height_m = 0.006;  // least height above the plane (3 x 3 mean, or a thin ridge) of an object point...
   double min_height_noise_sigmas = 2.0;  // ...and this many standard deviations of its noise there (0: off)
   double max_height_m = 0.5;             // what rises beyond this above the plane is no object (a wall, a cupboard)
   double hull_margin_m = 0.01;           // shrink the plane's hull by this (clears shelf walls)
@@ -97,6 +97,8 @@ class ObjectExtractor {
                  ConvexRegion& region);
   void merge_bridged_pieces(const OrganizedCloud& cloud, const std::vector<float>& height, double focal_px);
   float sampled_height_quantile(const std::vector<int>& cluster, const std::vector<float>& height, double q);
+  void attach_weak_pixels(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance,
+                          std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels, std::size_t largest);
   void absorb(std::size_t into, std::size_t from);
   void compact_clusters();
   static std::optional<Eigen::Vector4d> fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
@@ -105,6 +107,8 @@ class ObjectExtractor {
   ObjectParams params_;
   OrganizedClustering clustering_;
   std::vector<std::uint8_t> mask_;
+  std::vector<std::vector<int>> weak_pixels_;                    // per row band: pixels for attach_weak_pixels
+  std::vector<std::ptrdiff_t> attached_;                         // per object: the pixels attach_weak_pixels gave it
   ConvexRegion core_region_, outer_region_, seen_edges_region_;  // the hull's regions (see extract)
   std::vector<std::vector<int>> clusters_;  // the first num_clusters_ are this frame's, the rest spare
   int num_clusters_ = 0;
