@@ -261,18 +261,19 @@ TEST(Pipeline, StacksSeenAtAGrazingAngleAreSeparated) {
 
 // Stacks whose lower top shows only in pieces, cut by what stands on it, its shadow and the
 // sensor's holes (scenes 24, 35); taller boxes beside lower ones, which keep their walls down to
-// the table (3, 13, 19, 30, 33: their front faces went half to the lower ones, mean IoU 0.89);
+// the table (3, 13, 19, 30, 33: their front faces went half to the lower ones, mean IoU 0.89), also
+// when the lower one stands behind, showing a strip of its top only (23, 33: it was lost);
 // two objects of one height that the camera sees a third one between (5: they were taken for one
 // object hidden by it).
 TEST(Pipeline, TopsInPiecesBoxesBesideAndObjectsSeenBetweenAreSeparated) {
   eval::SegmentationScore total;
-  for (const int index : {3, 5, 13, 19, 24, 30, 33, 35}) {
+  for (const int index : {3, 5, 13, 19, 23, 24, 30, 33, 35}) {
     const auto f = render_scene(sim::Family::kStacked, 2026, index, false, 640);
     const auto [truth, valid] = truth_and_valid(f);
     Pipeline pipeline;
     const auto s = eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
-    // Scene 33's fifth box shows a sliver of its top behind a taller one: too little to tell.
-    EXPECT_GE(s.found_objects, s.true_objects - (index == 33)) << "scene " << index;
+    // Scenes 23 and 33 have a low box behind a taller one it touches, showing a strip of its top.
+    EXPECT_GE(s.found_objects, s.true_objects) << "scene " << index;
     EXPECT_EQ(s.false_positives(), 0) << "scene " << index;
     total += s;
   }

@@ -190,10 +190,9 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
             // for attach_weak_pixels.
             const float noise = smoothed_depth_noise_m(cloud.depth_m[i]);
             if (sum < min_h * float(count) || sum < noise_sigmas * noise * float(count)) {
-              if (h < min_h) return;
               if (!on_thin_ridge(heights + i, int(i % std::size_t(W)), int(i / std::size_t(W)), W, H,
                                  3.0f * std::max(min_h, kLineSigmas * noise_sigmas * noise), 3.0f * min_h)) {
-                weak_pixels.push_back(int(i));
+                if (h >= min_h) weak_pixels.push_back(int(i));
                 return;
               }
             }
@@ -876,8 +875,12 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
                                     std::size_t c) {
   constexpr float kMinPlateauHeight_m = 0.02f;  // a supporting top is at least this high
   // A supporting top is partly covered by what stands on it: 3 x 3 cm visible, in 12 pixels at
-  // least (fewer, at a low resolution, is a bowl's inner bottom as likely as a top).
+  // least (fewer, at a low resolution, is a bowl's inner bottom as likely as a top). A lower box
+  // behind a taller one it touches may show only a strip of its top (2 x 2 cm): enough for the
+  // taller one to be found standing beside it, whose walls go on down past it, not on it (smaller
+  // flat specks on real objects' faces made false stacks).
   constexpr double kMinPlateauArea_m2 = 0.03 * 0.03;
+  constexpr double kMinBesideTopArea_m2 = 0.02 * 0.02;
   constexpr int kMinPlateauPixels = 12;
   constexpr int kMinPiecePixels = 6;  // of each piece of it
   constexpr double kMinUpperArea_m2 = 0.03 * 0.03;
@@ -896,7 +899,7 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   cluster.swap(clusters_[c]);
   const int m = int(cluster.size());
   const float step = float(params_.min_stack_step_m);
-  if (m < 50 || !may_hold_a_stack(cloud, cluster, height, inv_f2, kMinPlateauHeight_m, kMinPlateauArea_m2, step)) {
+  if (m < 50 || !may_hold_a_stack(cloud, cluster, height, inv_f2, kMinPlateauHeight_m, kMinBesideTopArea_m2, step)) {
     cluster.swap(clusters_[c]);
     return false;
   }
@@ -1009,8 +1012,9 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
       return p >= int(first) && p < int(end);
     };
     const float h_top = top_face.height_m();
-    if (top_face.area < kMinPlateauArea_m2 || top_face.pixels < kMinPlateauPixels || h_top + step > top) continue;
-    if (++examined > kMaxTopsExamined) break;  // the lowest few: a real stack is three or four high
+    if (top_face.area < kMinBesideTopArea_m2 || top_face.pixels < kMinPlateauPixels || h_top + step > top) continue;
+    const bool strip_only = top_face.area < kMinPlateauArea_m2;  // only a part beside it is split off
+    if (++examined > kMaxTopsExamined) break;                    // the lowest few: a real stack is three or four high
     // Its edge drops away somewhere (a lower object's top, not a container's inner bottom). Seen
     // at a grazing angle, a box's front face spans few rows per centimetre of height: six pixels.
     // A wall rising on the way (a container's, however thin in the image) is no drop.
@@ -1103,7 +1107,7 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
         beside = below >= kMinWallArea_m2 || double(supported) < kMinSupportShare * contacts;
         for (int k : walls_) state_[std::size_t(k)] = beside && state_[std::size_t(k)] == 4 ? 4 : 0;
       }
-      const bool stacked = large && !beside && double(supported) >= kMinSupportShare * contacts;
+      const bool stacked = large && !beside && !strip_only && double(supported) >= kMinSupportShare * contacts;
       if (!stacked && !beside) {
         for (int k : queue_) state_[std::size_t(k)] = 5;  // stays with the lower object
         continue;
