@@ -33,7 +33,7 @@ float smoothed_depth_noise_m(float z) { return (0.0012f + 0.0019f * (z - 0.4f) *
 // taken: twice sqrt(3) the sigmas, so it works near the camera only, where the noise is low. `h`
 // points at pixel (u, v)'s height; a NaN (no depth) fails a line, and a side without depth.
 constexpr float kLineSigmas = 2.0f * 1.7320508f;
-// Out of line: few pixels need it, and inlined it would keep the candidate test from being inlined.
+// Out of line: few pixels need it, and the candidate test it is called from stays small.
 [[gnu::noinline]] bool on_thin_ridge(const float* h, int u, int v, int W, int H, float min_sum, float table_sum) {
   if (u < 3 || u + 3 >= W || v < 3 || v + 3 >= H) return false;
   const std::ptrdiff_t w = W;
@@ -186,8 +186,8 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
                 count += valid;
               }
             }
-            // Failing the mean, a pixel itself above the minimum lies on a thin ridge, or is left
-            // for attach_weak_pixels.
+            // Failing the mean, a pixel may lie on a thin ridge; if not, one itself above the
+            // minimum is left for attach_weak_pixels.
             const float noise = smoothed_depth_noise_m(cloud.depth_m[i]);
             if (sum < min_h * float(count) || sum < noise_sigmas * noise * float(count)) {
               if (!on_thin_ridge(heights + i, int(i % std::size_t(W)), int(i / std::size_t(W)), W, H,
