@@ -18,7 +18,7 @@ support_plane:  # search space and RANSAC support plane
   inlier_distance_m: 0.012  # points within this distance of the plane are on it
   max_iterations: 50  # RANSAC hypotheses
   score_sample_points: 1500  # horizontal points each hypothesis is scored on
-  min_inliers: 60  # fewer horizontal inliers than this: no plane
+  min_inliers: 60  # fewer horizontal inliers than this at 640 x 480 (scaled by the image's pixel count, 12 at least): no plane
   seed: 0  # RANSAC random seed
   max_surfaces: 1  # support surfaces reported (shelf boards, a side table), each with its objects; 1: the largest only
 objects:  # object candidates, clustering and shape

@@ -14,6 +14,7 @@
 #include "tablegrasp/perception/clustering.hpp"
 #include "tablegrasp/perception/normals.hpp"
 #include "tablegrasp/perception/plane.hpp"
+#include "tablegrasp/perception/support_plane.hpp"
 #include "tablegrasp/sim/generator.hpp"
 #include "tablegrasp/sim/render.hpp"
 
@@ -348,6 +349,18 @@ TEST(Plane, LeastSquaresAndHull) {
   EXPECT_NEAR(inside.depth({0.05, 0.5}), -0.05, 1e-12);
   EXPECT_NEAR(outside.depth({1.5, 0.5}), -0.4, 1e-12);
   EXPECT_LT(perception::ConvexRegion().depth({0.0, 0.0}), -1e300);
+}
+
+// min_inliers counts at 640 x 480: a surface covers a sixteenth of those pixels at 160 x 120.
+TEST(SupportPlane, MinimumInliersScaleWithTheImage) {
+  perception::SupportPlaneParams p;
+  EXPECT_EQ(p.min_inliers_for(640 * 480), 60);
+  EXPECT_EQ(p.min_inliers_for(1280 * 960), 240);
+  EXPECT_EQ(p.min_inliers_for(320 * 240), 15);
+  EXPECT_EQ(p.min_inliers_for(160 * 120), perception::SupportPlaneParams::kMinScaledInliers);  // not 4
+  p.min_inliers = 5;  // below the floor: taken as it is
+  EXPECT_EQ(p.min_inliers_for(160 * 120), 5);
+  EXPECT_EQ(p.min_inliers_for(640 * 480), 5);
 }
 
 // ---- the pipeline ------------------------------------------------------------------------

@@ -362,6 +362,57 @@ TEST(Pipeline, RealTablesWarpedByMillimetresMakeNoThinObjects) {
   }
 }
 
+// A far table (family "far_table", 2.3-3 m) seen over an object's top: its disparity steps lift
+// rows of table pixels by 4-7 mm, and the 3 x 3 mean of those just behind an object took the
+// object's height too. A pixel's mean now leaves out the neighbours in front of it (nearer by more
+// than the cluster tolerance); each of these frames had one false object of such pixels, with the
+// pose known or estimated.
+TEST(Pipeline, TablePixelsBehindAnObjectBorrowNoHeight) {
+  for (int index : {0, 8, 25, 30}) {
+    const auto f = render_scene(sim::Family::kFarTable, 2026, index, false, 640);
+    const auto [truth, valid] = truth_and_valid(f);
+    Pipeline pipeline;
+    const eval::SegmentationScore known =
+        eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
+    EXPECT_EQ(known.found_objects, known.true_objects) << "scene " << index;
+    EXPECT_EQ(known.false_positives(), 0) << "scene " << index;
+    Camera unknown = f.scene.camera;
+    unknown.T_base_camera.reset();
+    const eval::SegmentationScore estimated =
+        eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, unknown).labels, valid);
+    EXPECT_EQ(estimated.false_positives(), 0) << "scene " << index << ", pose estimated";
+  }
+}
+
+// The same far table at 160 x 120 shows 44 horizontal pixels: too few for the 60 that
+// support_plane.min_inliers asks at 640 x 480, but 16 times as many as those, for its size.
+TEST(Pipeline, FarTableAtALowResolutionHasItsPlane) {
+  const auto f = render_scene(sim::Family::kFarTable, 2026, 6, false, 160);
+  const auto [truth, valid] = truth_and_valid(f);
+  Pipeline pipeline;
+  const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
+  ASSERT_TRUE(r.plane.found) << r.plane.reason;
+  EXPECT_NEAR(r.plane.height_m, f.scene.support.height_m, 0.01);
+  const eval::SegmentationScore s = eval::score_segmentation(truth, r.labels, valid);
+  EXPECT_EQ(s.found_objects, s.true_objects);
+  EXPECT_GE(s.true_objects, 1);
+}
+
+// Two boxes of one height side by side look to merge_container_pieces like a bowl's two walls
+// when their tops (all in the "rim") surround the joint centre. A top's points lie near that
+// centre too (3.7-4.5 % of the rim here), a bowl's pieces' hardly (none, or 1.9 % on OSD). These
+// crowded frames lost a box to such a merge with 5 % allowed (scenes 6 and 9 as rendered here,
+// 5 and 9 read from their 16-bit PNGs, and 6 again when the mean height gave its boxes' edges).
+TEST(Pipeline, BoxesOfOneHeightAreNoBowl) {
+  for (int index : {5, 6, 9}) {
+    const auto f = render_scene(sim::Family::kCrowded, 2026, index, false, 640);
+    const auto [truth, valid] = truth_and_valid(f);
+    const eval::SegmentationScore s =
+        eval::score_segmentation(truth, Pipeline().segment(f.rendering.depth, f.scene.camera).labels, valid);
+    EXPECT_EQ(s.found_objects, s.true_objects) << "scene " << index;
+  }
+}
+
 // Objects standing where the table around them is hidden (family "crowded": behind a large box,
 // at the table's far edge): the table is seen only in strips between the objects, whose normals'
 // windows all reach an object's edge. Those strips shape the hull too (inliers without a normal

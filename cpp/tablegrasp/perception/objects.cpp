@@ -156,13 +156,21 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
   const float raw_min = 0.5f * min_h, noise_sigmas = float(params_.min_height_noise_sigmas);
   const float max_r2 = float(max_distance_m * max_distance_m);
+  // A diagonal neighbour's cluster tolerance (OrganizedClustering::Tolerance::limit_m), in float.
+  const double f = focal_px > 0 ? focal_px : 525.0;
+  const float same_surface_m = float(params_.cluster_tolerance_m),
+              same_surface_per_m2 = float(params_.cluster_tolerance_per_m2),
+              same_surface_per_m = float(params_.cluster_tolerance_per_px * std::sqrt(2.0) / f);
   mask_.resize(std::size_t(n));
   weak_pixels_.resize(std::size_t(band_count(pool, H)));
   int candidates_per_band[ThreadPool::kMaxThreads] = {};
   for_each_row_band(
-      pool, H, [&, W, H, raw_min, max_h, min_h, noise_sigmas, max_r2](int first_row, int end_row, int band) {
+      pool, H,
+      [&, W, H, raw_min, max_h, min_h, noise_sigmas, max_r2, same_surface_m, same_surface_per_m2, same_surface_per_m](
+          int first_row, int end_row, int band) {
         // Plain pointers: through the vectors' references every store would force reloads.
         const float* heights = height.data();
+        const float* depths = cloud.depth_m.data();
         const Vec3f* points = cloud.points.data();
         std::uint8_t* mask = mask_.data();
         int candidates = 0;
@@ -176,19 +184,25 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
         const auto test = [&](std::size_t i, float h) __attribute__((always_inline)) {
           const bool high = h > max_h;
           if (!high) {
+            // The mean over the neighbours on the pixel's own surface: those within the cluster
+            // tolerance in depth. A table pixel just behind an object, seen over its top, would
+            // otherwise borrow the object's height (far tables, whose disparity steps lift rows of
+            // table pixels by millimetres, made specks of it).
+            const float z = depths[i], reach = z * (same_surface_per_m2 * z + same_surface_per_m) + same_surface_m;
             float sum = 0;
             int count = 0;
             for (int dv = -1; dv <= 1; ++dv) {
               const float* row = heights + i + std::ptrdiff_t(dv) * W;
+              const float* depth_row = depths + i + std::ptrdiff_t(dv) * W;
               for (int du = -1; du <= 1; ++du) {  // NaN (no depth) adds nothing, without a branch
-                const bool valid = row[du] == row[du];
+                const bool valid = row[du] == row[du] && depth_row[du] >= z - reach;
                 sum += valid ? row[du] : 0.0f;
                 count += valid;
               }
             }
             // Failing the mean, a pixel may lie on a thin ridge; if not, one itself above the
             // minimum is left for attach_weak_pixels.
-            const float noise = smoothed_depth_noise_m(cloud.depth_m[i]);
+            const float noise = smoothed_depth_noise_m(z);
             if (sum < min_h * float(count) || sum < noise_sigmas * noise * float(count)) {
               if (!on_thin_ridge(heights + i, int(i % std::size_t(W)), int(i / std::size_t(W)), W, H,
                                  3.0f * std::max(min_h, kLineSigmas * noise_sigmas * noise), 3.0f * min_h)) {
@@ -802,9 +816,11 @@ void ObjectExtractor::merge_container_pieces(const OrganizedCloud& cloud, const 
     const float radius = scratch_[n / 2];
     std::size_t inner = 0;
     for (float d : scratch_) inner += d < 0.5f * radius;
-    // At most 5 % of the rim inside half its radius, and nothing else rising inside it (two flat
-    // things on both sides of a cup are no bowl).
-    if (__builtin_popcount(unsigned(sectors)) < kMinSectors || radius < kMinRadius_m || inner * 20 > n) return 0.0f;
+    // At most 2.5 % of the rim inside half its radius, and nothing else rising inside it (two flat
+    // things on both sides of a cup are no bowl). Two boxes of one height side by side have their
+    // whole tops in the "rim": a few of those points lie near the joint centre (3.7-4.5 % in the
+    // crowded frames that merged such boxes; the bowls' pieces merged have none, or 1.9 %).
+    if (__builtin_popcount(unsigned(sectors)) < kMinSectors || radius < kMinRadius_m || inner * 40 > n) return 0.0f;
     for (std::size_t c = 0; c < num_clusters; ++c) {
       if (c == a || c == b || clusters_[c].empty()) continue;
       for (const Vec3f& p : rim_points_[c])

@@ -188,10 +188,17 @@ void SupportPlaneParams::visit(ParamVisitor& v) {
   v.field("inlier_distance_m", inlier_distance_m, "points within this distance of the plane are on it");
   v.field("max_iterations", max_iterations, "RANSAC hypotheses");
   v.field("score_sample_points", score_sample_points, "horizontal points each hypothesis is scored on");
-  v.field("min_inliers", min_inliers, "fewer horizontal inliers than this: no plane");
+  v.field("min_inliers", min_inliers,
+          "fewer horizontal inliers than this at 640 x 480 (scaled by the image's pixel count, 12 at least): no plane");
   v.field("seed", seed, "RANSAC random seed");
   v.field("max_surfaces", max_surfaces,
           "support surfaces reported (shelf boards, a side table), each with its objects; 1: the largest only");
+}
+
+int SupportPlaneParams::min_inliers_for(int num_pixels) const {
+  constexpr double kReferencePixels = 640.0 * 480.0;
+  const int scaled = int(std::lround(double(min_inliers) * double(num_pixels) / kReferencePixels));
+  return std::max(std::min(min_inliers, kMinScaledInliers), scaled);
 }
 
 void SupportPlaneParams::validate() const {
@@ -352,18 +359,19 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   collect_candidates(cloud, horizontal, SearchSpace{min_z, max_z, max_r2, is_taken}, pool);
   out.num_horizontal = num_candidates_;
   const auto no_plane = [&] { std::fill(inlier_mask.begin(), inlier_mask.end(), std::uint8_t(0)); };
-  if (out.num_horizontal < params_.min_inliers) {
+  const int min_inliers = params_.min_inliers_for(cloud.size());
+  if (out.num_horizontal < min_inliers) {
     no_plane();
     out.reason = "too few horizontal points in the search space (" + std::to_string(out.num_horizontal) + " < " +
-                 std::to_string(params_.min_inliers) + ")";
+                 std::to_string(min_inliers) + ")";
     return;
   }
   Plane plane;
   int support = 0;
-  if (!ransac(cloud, Vec3d::UnitZ(), cos_tilt, plane, support) || support < params_.min_inliers) {
+  if (!ransac(cloud, Vec3d::UnitZ(), cos_tilt, plane, support) || support < min_inliers) {
     no_plane();
     out.reason = "no horizontal plane with enough inliers (" + std::to_string(support) + " < " +
-                 std::to_string(params_.min_inliers) + ")";
+                 std::to_string(min_inliers) + ")";
     return;
   }
   out.plane = plane;
@@ -632,8 +640,9 @@ bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::
   const float anywhere = std::numeric_limits<float>::infinity();
   collect_candidates(cloud, facing_up, SearchSpace{-anywhere, anywhere, anywhere, nullptr}, pool);
   support = 0;
-  if (num_candidates_ < params_.min_inliers) return false;
-  return ransac(cloud, up, min_cos, plane, support) && support >= params_.min_inliers;
+  const int min_inliers = params_.min_inliers_for(cloud.size());
+  if (num_candidates_ < min_inliers) return false;
+  return ransac(cloud, up, min_cos, plane, support) && support >= min_inliers;
 }
 
 Pose base_from_plane(const Plane& plane) {

@@ -26,12 +26,16 @@ struct SupportPlaneParams {
   double inlier_distance_m = 0.012;  // a point within this of the plane is on it
   int max_iterations = 50;           // RANSAC hypotheses
   int score_sample_points = 1500;    // hypotheses are scored on this many horizontal points
-  int min_inliers = 60;              // fewer horizontal inliers: no plane
+  int min_inliers = 60;              // fewer horizontal inliers at 640 x 480: no plane (see below)
   std::uint64_t seed = 0;            // RANSAC random seed
   int max_surfaces = 1;  // report up to this many surfaces (shelf boards, a side table); 1: the article's one
 
   void visit(ParamVisitor& v);
   void validate() const;
+  // min_inliers for an image of `num_pixels`: scaled by its pixel count from 640 x 480 (a surface
+  // covers a sixteenth of the pixels at 160 x 120), but not below kMinScaledInliers.
+  int min_inliers_for(int num_pixels) const;
+  static constexpr int kMinScaledInliers = 12;
 };
 
 struct SupportPlane {
