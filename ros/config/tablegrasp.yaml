@@ -37,7 +37,7 @@ objects:  # object candidates, clustering and shape
   fragment_merge_factor: 2.0  # a cluster 4x smaller than a neighbour within this times the tolerance joins it (0: never)
   merge_container_pieces: true  # a container's near wall and inner far wall, two clusters whose rims close into one ring, are one object
   min_stack_step_m: 0.02  # an object standing on another's flat top and rising at least this above it is split off (0: never)
-max_up_angle_deg: 60.0  # unknown camera pose: the support plane's normal is within this angle of the image's up direction
+max_up_angle_deg: 70.0  # unknown camera pose: the support plane's normal is within this angle of the image's up direction
 pipeline:  # how a frame is run
   threads: 1  # threads a frame runs on, the caller's included (0: every core); the result does not depend on it
 tracker:  # multi-object tracker

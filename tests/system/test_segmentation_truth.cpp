@@ -460,6 +460,31 @@ TEST(Pipeline, CrowdedTableIsTheSupportWithThePoseUnknown) {
   EXPECT_GE(double(estimated.found_objects) / estimated.true_objects, 0.88);
 }
 
+// A camera looking 60 degrees down (the generator's steepest; crowded scene 36 with the sensor
+// noise `tablegrasp synth` gives it): the table's normals lie 60 degrees from the image's up, and
+// with max_up_angle_deg at 60 an oblique plane through boxes' tops was taken for the dominant one,
+// and no object was found. 70 degrees leave room for the camera's roll; the objects come out as
+// with the pose known.
+TEST(Pipeline, CameraLookingSteeplyDownFindsTheTableWithThePoseUnknown) {
+  test::RenderedScene f;
+  f.scene = sim::generate_scene(sim::Family::kCrowded, 2026, 36, sim::SceneParams{});
+  f.rendering = sim::render(f.scene, sim::SensorParams{}, 2026 * 7919 + 36);  // as cmd_synth.cpp
+  const auto [truth, valid] = truth_and_valid(f);
+  const DepthImage& depth = f.rendering.depth;
+  Pipeline pipeline;
+  const eval::SegmentationScore known =
+      eval::score_segmentation(truth, pipeline.segment(depth, f.scene.camera).labels, valid);
+  Camera unknown = f.scene.camera;
+  unknown.T_base_camera.reset();
+  const SegmentationResult& r = pipeline.segment(depth, unknown);
+  ASSERT_TRUE(r.pose_estimated && r.plane.found);
+  const Vec3d normal = r.T_base_camera.linear().transpose() * r.plane.plane.normal;
+  EXPECT_GT(normal.dot(f.scene.camera.T_base_camera->linear().transpose() * Vec3d::UnitZ()), std::cos(deg_to_rad(1.0)));
+  const eval::SegmentationScore estimated = eval::score_segmentation(truth, r.labels, valid);
+  ASSERT_GT(known.true_objects, 10);
+  EXPECT_EQ(estimated.found_objects, known.found_objects);
+}
+
 // Two support surfaces: a table and a side table beside it at another height (family
 // "side_table"), a desk and a shelf board on the wall above its back ("wall_shelf"). With
 // support_plane.max_surfaces 2 both are surfaces, each object stands on the one under it, and

@@ -24,7 +24,7 @@ struct PipelineParams {
   perception::NormalParams normals;
   perception::SupportPlaneParams support_plane;
   perception::ObjectParams objects;
-  double max_up_angle_deg = 60.0;  // unknown pose: the support plane's normal is within this of the image's up
+  double max_up_angle_deg = 70.0;  // unknown pose: the support plane's normal is within this of the image's up
   int threads = 1;                 // threads a frame runs on (the caller's included); 0: every core
 
   void visit(ParamVisitor& v);
