@@ -184,10 +184,11 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
         const auto test = [&](std::size_t i, float h) __attribute__((always_inline)) {
           const bool high = h > max_h;
           if (!high) {
-            // The mean over the neighbours on the pixel's own surface: those within the cluster
-            // tolerance in depth. A table pixel just behind an object, seen over its top, would
-            // otherwise borrow the object's height (far tables, whose disparity steps lift rows of
-            // table pixels by millimetres, made specks of it).
+            // The mean leaves out the neighbours in front of the pixel, nearer by more than the
+            // cluster tolerance: a table pixel just behind an object, seen over its top, would
+            // borrow the object's height (far tables, whose disparity steps lift rows of table
+            // pixels by millimetres, made specks of it). Those behind stay: leaving out every
+            // neighbour off the pixel's depth takes the averaging away from a noisy pixel.
             const float z = depths[i], reach = z * (same_surface_per_m2 * z + same_surface_per_m) + same_surface_m;
             float sum = 0;
             int count = 0;
