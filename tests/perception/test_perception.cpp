@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
@@ -361,6 +362,8 @@ TEST(SupportPlane, MinimumInliersScaleWithTheImage) {
   p.min_inliers = 5;  // below the floor: taken as it is
   EXPECT_EQ(p.min_inliers_for(160 * 120), 5);
   EXPECT_EQ(p.min_inliers_for(640 * 480), 5);
+  p.min_inliers = std::numeric_limits<int>::max();  // absurd, but it does not wrap on a larger image
+  EXPECT_EQ(p.min_inliers_for(1280 * 960), std::numeric_limits<int>::max());
 }
 
 // ---- the pipeline ------------------------------------------------------------------------

@@ -197,8 +197,10 @@ void SupportPlaneParams::visit(ParamVisitor& v) {
 
 int SupportPlaneParams::min_inliers_for(int num_pixels) const {
   constexpr double kReferencePixels = 640.0 * 480.0;
-  const int scaled = int(std::lround(double(min_inliers) * double(num_pixels) / kReferencePixels));
-  return std::max(std::min(min_inliers, kMinScaledInliers), scaled);
+  // In double, and at most the largest int: an absurd min_inliers on a large image must not wrap.
+  const double scaled =
+      std::min(double(min_inliers) * double(num_pixels) / kReferencePixels, double(std::numeric_limits<int>::max()));
+  return std::max(std::min(min_inliers, kMinScaledInliers), int(std::lround(scaled)));
 }
 
 void SupportPlaneParams::validate() const {
