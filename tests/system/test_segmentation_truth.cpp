@@ -384,7 +384,7 @@ TEST(Pipeline, TablePixelsBehindAnObjectBorrowNoHeight) {
   }
 }
 
-// The same far table at 160 x 120 shows 44 horizontal pixels: too few for the 60 that
+// A far table at 160 x 120 (scene 6) shows 44 horizontal pixels: too few for the 60 that
 // support_plane.min_inliers asks at 640 x 480, but 16 times as many as those, for its size.
 TEST(Pipeline, FarTableAtALowResolutionHasItsPlane) {
   const auto f = render_scene(sim::Family::kFarTable, 2026, 6, false, 160);

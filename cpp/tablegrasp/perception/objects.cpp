@@ -156,11 +156,11 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const float min_h = float(params_.min_height_m), max_h = float(params_.max_height_m);
   const float raw_min = 0.5f * min_h, noise_sigmas = float(params_.min_height_noise_sigmas);
   const float max_r2 = float(max_distance_m * max_distance_m);
-  // A diagonal neighbour's cluster tolerance (OrganizedClustering::Tolerance::limit_m), in float.
-  const double f = focal_px > 0 ? focal_px : 525.0;
-  const float same_surface_m = float(params_.cluster_tolerance_m),
-              same_surface_per_m2 = float(params_.cluster_tolerance_per_m2),
-              same_surface_per_m = float(params_.cluster_tolerance_per_px * std::sqrt(2.0) / f);
+  const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
+                                                 params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
+  // A diagonal neighbour's tolerance (Tolerance::limit_m(z, sqrt 2)), in float for the candidate test.
+  const float same_surface_m = float(tolerance.base_m), same_surface_per_m2 = float(tolerance.per_m2),
+              same_surface_per_m = float(tolerance.per_pixel * std::sqrt(2.0) / tolerance.focal_px);
   mask_.resize(std::size_t(n));
   weak_pixels_.resize(std::size_t(band_count(pool, H)));
   int candidates_per_band[ThreadPool::kMaxThreads] = {};
@@ -250,8 +250,6 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       });
   for (int c : candidates_per_band) num_candidates += c;
 
-  const OrganizedClustering::Tolerance tolerance{params_.cluster_tolerance_m, params_.cluster_tolerance_per_m2,
-                                                 params_.cluster_tolerance_per_px, focal_px > 0 ? focal_px : 525.0};
   num_clusters_ =
       clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
   separate_tall_structures(cloud, params_.min_points, float(params_.max_height_m));
