@@ -66,11 +66,17 @@ Vec2d projected_span(const std::vector<Vec2d>& points, const Vec2d& direction) {
   return span;
 }
 
+struct VoxelScratch {
+  std::vector<std::uint32_t> slots, occupied;
+  std::vector<Eigen::Vector4f> sums;
+};
+
 // Voxel-grid thinning: the centroid of each occupied voxel, in the order the points first reach
-// them (deterministic). A dense grid over the points' bounds that stays zeroed between calls
-// (only touched cells are visited and cleared); `cells` and `cell_of` are reused scratch.
-void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double voxel_z_m,
-                     std::vector<Eigen::Vector4f>& cells, std::vector<std::uint32_t>& cell_of,
+// them (deterministic). A dense grid of slots over the points' bounds (4 bytes a voxel, so a
+// large segment's grid stays in cache) numbers the occupied voxels; their sums lie side by side.
+// The grid stays zeroed between calls (only the occupied slots are cleared); `slots`, `occupied`
+// and `sums` are reused scratch.
+void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double voxel_z_m, VoxelScratch& scratch,
                      std::vector<Vec3f>& out) {
   out.clear();
   if (points.empty()) return;
@@ -83,26 +89,39 @@ void voxel_centroids(const std::vector<Vec3f>& points, double voxel_m, double vo
     detail::assign_with_headroom(out, points.begin(), points.end());
     return;
   }
-  if (cells.size() < num_cells)  // twice: flying pixels make a box jump from frame to frame
-    cells.resize(2 * num_cells, Eigen::Vector4f::Zero());
-  detail::reserve_with_headroom(cell_of, points.size());
-  cell_of.resize(points.size());
+  std::vector<std::uint32_t>& slots = scratch.slots;             // 1 + the voxel's number; 0 = empty
+  if (slots.size() < num_cells) slots.resize(2 * num_cells, 0);  // twice: flying pixels make a box jump
+  // One spare entry: each point writes the next voxel's entries, and counts them only when its
+  // voxel is new (no branch: a new voxel is a coin toss on a fine grid).
+  detail::reserve_with_headroom(scratch.occupied, points.size() + 1);
+  detail::reserve_with_headroom(scratch.sums, points.size() + 1);
+  scratch.occupied.resize(points.size() + 1);
+  scratch.sums.resize(points.size() + 1);
+  std::uint32_t* occupied = scratch.occupied.data();
+  Eigen::Vector4f* sums = scratch.sums.data();
+  std::uint32_t num_occupied = 0;
   // Offsets from the box's corner are >= 0, so truncation is the floor.
   const float x0 = box.min().x(), y0 = box.min().y(), z0 = box.min().z(), ix = inv.x(), iz = inv.z();
   const int nx = dims.x(), ny = dims.y(), nz = dims.z();
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Vec3f& p = points[i];
+  for (const Vec3f& p : points) {
     const int cx = std::min(int((p.x() - x0) * ix), nx - 1), cy = std::min(int((p.y() - y0) * ix), ny - 1);
     const int cz = std::min(int((p.z() - z0) * iz), nz - 1);
     const std::uint32_t c = std::uint32_t((cz * ny + cy) * nx + cx);
-    cell_of[i] = c;
-    cells[c] += Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
+    occupied[num_occupied] = c;
+    sums[num_occupied].setZero();
+    const std::uint32_t slot = slots[c];
+    num_occupied += slot == 0;
+    const std::uint32_t index = slot == 0 ? num_occupied : slot;
+    slots[c] = index;
+    // Component by component: a Vector4f built from the point goes through the stack in parts,
+    // and the packed add's load of it stalls on those stores.
+    Eigen::Vector4f& sum = sums[index - 1];
+    sum.x() += p.x(), sum.y() += p.y(), sum.z() += p.z(), sum.w() += 1.0f;
   }
-  for (std::uint32_t c : cell_of) {
-    Eigen::Vector4f& cell = cells[c];
-    if (cell.w() > 0) out.push_back(cell.head<3>() / cell.w());
-    cell.setZero();
-  }
+  scratch.occupied.resize(num_occupied);
+  scratch.sums.resize(num_occupied);
+  for (const Eigen::Vector4f& sum : scratch.sums) out.push_back(sum.head<3>() / sum.w());
+  for (std::uint32_t c : scratch.occupied) slots[c] = 0;
 }
 
 // Points whose convex hull in x-y is (within `column_m`) that of all: per column of x the lowest
@@ -334,8 +353,7 @@ struct GraspPlanner::Work {
   std::vector<double> upper_x, upper_y;  // ... their x and y (the width scan's inputs, one array per axis)
   std::vector<Vec3f> coarse;             // the target's points on the top voxel grid (for the ridge)
   RadiusGrid coarse_grid;                // ... their neighbours within the opening
-  std::vector<Eigen::Vector4f> cells;    // voxel grid scratch, all zero between uses
-  std::vector<std::uint32_t> cell_of;
+  VoxelScratch voxels;                   // the thinning's grid and sums
   std::vector<Vec2d> extremes;
   std::vector<std::uint32_t> found;
   CollisionRegions regions;  // the collision test's regions of the candidate being tested
@@ -606,12 +624,11 @@ void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
   for (const Vec3f& p : w.points)
     if (p.z() >= t.top_z - params_.top_band_m) w.top_band.push_back(p);
   // One sample per top voxel; the band is one voxel high, so grasps stacked in z merge.
-  voxel_centroids(w.top_band, params_.top_voxel_m, params_.top_band_m + kBandVoxelSlack_m, w.cells, w.cell_of,
-                  w.top_samples);
+  voxel_centroids(w.top_band, params_.top_voxel_m, params_.top_band_m + kBandVoxelSlack_m, w.voxels, w.top_samples);
   // The ridge direction comes from the neighbourhood on the (coarse) top voxel grid; the width
   // between the fingers from the finer grid, of the points high enough to be between them.
-  voxel_centroids(w.points, params_.object_voxel_m, params_.object_voxel_m, w.cells, w.cell_of, w.thinned);
-  voxel_centroids(w.thinned, params_.top_voxel_m, params_.top_voxel_m, w.cells, w.cell_of, w.coarse);
+  voxel_centroids(w.points, params_.object_voxel_m, params_.object_voxel_m, w.voxels, w.thinned);
+  voxel_centroids(w.thinned, params_.top_voxel_m, params_.top_voxel_m, w.voxels, w.coarse);
   w.coarse_grid.build(w.coarse, float(gripper.max_opening_m));
   const double pitch = deg_to_rad(params_.top_pitch_deg);
   const double max_clamp = deg_to_rad(params_.top_max_yaw_clamp_deg) + kYawTolerance_rad;
