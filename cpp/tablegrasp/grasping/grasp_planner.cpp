@@ -23,6 +23,8 @@ constexpr std::size_t kMinPointsForColumns = 64;
 constexpr int kMaxHullColumns = 4096;
 // A segment whose voxel grid would have more cells than this keeps its points unthinned.
 constexpr std::size_t kMaxVoxelCells = std::size_t(1) << 24;
+// The top grasp's width scan reads the points this many at a time.
+constexpr std::size_t kWidthScanLanes = 4;
 // The forearm cone's far end is an arc of this many steps.
 constexpr int kConeArcSteps = 4;
 // Ranking: the centre distance is normalised by at least this half extent.
@@ -342,18 +344,18 @@ const char* rejection_name(Rejection r) {
 // ---- planner ---------------------------------------------------------------------------------
 
 struct GraspPlanner::Work {
-  std::vector<Vec3f> points;             // the target's points
-  std::vector<Vec3f> thinned;            // ... on the object voxel grid (kd-tree input)
-  std::vector<Vec3f> top_band;           // points near the top
-  std::vector<Vec3f> top_samples;        // ... one per top voxel
-  std::vector<Vec2d> band_xy;            // points at the side grasp's finger height (x-y)
-  std::vector<Vec2d> hull_input;         // ... the hull's candidates
-  std::vector<Vec2d> hull_xy;            // ... their convex hull
-  std::vector<Vec3f> upper;              // ... those high enough to be between top-grasp fingers, highest first
-  std::vector<double> upper_x, upper_y;  // ... their x and y (the width scan's inputs, one array per axis)
-  std::vector<Vec3f> coarse;             // the target's points on the top voxel grid (for the ridge)
-  RadiusGrid coarse_grid;                // ... their neighbours within the opening
-  VoxelScratch voxels;                   // the thinning's grid and sums
+  std::vector<Vec3f> points;            // the target's points
+  std::vector<Vec3f> thinned;           // ... on the object voxel grid (kd-tree input)
+  std::vector<Vec3f> top_band;          // points near the top
+  std::vector<Vec3f> top_samples;       // ... one per top voxel
+  std::vector<Vec2d> band_xy;           // points at the side grasp's finger height (x-y)
+  std::vector<Vec2d> hull_input;        // ... the hull's candidates
+  std::vector<Vec2d> hull_xy;           // ... their convex hull
+  std::vector<Vec3f> upper;             // ... those high enough to be between top-grasp fingers, highest first
+  std::vector<float> upper_x, upper_y;  // ... their x and y (the width scan's inputs, one array per axis)
+  std::vector<Vec3f> coarse;            // the target's points on the top voxel grid (for the ridge)
+  RadiusGrid coarse_grid;               // ... their neighbours within the opening
+  VoxelScratch voxels;                  // the thinning's grid and sums
   std::vector<Vec2d> extremes;
   std::vector<std::uint32_t> found;
   CollisionRegions regions;  // the collision test's regions of the candidate being tested
@@ -363,7 +365,7 @@ struct GraspPlanner::Work {
   void reserve(std::size_t num_points) {
     for (auto* b : {&points, &thinned, &top_band, &top_samples, &upper, &coarse})
       detail::reserve_with_headroom(*b, num_points);
-    for (auto* b : {&upper_x, &upper_y}) detail::reserve_with_headroom(*b, num_points + 1);
+    for (auto* b : {&upper_x, &upper_y}) detail::reserve_with_headroom(*b, num_points + kWidthScanLanes);
     detail::reserve_with_headroom(band_xy, num_points + 2);  // all points when too few are high enough
     detail::reserve_with_headroom(found, num_points);
   }
@@ -640,9 +642,9 @@ void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
   for (const Vec3f& p : w.thinned)
     if (p.z() >= lowest_tips - finger_drop) w.upper.push_back(p);
   std::sort(w.upper.begin(), w.upper.end(), [](const Vec3f& a, const Vec3f& b) { return a.z() > b.z(); });
-  // One more entry than points: the width scan reads them in pairs.
-  w.upper_x.assign(w.upper.size() + 1, 0.0);
-  w.upper_y.assign(w.upper.size() + 1, 0.0);
+  // A lane's worth more entries than points: the width scan reads them four at a time.
+  w.upper_x.assign(w.upper.size() + kWidthScanLanes, 0.0f);
+  w.upper_y.assign(w.upper.size() + kWidthScanLanes, 0.0f);
   for (std::size_t k = 0; k < w.upper.size(); ++k) w.upper_x[k] = w.upper[k].x(), w.upper_y[k] = w.upper[k].y();
   detail::reserve_with_headroom(out.candidates,
                                 out.candidates.size() + 2 * robot_.arms().size() * w.top_samples.size());
@@ -709,48 +711,50 @@ Rejection GraspPlanner::measure_top_width(const Target& t, const Vec2d& s, doubl
   // only and squeeze it out).
   const bool flat_tips = pitch > kPi / 2 - 1e-6;
   const double pad_quarter = gripper.gripper_height_m / 4;
-  bool ahead = false, behind = false;
-  // Low objects touch the pitched fingers at their lower edges, which sit behind the tips: there
-  // must be material there, or the grasp is at the object's end and closes beside it.
-  double lo = 0.0, hi = 0.0;
-  bool contact = false;
-  // The points above the fingers' lower edge, two at a time without a branch (whether a point is
-  // in the slab is a coin toss), the width's early exit every few pairs. The extremes and flags do
-  // not depend on the order the points come in.
+  // The points above the fingers' lower edge, four at a time without a branch (whether a point
+  // is in the slab is a coin toss), the width's early exit every few steps. The extremes and flags
+  // do not depend on the order the points come in. In float: the offsets from the sample are
+  // differences of floats (the thinned points), exact where they are this near.
   const std::size_t n = std::size_t(
       std::partition_point(w.upper.begin(), w.upper.end(), [lowest](const Vec3f& p) { return p.z() >= lowest; }) -
       w.upper.begin());
-  const double *xs = w.upper_x.data(), *ys = w.upper_y.data();
-  using detail::DoubleLanes, detail::Int64Lanes;
-  DoubleLanes low = {}, high = {};
-  Int64Lanes any_contact = {}, any_ahead = {}, any_behind = {};
+  const float *xs = w.upper_x.data(), *ys = w.upper_y.data();
+  using detail::FloatLanes, detail::IntLanes;
+  const float sx = float(s.x()), sy = float(s.y()), cx = float(x.x()), cy = float(x.y()), px = float(y.x()),
+              py = float(y.y());
+  const float behind_limit = float(-slab_behind), ahead_limit = float(slab_ahead), reach2_f = float(reach2),
+              edge = float(edge_behind), pad = float(pad_quarter), fit = float(half_fit);
+  FloatLanes low = {}, high = {};
+  IntLanes any_contact = {}, any_ahead = {}, any_behind = {};
+  float lo = 0.0f, hi = 0.0f;
   const auto fits = [&] {
-    lo = std::min(low[0], low[1]), hi = std::max(high[0], high[1]);
-    return -lo <= half_fit && hi <= half_fit;
+    lo = std::min(std::min(low[0], low[1]), std::min(low[2], low[3]));
+    hi = std::max(std::max(high[0], high[1]), std::max(high[2], high[3]));
+    return -lo <= fit && hi <= fit;
   };
-  constexpr std::size_t kPairsPerCheck = 8;
-  const Int64Lanes lane = {0, 1};  // an odd count's last pair holds one point: the other lane is left out
+  constexpr std::size_t kStepsPerCheck = 4;
+  const IntLanes lane = {0, 1, 2, 3};  // the last step's lanes past the count are left out
   for (std::size_t j = 0; j < n && fits();) {
-    for (const std::size_t end = std::min(n, j + 2 * kPairsPerCheck); j < end; j += 2) {
-      // Vec2d's dot() and squaredNorm(), written out in their order.
-      const DoubleLanes dx = detail::load_lanes<DoubleLanes>(xs + j) - s.x(),
-                        dy = detail::load_lanes<DoubleLanes>(ys + j) - s.y();
-      const DoubleLanes along = dx * x.x() + dy * x.y(), across = dx * y.x() + dy * y.y();
-      const Int64Lanes in = (lane + std::int64_t(j) < std::int64_t(n)) & (along >= -slab_behind) &
-                            (along <= slab_ahead) & (dx * dx + dy * dy <= reach2);
-      low = in ? (across < low ? across : low) : low;
-      high = in ? (across > high ? across : high) : high;
-      any_contact |= in & (along <= edge_behind);
-      any_ahead |= in & (along >= pad_quarter);
-      any_behind |= in & (along <= -pad_quarter);
+    for (const std::size_t end = std::min(n, j + kWidthScanLanes * kStepsPerCheck); j < end; j += kWidthScanLanes) {
+      const FloatLanes dx = detail::load_lanes<FloatLanes>(xs + j) - sx,
+                       dy = detail::load_lanes<FloatLanes>(ys + j) - sy;
+      const FloatLanes along = dx * cx + dy * cy, across = dx * px + dy * py;
+      const IntLanes in = (lane + std::int32_t(j) < std::int32_t(n)) & (along >= behind_limit) &
+                          (along <= ahead_limit) & (dx * dx + dy * dy <= reach2_f);
+      low = detail::select(in & (across < low), across, low);
+      high = detail::select(in & (across > high), across, high);
+      any_contact |= in & (along <= edge);
+      any_ahead |= in & (along >= pad);
+      any_behind |= in & (along <= -pad);
     }
   }
-  fits();  // lo and hi from the lanes
-  contact = !flat_tips && (any_contact[0] | any_contact[1]);
-  ahead = any_ahead[0] | any_ahead[1];
-  behind = any_behind[0] | any_behind[1];
-  width_m = hi - lo + params_.object_voxel_m;
-  if (-lo > half_fit || hi > half_fit) return Rejection::kWidth;
+  const bool fit_between = fits();  // lo and hi from the lanes
+  width_m = double(hi) - double(lo) + params_.object_voxel_m;
+  if (!fit_between) return Rejection::kWidth;
+  // Low objects touch the pitched fingers at their lower edges, which sit behind the tips: there
+  // must be material there, or the grasp is at the object's end and closes beside it.
+  const bool contact = !flat_tips && detail::lane_bits(any_contact) != 0;
+  const bool ahead = detail::lane_bits(any_ahead) != 0, behind = detail::lane_bits(any_behind) != 0;
   if (flat_tips ? !(ahead && behind) : !contact) return Rejection::kContact;
   return Rejection::kNone;
 }
