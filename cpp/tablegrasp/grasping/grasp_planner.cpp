@@ -162,13 +162,13 @@ void hull_candidates(const std::vector<Vec2d>& points, double column_m, std::vec
     if (e.x() == e.x()) out.push_back(e);
 }
 
-// Fixed-radius neighbours on a dense grid of cells at least a radius wide, so a query scans the
-// 27 cells around its own. Rebuilt per object into reused buffers (a kd-tree allocates its nodes
-// on every build; the planner allocates nothing once warm).
-class RadiusGrid {
+// The points' horizontal spread within a fixed radius of a query, on a dense grid of cells at
+// least a radius wide, so a query scans the 27 cells around its own. The points are kept in cell
+// order, one array per axis, so a query reads them in runs. Rebuilt per object into reused buffers
+// (a kd-tree allocates its nodes on every build; the planner allocates nothing once warm).
+class SpreadGrid {
  public:
   void build(const std::vector<Vec3f>& points, float radius) {
-    points_ = &points;
     radius2_ = radius * radius;
     cell_start_.clear();
     if (points.empty()) return;
@@ -183,11 +183,11 @@ class RadiusGrid {
       if (num_cells <= kMaxRadiusGridCells) break;
       inv_cell_ *= 0.5f;  // wider cells: still at least a radius, more points each
     }
-    // Counting sort of the points by cell: cell c holds order_[cell_start_[c] .. cell_start_[c + 1]).
+    // Counting sort of the points by cell: cell c holds entries cell_start_[c] .. cell_start_[c + 1].
     detail::reserve_with_headroom(cell_start_, num_cells + 1);
     detail::reserve_with_headroom(fill_, num_cells);
     detail::reserve_with_headroom(cell_of_, points.size());
-    detail::reserve_with_headroom(order_, points.size());
+    for (auto* axis : {&x_, &y_, &z_}) detail::reserve_with_headroom(*axis, points.size());
     cell_start_.assign(num_cells + 1, 0);
     cell_of_.resize(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -196,53 +196,51 @@ class RadiusGrid {
       ++cell_start_[cell_of_[i] + 1];
     }
     for (std::size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-    order_.resize(points.size());
+    for (auto* axis : {&x_, &y_, &z_}) axis->resize(points.size());
     fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < points.size(); ++i) order_[fill_[cell_of_[i]]++] = std::uint32_t(i);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const std::uint32_t k = fill_[cell_of_[i]]++;
+      x_[k] = points[i].x(), y_[k] = points[i].y(), z_[k] = points[i].z();
+    }
   }
 
-  // The indices of the points closer than the radius to `q`, in grid order.
-  void within(const Vec3f& q, std::vector<std::uint32_t>& out) const {
-    out.clear();
-    if (cell_start_.empty()) return;
-    const Eigen::Array3f offset = ((q - origin_).array() * inv_cell_).floor();
-    if ((offset < -1.0f).any() || (offset > dims_.cast<float>()).any()) return;  // beyond every cell's reach
-    const Eigen::Array3i centre = offset.cast<int>();
-    const Eigen::Array3i lo = (centre - 1).max(0), hi = (centre + 1).min(dims_ - 1);
-    for (int z = lo.z(); z <= hi.z(); ++z)
-      for (int y = lo.y(); y <= hi.y(); ++y) {
-        const std::size_t row = (std::size_t(z) * dims_.y() + y) * dims_.x();
-        for (std::uint32_t k = cell_start_[row + lo.x()]; k < cell_start_[row + hi.x() + 1]; ++k) {
-          const std::uint32_t i = order_[k];
-          if (((*points_)[i] - q).squaredNorm() < radius2_) out.push_back(i);
-        }
+  // The principal horizontal direction of the points closer than the radius to `q`: the ridge a
+  // top grasp closes across. One pass of sums about q (in double; the offsets are small).
+  Vec2d principal_direction(const Vec3f& q) const {
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+    if (!cell_start_.empty()) {
+      const Eigen::Array3f offset = ((q - origin_).array() * inv_cell_).floor();
+      if (!(offset < -1.0f).any() && !(offset > dims_.cast<float>()).any()) {  // else beyond every cell's reach
+        const Eigen::Array3i centre = offset.cast<int>();
+        const Eigen::Array3i lo = (centre - 1).max(0), hi = (centre + 1).min(dims_ - 1);
+        for (int z = lo.z(); z <= hi.z(); ++z)
+          for (int y = lo.y(); y <= hi.y(); ++y) {
+            const std::size_t row = (std::size_t(z) * dims_.y() + y) * dims_.x();
+            for (std::uint32_t k = cell_start_[row + lo.x()]; k < cell_start_[row + hi.x() + 1]; ++k) {
+              const float dx = x_[k] - q.x(), dy = y_[k] - q.y(), dz = z_[k] - q.z();
+              const double in = dx * dx + dy * dy + dz * dz < radius2_ ? 1.0 : 0.0;
+              const double ux = in * dx, uy = in * dy;
+              n += in, sx += ux, sy += uy, sxx += ux * dx, sxy += ux * dy, syy += uy * dy;
+            }
+          }
       }
+    }
+    const double inv_n = 1.0 / std::max(1.0, n);
+    Eigen::Matrix2d cov;
+    cov << sxx - sx * sx * inv_n, sxy - sx * sy * inv_n, sxy - sx * sy * inv_n, syy - sy * sy * inv_n;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    return eig.eigenvectors().col(1);
   }
 
  private:
   Eigen::Array3i cell(const Vec3f& p) const { return ((p - origin_).array() * inv_cell_).cast<int>(); }
 
-  const std::vector<Vec3f>* points_ = nullptr;
   float radius2_ = 0.0f, inv_cell_ = 1.0f;
   Vec3f origin_ = Vec3f::Zero();
   Eigen::Array3i dims_ = Eigen::Array3i::Zero();
-  std::vector<std::uint32_t> cell_start_, cell_of_, order_, fill_;
+  std::vector<std::uint32_t> cell_start_, cell_of_, fill_;
+  std::vector<float> x_, y_, z_;  // the points in cell order
 };
-
-// Principal horizontal direction of the points `found` (indices into `points`): the ridge a top
-// grasp closes across.
-Vec2d principal_direction(const std::vector<Vec3f>& points, const std::vector<std::uint32_t>& found) {
-  Vec2d mean = Vec2d::Zero();
-  for (std::uint32_t i : found) mean += points[i].head<2>().cast<double>();
-  mean /= double(std::max<std::size_t>(1, found.size()));
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (std::uint32_t i : found) {
-    const Vec2d d = points[i].head<2>().cast<double>() - mean;
-    cov += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-  return eig.eigenvectors().col(1);
-}
 
 }  // namespace
 
@@ -354,10 +352,9 @@ struct GraspPlanner::Work {
   std::vector<Vec3f> upper;             // ... those high enough to be between top-grasp fingers, highest first
   std::vector<float> upper_x, upper_y;  // ... their x and y (the width scan's inputs, one array per axis)
   std::vector<Vec3f> coarse;            // the target's points on the top voxel grid (for the ridge)
-  RadiusGrid coarse_grid;               // ... their neighbours within the opening
+  SpreadGrid coarse_grid;               // ... their spread within the opening
   VoxelScratch voxels;                  // the thinning's grid and sums
   std::vector<Vec2d> extremes;
-  std::vector<std::uint32_t> found;
   CollisionRegions regions;  // the collision test's regions of the candidate being tested
 
   // Room for an object of `num_points` points in every buffer that holds at most one entry per
@@ -367,7 +364,6 @@ struct GraspPlanner::Work {
       detail::reserve_with_headroom(*b, num_points);
     for (auto* b : {&upper_x, &upper_y}) detail::reserve_with_headroom(*b, num_points + kWidthScanLanes);
     detail::reserve_with_headroom(band_xy, num_points + 2);  // all points when too few are high enough
-    detail::reserve_with_headroom(found, num_points);
   }
 };
 
@@ -649,8 +645,7 @@ void GraspPlanner::sample_top_grasps(Target& t, ObjectGrasps& out) {
   detail::reserve_with_headroom(out.candidates,
                                 out.candidates.size() + 2 * robot_.arms().size() * w.top_samples.size());
   for (const Vec3f& sample : w.top_samples) {
-    w.coarse_grid.within(sample, w.found);
-    const Vec2d ridge = principal_direction(w.coarse, w.found);
+    const Vec2d ridge = w.coarse_grid.principal_direction(sample);
     // The tips close top_grasp_depth_m below the sample (at most half its height), but the fingers'
     // lower edges, pitched, stay above the surface.
     const double depth = std::min(params_.top_grasp_depth_m, 0.5 * (double(sample.z()) - t.surface_z));
