@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/detail/lanes.hpp"
@@ -719,6 +720,7 @@ Rejection GraspPlanner::measure_top_width(const Target& t, const Vec2d& s, doubl
               py = float(y.y());
   const float behind_limit = float(-slab_behind), ahead_limit = float(slab_ahead), reach2_f = float(reach2),
               edge = float(edge_behind), pad = float(pad_quarter), fit = float(half_fit);
+  // The extremes start at the sample (0 across), so a point outside the slab may stand in as 0.
   FloatLanes low = {}, high = {};
   IntLanes any_contact = {}, any_ahead = {}, any_behind = {};
   float lo = 0.0f, hi = 0.0f;
@@ -729,20 +731,31 @@ Rejection GraspPlanner::measure_top_width(const Target& t, const Vec2d& s, doubl
   };
   constexpr std::size_t kStepsPerCheck = 4;
   const IntLanes lane = {0, 1, 2, 3};  // the last step's lanes past the count are left out
-  for (std::size_t j = 0; j < n && fits();) {
-    for (const std::size_t end = std::min(n, j + kWidthScanLanes * kStepsPerCheck); j < end; j += kWidthScanLanes) {
-      const FloatLanes dx = detail::load_lanes<FloatLanes>(xs + j) - sx,
-                       dy = detail::load_lanes<FloatLanes>(ys + j) - sy;
-      const FloatLanes along = dx * cx + dy * cy, across = dx * px + dy * py;
-      const IntLanes in = (lane + std::int32_t(j) < std::int32_t(n)) & (along >= behind_limit) &
-                          (along <= ahead_limit) & (dx * dx + dy * dy <= reach2_f);
-      low = detail::select(in & (across < low), across, low);
-      high = detail::select(in & (across > high), across, high);
-      any_contact |= in & (along <= edge);
-      any_ahead |= in & (along >= pad);
-      any_behind |= in & (along <= -pad);
+  // Flat tips need material ahead of and behind the pads, pitched fingers under their edges: each
+  // scan keeps only its own flags.
+  const auto scan = [&](auto flat) {
+    for (std::size_t j = 0; j < n && fits();) {
+      for (const std::size_t end = std::min(n, j + kWidthScanLanes * kStepsPerCheck); j < end; j += kWidthScanLanes) {
+        const FloatLanes dx = detail::load_lanes<FloatLanes>(xs + j) - sx,
+                         dy = detail::load_lanes<FloatLanes>(ys + j) - sy;
+        const FloatLanes along = dx * cx + dy * cy, across = dx * px + dy * py;
+        IntLanes in = (along >= behind_limit) & (along <= ahead_limit) & (dx * dx + dy * dy <= reach2_f);
+        if (j + kWidthScanLanes > n) in &= lane + std::int32_t(j) < std::int32_t(n);
+        low = detail::minimum(low, detail::masked(in, across));
+        high = detail::maximum(high, detail::masked(in, across));
+        if constexpr (decltype(flat)::value) {
+          any_ahead |= in & (along >= pad);
+          any_behind |= in & (along <= -pad);
+        } else {
+          any_contact |= in & (along <= edge);
+        }
+      }
     }
-  }
+  };
+  if (flat_tips)
+    scan(std::true_type{});
+  else
+    scan(std::false_type{});
   const bool fit_between = fits();  // lo and hi from the lanes
   width_m = double(hi) - double(lo) + params_.object_voxel_m;
   if (!fit_between) return Rejection::kWidth;

@@ -83,6 +83,25 @@ inline FloatLanes clamp(FloatLanes v, FloatLanes low, FloatLanes high) {
 #endif
 }
 
+// The smaller and the larger of each lane pair (SSE's minps and maxps; neither lane NaN).
+inline FloatLanes minimum(FloatLanes a, FloatLanes b) {
+#if defined(__SSE2__)
+  return FloatLanes(_mm_min_ps(__m128(a), __m128(b)));
+#else
+  return select(a < b, a, b);
+#endif
+}
+inline FloatLanes maximum(FloatLanes a, FloatLanes b) {
+#if defined(__SSE2__)
+  return FloatLanes(_mm_max_ps(__m128(a), __m128(b)));
+#else
+  return select(a > b, a, b);
+#endif
+}
+
+// v where the mask lane is all ones, +0 where it is zero.
+inline FloatLanes masked(IntLanes mask, FloatLanes v) { return FloatLanes(IntLanes(v) & mask); }
+
 // |v|, lane by lane (the sign bit cleared; NaN stays NaN).
 inline FloatLanes absolute(FloatLanes v) { return FloatLanes(IntLanes(v) & 0x7fffffff); }
 
