@@ -258,5 +258,19 @@ TEST(Lanes, TransposeSquareRootBitsAndInterleaving) {
   for (int i = 0; i < 12; ++i) EXPECT_EQ(again[i], packed[i]);
 }
 
+// The grasp planner's width scan: extremes of the offsets in the slab, the others standing in as 0.
+TEST(Lanes, MinimumMaximumAndMasked) {
+  using detail::FloatLanes, detail::IntLanes;
+  const FloatLanes a = {-1.5f, 2.0f, 0.25f, -3.0f}, b = {1.0f, -2.0f, 0.5f, -4.0f};
+  const FloatLanes low = detail::minimum(a, b), high = detail::maximum(a, b);
+  const IntLanes mask = {-1, 0, -1, 0};
+  const FloatLanes kept = detail::masked(mask, a);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(low[k], std::min(a[k], b[k]));
+    EXPECT_EQ(high[k], std::max(a[k], b[k]));
+    EXPECT_EQ(kept[k], mask[k] ? a[k] : 0.0f);
+  }
+}
+
 }  // namespace
 }  // namespace tablegrasp
