@@ -99,16 +99,34 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     int& block = block_label_[std::size_t(v / kBlock) * blocks_wide + u / kBlock];
     block = block == kNoCluster || block == label ? label : kSeveralClusters;
   }
+  // A block whose candidates are of one cluster, with none of another in the eight blocks around
+  // it: no window of its pixels (kMaxBorderWindowPx <= kBlock out) reaches another cluster.
+  // Inside objects (most candidates) this one look replaces the border test and the window.
+  const int blocks_high = (H + kBlock - 1) / kBlock;
+  block_quiet_.assign(block_label_.size(), 0);
+  for (int by = 0; by < blocks_high; ++by)
+    for (int bx = 0; bx < blocks_wide; ++bx) {
+      const int label = block_label_[std::size_t(by) * blocks_wide + bx];
+      if (label < 0) continue;  // none, or several
+      bool quiet = true;
+      for (int y = std::max(0, by - 1); y <= std::min(blocks_high - 1, by + 1) && quiet; ++y)
+        for (int x = std::max(0, bx - 1); x <= std::min(blocks_wide - 1, bx + 1); ++x) {
+          const int other = block_label_[std::size_t(y) * blocks_wide + x];
+          quiet &= other == kNoCluster || other == label;
+        }
+      block_quiet_[std::size_t(by) * blocks_wide + bx] = quiet;
+    }
   const auto first = [&](int j) { return mask[j] ? first_root_[j] : -1; };
   for (int i : members_) {
     const int v = i / W, u = i - v * W;
+    if (block_quiet_[std::size_t(v / kBlock) * blocks_wide + u / kBlock]) continue;
     const int li = first_root_[i];
     const bool border = u == 0 || v == 0 || u + 1 == W || v + 1 == H || first(i - 1) != li || first(i + 1) != li ||
                         first(i - W) != li || first(i + W) != li;
     if (!border) continue;
     const float z = cloud.depth_m[i];
     const float reach = base + quadratic * z * z;
-    const int K = std::min(8, int(std::ceil(reach / (z * inv_focal))));
+    const int K = std::min(kMaxBorderWindowPx, int(std::ceil(reach / (z * inv_focal))));
     if (K <= k) continue;  // the first pass saw all of it
     const Vec3f& p = cloud.points[i];
     const int u0 = std::max(0, u - K), u1 = std::min(W - 1, u + K), v0 = std::max(0, v - K),
