@@ -946,10 +946,11 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
     const int i = cluster[std::size_t(k)], v = i / W, u = i - v * W;
     if (height[i] < kMinPlateauHeight_m || 3 * smoothed_depth_noise_m(cloud.depth_m[std::size_t(i)]) > kPlateauStep_m)
       continue;
-    const int l = apart(u, v, -1, 0), r = l < 0 ? -1 : apart(u, v, 1, 0);
-    if (r < 0 || !slope_ok(l, r)) continue;
+    // Up and down first: most of an object's points are on its walls, which fail there.
     const int up = apart(u, v, 0, -1), down = up < 0 ? -1 : apart(u, v, 0, 1);
-    if (down >= 0 && slope_ok(up, down)) plateau_of_[std::size_t(k)] = k;  // its own root for now
+    if (down < 0 || !slope_ok(up, down)) continue;
+    const int l = apart(u, v, -1, 0), r = l < 0 ? -1 : apart(u, v, 1, 0);
+    if (r >= 0 && slope_ok(l, r)) plateau_of_[std::size_t(k)] = k;  // its own root for now
   }
   // Flat tops: flat neighbours of about one height, joined (union by smaller index).
   const auto root = [&](int k) {
