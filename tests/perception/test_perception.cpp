@@ -301,24 +301,28 @@ TEST(Clustering, DoesNotSplitWhatKdTreeEuclideanClusteringKeepsWhole) {
     std::vector<std::uint8_t> mask(cloud.size(), 0);
     for (int i = 0; i < cloud.size(); ++i) mask[i] = cloud.valid(i) && f.rendering.labels[i] >= sim::kFirstObjectLabel;
     const OrganizedClustering::Tolerance tol{0.008, 0.003, 0.0, 525.0};
-    std::vector<std::vector<int>> clusters;
-    OrganizedClustering clustering;
-    clusters.resize(clustering.cluster(cloud, mask, tol, 1, 2, clusters));
     const std::vector<int> reference = kdtree_clusters(cloud, mask, tol);
-    // Each organized cluster lies inside one reference cluster, and the reference clusters of 20
-    // points or more are each one organized cluster.
-    std::map<int, std::set<int>> organized_of_reference;
     std::map<int, int> reference_size;
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-      std::set<int> refs;
-      for (int i : clusters[c]) refs.insert(reference[i]), organized_of_reference[reference[i]].insert(int(c));
-      EXPECT_EQ(refs.size(), 1u) << "an organized cluster spans two Euclidean clusters";
-    }
     for (int i = 0; i < cloud.size(); ++i)
       if (reference[i] >= 0) ++reference_size[reference[i]];
-    for (const auto& [ref, size] : reference_size) {
-      if (size >= 20) {
-        EXPECT_EQ(organized_of_reference[ref].size(), 1u) << "seed " << seed << " split a cluster of " << size;
+    // The default window (1, written out for the image's inside) and a wider one.
+    for (const int window : {1, 2}) {
+      std::vector<std::vector<int>> clusters;
+      OrganizedClustering clustering;
+      clusters.resize(clustering.cluster(cloud, mask, tol, 1, window, clusters));
+      // Each organized cluster lies inside one reference cluster, and the reference clusters of 20
+      // points or more are each one organized cluster.
+      std::map<int, std::set<int>> organized_of_reference;
+      for (std::size_t c = 0; c < clusters.size(); ++c) {
+        std::set<int> refs;
+        for (int i : clusters[c]) refs.insert(reference[i]), organized_of_reference[reference[i]].insert(int(c));
+        EXPECT_EQ(refs.size(), 1u) << "an organized cluster spans two Euclidean clusters (window " << window << ")";
+      }
+      for (const auto& [ref, size] : reference_size) {
+        if (size >= 20) {
+          EXPECT_EQ(organized_of_reference[ref].size(), 1u)
+              << "seed " << seed << ", window " << window << " split a cluster of " << size;
+        }
       }
     }
   }

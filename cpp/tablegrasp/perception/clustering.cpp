@@ -50,6 +50,7 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   for (int dv = 0; dv <= k; ++dv)
     for (int du = -k; du <= k; ++du)
       pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)] = std::sqrt(float(du * du + dv * dv));
+  const float diagonal_distance = std::sqrt(2.0f);
   {
     for (int i : members_) {
       const int v = i / W, u = i - v * W;
@@ -66,7 +67,7 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       // roots are compared first, and only the others pay for the distance test.
       int ri = root(i);
       const auto meet = [&](int j, float pixel_distance) {
-        if (!mask[j]) return;
+        if (!mask[j] || parent_[j] == ri) return;  // the second: joined to i's root already
         const int rj = root(j);
         if (rj == ri || !close(j, pixel_distance)) return;
         if (rj < ri)
@@ -74,7 +75,15 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
         else
           parent_[rj] = ri;
       };
-      // The forward half of the (2k+1)^2 window: the rest of this row, then k rows below.
+      // The forward half of the (2k+1)^2 window: the rest of this row, then k rows below. The
+      // default window (k = 1) inside the image written out: four neighbours.
+      if (k == 1 && u > 0 && u + 1 < W && v + 1 < H) {
+        meet(i + 1, 1.0f);
+        meet(i + W - 1, diagonal_distance);
+        meet(i + W, 1.0f);
+        meet(i + W + 1, diagonal_distance);
+        continue;
+      }
       for (int du = 1; du <= k && u + du < W; ++du) meet(i + du, float(du));
       for (int dv = 1; dv <= k && v + dv < H; ++dv)
         for (int du = std::max(-k, -u); du <= k && u + du < W; ++du)
