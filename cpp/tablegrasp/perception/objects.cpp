@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace tablegrasp::perception {
 
@@ -180,27 +181,48 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
         weak_pixels.reserve(std::size_t(end_row - first_row) * std::size_t(W));
         std::fill(labels.begin() + std::ptrdiff_t(first_row) * W, labels.begin() + std::ptrdiff_t(end_row) * W, 0);
         std::fill(mask + std::ptrdiff_t(first_row) * W, mask + std::ptrdiff_t(end_row) * W, 0);
-        // The full test for pixel i of a row, which passed the raw height test.
-        const auto test = [&](std::size_t i, float h) __attribute__((always_inline)) {
-          const bool high = h > max_h;
-          if (!high) {
-            // The mean leaves out the neighbours in front of the pixel, nearer by more than the
-            // cluster tolerance: a table pixel just behind an object, seen over its top, would
-            // borrow the object's height (far tables, whose disparity steps lift rows of table
-            // pixels by millimetres, made specks of it). Those behind stay: leaving out every
-            // neighbour off the pixel's depth takes the averaging away from a noisy pixel.
-            const float z = depths[i], reach = z * (same_surface_per_m2 * z + same_surface_per_m) + same_surface_m;
-            float sum = 0;
-            int count = 0;
-            for (int dv = -1; dv <= 1; ++dv) {
-              const float* row = heights + i + std::ptrdiff_t(dv) * W;
-              const float* depth_row = depths + i + std::ptrdiff_t(dv) * W;
-              for (int du = -1; du <= 1; ++du) {  // NaN (no depth) adds nothing, without a branch
-                const bool valid = row[du] == row[du] && depth_row[du] >= z - reach;
-                sum += valid ? row[du] : 0.0f;
+        // The 3 x 3 mean's sum and count at pixel i, for one pixel (float) or four side by side
+        // (lanes; the same adds in the same order, so the same sums). The mean leaves out the
+        // neighbours in front of the pixel, nearer by more than the cluster tolerance: a table
+        // pixel just behind an object, seen over its top, would borrow the object's height (far
+        // tables, whose disparity steps lift rows of table pixels by millimetres, made specks of
+        // it). Those behind stay: leaving out every neighbour off the pixel's depth takes the
+        // averaging away from a noisy pixel. NaN (no depth) adds nothing, without a branch.
+        const auto mean_terms = [&](std::size_t i, auto zero, auto& sum, auto& count) __attribute__((always_inline)) {
+          using Value = decltype(zero);
+          const auto at = [](const float* p) {
+            if constexpr (std::is_same_v<Value, float>)
+              return *p;
+            else
+              return detail::load_lanes<Value>(p);
+          };
+          const Value z = at(depths + i), reach = z * (same_surface_per_m2 * z + same_surface_per_m) + same_surface_m;
+          const Value nearest = z - reach;
+          sum = zero;
+          count = std::remove_reference_t<decltype(count)>{};
+          for (int dv = -1; dv <= 1; ++dv) {
+            const float* row = heights + i + std::ptrdiff_t(dv) * W;
+            const float* depth_row = depths + i + std::ptrdiff_t(dv) * W;
+            for (int du = -1; du <= 1; ++du) {
+              const Value h = at(row + du);
+              if constexpr (std::is_same_v<Value, float>) {
+                const bool valid = h == h && at(depth_row + du) >= nearest;
+                sum += valid ? h : 0.0f;
                 count += valid;
+              } else {
+                const detail::IntLanes valid = (h == h) & (at(depth_row + du) >= nearest);
+                sum += detail::masked(valid, h);
+                count -= valid;
               }
             }
+          }
+        };
+        // The full test for pixel i of a row, which passed the raw height test, with its mean's
+        // sum and count.
+        const auto test = [&](std::size_t i, float h, float sum, int count) __attribute__((always_inline)) {
+          const bool high = h > max_h;
+          if (!high) {
+            const float z = depths[i];
             // Failing the mean, a pixel may lie on a thin ridge; if not, one itself above the
             // minimum is left for attach_weak_pixels.
             const float noise = smoothed_depth_noise_m(z);
@@ -236,14 +258,23 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
           int u = 1;
           for (; u + 4 < W; u += 4) {
             const detail::FloatLanes h = detail::load_lanes<detail::FloatLanes>(heights + row + u);
-            for (int bits = detail::lane_bits((h >= raw_min) & (h <= raw_max)); bits; bits &= bits - 1) {
+            int bits = detail::lane_bits((h >= raw_min) & (h <= raw_max));
+            if (!bits) continue;
+            detail::FloatLanes sums;
+            detail::IntLanes counts;
+            mean_terms(row + u, detail::FloatLanes{}, sums, counts);
+            for (; bits; bits &= bits - 1) {
               const int k = __builtin_ctz(unsigned(bits));
-              test(row + u + k, h[k]);
+              test(row + u + k, h[k], sums[k], counts[k]);
             }
           }
           for (; u + 1 < W; ++u) {
             const float h = heights[row + u];
-            if (h >= raw_min && h <= raw_max) test(row + u, h);
+            if (!(h >= raw_min && h <= raw_max)) continue;
+            float sum;
+            int count;
+            mean_terms(row + u, 0.0f, sum, count);
+            test(row + u, h, sum, count);
           }
         }
         candidates_per_band[band] = candidates;
