@@ -50,7 +50,8 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   for (int dv = 0; dv <= k; ++dv)
     for (int du = -k; du <= k; ++du)
       pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)] = std::sqrt(float(du * du + dv * dv));
-  const float diagonal_distance = std::sqrt(2.0f);
+  const auto window_distance = [&](int dv, int du) { return pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)]; };
+  const float diagonal_distance = window_distance(1, 1);
   {
     for (int i : members_) {
       const int v = i / W, u = i - v * W;
@@ -86,8 +87,7 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       }
       for (int du = 1; du <= k && u + du < W; ++du) meet(i + du, float(du));
       for (int dv = 1; dv <= k && v + dv < H; ++dv)
-        for (int du = std::max(-k, -u); du <= k && u + du < W; ++du)
-          meet(i + dv * W + du, pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)]);
+        for (int du = std::max(-k, -u); du <= k && u + du < W; ++du) meet(i + dv * W + du, window_distance(dv, du));
     }
   }
 

@@ -74,15 +74,6 @@ inline void store_bytes(std::uint8_t* p, IntLanes v) {
 #endif
 }
 
-// v clamped to [low, high], lane by lane (SSE's minps and maxps where there are some; v not NaN).
-inline FloatLanes clamp(FloatLanes v, FloatLanes low, FloatLanes high) {
-#if defined(__SSE2__)
-  return FloatLanes(_mm_min_ps(_mm_max_ps(__m128(v), __m128(low)), __m128(high)));
-#else
-  return select(v < low, low, select(v > high, high, v));
-#endif
-}
-
 // The smaller and the larger of each lane pair (SSE's minps and maxps; neither lane NaN).
 inline FloatLanes minimum(FloatLanes a, FloatLanes b) {
 #if defined(__SSE2__)
@@ -98,6 +89,9 @@ inline FloatLanes maximum(FloatLanes a, FloatLanes b) {
   return select(a > b, a, b);
 #endif
 }
+
+// v clamped to [low, high], lane by lane (v not NaN).
+inline FloatLanes clamp(FloatLanes v, FloatLanes low, FloatLanes high) { return minimum(maximum(v, low), high); }
 
 // v where the mask lane is all ones, +0 where it is zero.
 inline FloatLanes masked(IntLanes mask, FloatLanes v) { return FloatLanes(IntLanes(v) & mask); }
