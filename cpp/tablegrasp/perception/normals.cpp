@@ -277,7 +277,9 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
           const FloatLanes p = detail::load_lanes<FloatLanes>(points[i].data()),
                            to_right = detail::load_lanes<FloatLanes>(points[right].data()) - p,
                            to_down = detail::load_lanes<FloatLanes>(points[down].data()) - p;
-          row_tangent = __builtin_shufflevector(to_right, to_down, 0, 1, 2, 4);
+          // r0 r1 r2 d0 in two shufps (GCC 12 takes five shuffles for the one pattern)
+          row_tangent =
+              __builtin_shufflevector(to_right, __builtin_shufflevector(to_right, to_down, 2, 2, 4, 4), 0, 1, 4, 6);
           column_tangent = __builtin_shufflevector(to_down, FloatLanes{}, 1, 2, 4, 4);
         } else {
           const Vec3f &p = points[i], &pr = points[right], &pd = points[down];

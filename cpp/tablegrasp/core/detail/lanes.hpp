@@ -47,9 +47,12 @@ inline void store_interleaved(float* out, FloatLanes x, FloatLanes y, FloatLanes
 inline void load_interleaved(const float* in, FloatLanes& x, FloatLanes& y, FloatLanes& z) {
   const FloatLanes a = load_lanes<FloatLanes>(in), b = load_lanes<FloatLanes>(in + 4),
                    c = load_lanes<FloatLanes>(in + 8);
-  x = __builtin_shufflevector(__builtin_shufflevector(a, b, 0, 3, 6, 7), c, 0, 1, 2, 5);
-  y = __builtin_shufflevector(__builtin_shufflevector(a, b, 1, 4, 7, 7), c, 0, 1, 2, 6);
-  z = __builtin_shufflevector(__builtin_shufflevector(a, b, 2, 5, 5, 5), c, 0, 1, 4, 7);
+  // Each shuffle takes its first two lanes from one operand, its last two from the other (one SSE
+  // shufps): GCC 12 lowers other patterns through the stack, lane by lane.
+  x = __builtin_shufflevector(a, __builtin_shufflevector(b, c, 2, 3, 5, 5), 0, 3, 4, 6);  // a0 a3 b2 c1
+  y = __builtin_shufflevector(__builtin_shufflevector(a, b, 1, 1, 4, 4), __builtin_shufflevector(b, c, 3, 3, 6, 6), 0,
+                              2, 4, 6);                                                   // a1 b0 b3 c2
+  z = __builtin_shufflevector(__builtin_shufflevector(a, b, 2, 2, 5, 5), c, 0, 2, 4, 7);  // a2 b1 c0 c3
 }
 
 // Four bytes as lanes, and lanes (each 0-255) as four bytes. SSE2's packs and unpacks where there
