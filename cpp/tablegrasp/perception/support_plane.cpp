@@ -12,7 +12,7 @@
 namespace tablegrasp::perception {
 
 namespace {
-using detail::absolute, detail::FloatLanes, detail::IntLanes, detail::lane_sum, detail::load_bytes,
+using detail::absolute, detail::FloatLanes, detail::IntLanes, detail::count_true, detail::load_bytes,
     detail::load_interleaved, detail::store_bytes, detail::store_lanes;
 
 constexpr int kMinBridgePixels = 8;  // a cell at least half covered by things standing on the plane joins regions
@@ -424,9 +424,9 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
             const IntLanes bridge = (h > threshold) & (h <= bridge_height) & free;
             const IntLanes inlier = (absolute(h) <= threshold) & (x * x + y * y <= max_r2) & free;
             store_bytes(mask + i, inlier & (1 + load_bytes(is_horizontal + i)));
-            const int cell_inliers = -lane_sum(inlier);
+            const int cell_inliers = count_true(inlier);
             counts[u / kCell] += cell_inliers;
-            bridges[u / kCell] -= lane_sum(bridge);
+            bridges[u / kCell] += count_true(bridge);
             inliers += cell_inliers;
           }
           for (; u < W; ++u) {  // the last pixels of a row whose width is no multiple of kCell

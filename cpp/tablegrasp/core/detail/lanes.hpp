@@ -132,7 +132,11 @@ inline int lane_bits(IntLanes v) {
 #endif
 }
 
-// The sum of the lanes.
-inline int lane_sum(IntLanes v) { return v[0] + v[1] + v[2] + v[3]; }
+// How many lanes of a comparison's mask are true: a table of lane_bits (summing the lanes moves
+// each one to a general register).
+inline int count_true(IntLanes mask) {
+  static constexpr std::uint8_t kTrue[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+  return kTrue[lane_bits(mask)];
+}
 
 }  // namespace tablegrasp::detail
