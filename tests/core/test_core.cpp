@@ -233,7 +233,7 @@ TEST(Pose, MakePoseChecksTheQuaternion) {
 }
 
 // The four-lane helpers the per-pixel loops are built from (normals, plane heights, objects).
-TEST(Lanes, TransposeSquareRootBitsAndInterleaving) {
+TEST(Lanes, TransposeSquareRootBitsCountsAndInterleaving) {
   using detail::FloatLanes;
   FloatLanes a = {0, 1, 2, 3}, b = {4, 5, 6, 7}, c = {8, 9, 10, 11}, d = {12, 13, 14, 15};
   detail::transpose(a, b, c, d);
@@ -247,12 +247,20 @@ TEST(Lanes, TransposeSquareRootBitsAndInterleaving) {
 
   EXPECT_EQ(detail::lane_bits(v > 1.0f), 0b1001);
   EXPECT_EQ(detail::lane_bits(v < 0.0f), 0);
+  EXPECT_EQ(detail::count_true(v > 1.0f), 2);
+  EXPECT_EQ(detail::count_true(v < 0.0f), 0);
+  EXPECT_EQ(detail::count_true(v > 0.0f), 4);
+  EXPECT_EQ(detail::count_true(v == 0.3f), 1);
 
   float packed[12];
   for (int i = 0; i < 12; ++i) packed[i] = float(i);
   FloatLanes x, y, z;
   detail::load_interleaved(packed, x, y, z);
-  for (int k = 0; k < 4; ++k) EXPECT_EQ(y[k], float(3 * k + 1));
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(x[k], float(3 * k));
+    EXPECT_EQ(y[k], float(3 * k + 1));
+    EXPECT_EQ(z[k], float(3 * k + 2));
+  }
   float again[12];
   detail::store_interleaved(again, x, y, z);
   for (int i = 0; i < 12; ++i) EXPECT_EQ(again[i], packed[i]);
