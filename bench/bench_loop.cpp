@@ -50,7 +50,8 @@ void BM_Loop(benchmark::State& state) {
   std::vector<tracking::Detection> detections;
   std::vector<grasping::ObjectGrasps> plans;
   std::vector<double> segment_ms, track_ms, plan_ms, normals_ms, plane_ms, objects_ms;
-  std::size_t k = 0, objects = 0, planned = 0;
+  std::vector<double> objects, planned;  // per frame: the four renderings differ
+  std::size_t k = 0;
   for (auto _ : state) {
     Stopwatch clock;
     const SegmentationResult& r = pipeline.segment(s.frames[k++ % s.frames.size()], s.scene.camera);
@@ -67,8 +68,8 @@ void BM_Loop(benchmark::State& state) {
     planner.set_frame(frame);
     planner.plan_all(plans, &pipeline.thread_pool());
     plan_ms.push_back(clock.elapsed_ms());
-    objects = r.objects.size();
-    planned = std::size_t(std::count_if(plans.begin(), plans.end(), [](const auto& p) { return p.chosen(); }));
+    objects.push_back(double(r.objects.size()));
+    planned.push_back(double(std::count_if(plans.begin(), plans.end(), [](const auto& p) { return p.chosen(); })));
   }
   state.counters["segment_ms"] = median(segment_ms);
   state.counters["normals_ms"] = median(normals_ms);  // the segmentation's larger stages, within segment_ms
@@ -76,8 +77,8 @@ void BM_Loop(benchmark::State& state) {
   state.counters["objects_ms"] = median(objects_ms);
   state.counters["track_ms"] = median(track_ms);
   state.counters["plan_ms"] = median(plan_ms);
-  state.counters["objects"] = double(objects);
-  state.counters["planned"] = double(planned);
+  state.counters["objects"] = median(objects);  // medians over the frames, as the times
+  state.counters["planned"] = median(planned);
 }
 // Arguments: width (640), threads.
 BENCHMARK(BM_Loop)->Args({640, 1})->Args({640, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
