@@ -405,24 +405,29 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
         const float nx = plane_f.normal.x(), ny = plane_f.normal.y(), nz = plane_f.normal.z(), d = plane_f.offset;
         // PlaneF::signed_distance's arithmetic, on one value or on four lanes (NaN for invalid points).
         const auto height_of = [=](auto x, auto y, auto z) { return nx * x + (ny * y + nz * z) + d; };
+        // Locals, in lanes: through the captures GCC reloads and broadcasts them for every cell.
+        const std::uint8_t* const taken = is_taken;
+        const FloatLanes threshold_lanes = FloatLanes{} + threshold, bridge_lanes = FloatLanes{} + bridge_height,
+                         max_r2_lanes = FloatLanes{} + max_r2;
         int inliers = 0;
         for (int v = first_row; v < end_row; ++v) {
           int* counts = cell_counts + std::size_t(v / kCell) * cw;
           int* bridges = bridge_counts + std::size_t(v / kCell) * cw;
+          const int row = v * W;
           int u = 0;
           // One cell's four pixels at a time, without branches: lanes are -1 where a test holds.
           // Mask 1 + the facing flag: 2 horizontal too, 3 without a normal. The horizontal ones
           // shape the hull, and those without a normal behind things standing on the plane
           // (RegionBoundary::in_region).
           for (; u + kCell <= W; u += kCell) {
-            const int i = v * W + u;
+            const int i = row + u;
             FloatLanes x, y, z;
             load_interleaved(points + 3 * std::size_t(i), x, y, z);
             const FloatLanes h = height_of(x, y, z);
             store_lanes(heights + i, h);
-            const IntLanes free = is_taken ? load_bytes(is_taken + i) == 0 : IntLanes{} - 1;
-            const IntLanes bridge = (h > threshold) & (h <= bridge_height) & free;
-            const IntLanes inlier = (absolute(h) <= threshold) & (x * x + y * y <= max_r2) & free;
+            const IntLanes free = taken ? load_bytes(taken + i) == 0 : IntLanes{} - 1;
+            const IntLanes bridge = (h > threshold_lanes) & (h <= bridge_lanes) & free;
+            const IntLanes inlier = (absolute(h) <= threshold_lanes) & (x * x + y * y <= max_r2_lanes) & free;
             store_bytes(mask + i, inlier & (1 + load_bytes(is_horizontal + i)));
             const int cell_inliers = count_true(inlier);
             counts[u / kCell] += cell_inliers;
@@ -430,11 +435,11 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
             inliers += cell_inliers;
           }
           for (; u < W; ++u) {  // the last pixels of a row whose width is no multiple of kCell
-            const int i = v * W + u;
+            const int i = row + u;
             const float* p = points + 3 * std::size_t(i);
             const float h = heights[i] = height_of(p[0], p[1], p[2]);
             mask[i] = 0;
-            if (is_taken && is_taken[i]) continue;
+            if (taken && taken[i]) continue;
             if (h > threshold && h <= bridge_height) {
               ++bridges[u / kCell];
               continue;
