@@ -485,6 +485,22 @@ TEST(Pipeline, CameraLookingSteeplyDownFindsTheTableWithThePoseUnknown) {
   EXPECT_EQ(estimated.found_objects, known.found_objects);
 }
 
+// A cup's handle seen beside the body across the sensor's shadow, centimetres behind its silhouette
+// (family "single", scene 33, rendered as `tablegrasp synth` does): too far from the body's points
+// for the fragment merge's distance, it came out as an object of its own. It floats above the
+// table within the cup's height, so it is a part of the cup.
+TEST(Pipeline, CupHandleAcrossTheShadowStaysWithTheCup) {
+  test::RenderedScene f;
+  f.scene = sim::generate_scene(sim::Family::kSingle, 2026, 33, sim::SceneParams{});
+  f.rendering = sim::render(f.scene, sim::SensorParams{}, 2026 * 7919 + 33);  // as cmd_synth.cpp
+  const auto [truth, valid] = truth_and_valid(f);
+  const SegmentationResult& r = Pipeline().segment(f.rendering.depth, f.scene.camera);
+  const eval::SegmentationScore s = eval::score_segmentation(truth, r.labels, valid);
+  ASSERT_EQ(s.true_objects, 1);
+  EXPECT_EQ(s.found_objects, 1);
+  EXPECT_EQ(r.objects.size(), 1u);
+}
+
 // Two support surfaces: a table and a side table beside it at another height (family
 // "side_table"), a desk and a shelf board on the wall above its back ("wall_shelf"). With
 // support_plane.max_surfaces 2 both are surfaces, each object stands on the one under it, and

@@ -284,7 +284,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   num_clusters_ =
       clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
   separate_tall_structures(cloud, params_.min_points, float(params_.max_height_m));
-  merge_fragments(cloud, tolerance);
+  merge_fragments(cloud, height, tolerance);
   if (params_.merge_container_pieces) merge_container_pieces(cloud, height);
   if (params_.min_stack_step_m > 0) {
     split_stacked(cloud, height, tolerance.focal_px);
@@ -512,8 +512,13 @@ constexpr int kMaxClustersBoxed = 256;
 
 // A small cluster right beside a much larger one (a cup's handle, the top disc of a folded cloth)
 // is part of it: merged when some pair of their points, at most about a centimetre apart in the
-// image (3 to 12 pixels), is within fragment_merge_factor times the cluster tolerance.
-void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance) {
+// image (3 to 12 pixels), is within fragment_merge_factor times the cluster tolerance. A fragment
+// held above the table (nothing stands in the air), beside a larger one that stands lower, within
+// its rows in the image and its height, is a part of it too when their points come within
+// kFloatingReach_m horizontally: a cup's handle is seen beside the body across the sensor's
+// shadow, centimetres behind its silhouette.
+void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const std::vector<float>& height,
+                                      const OrganizedClustering::Tolerance& tolerance) {
   if (params_.fragment_merge_factor <= 0.0 || num_clusters_ < 2) return;
   const int W = cloud.width, H = cloud.height;
   const std::size_t num_clusters = std::size_t(num_clusters_);
@@ -523,7 +528,11 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
     for (int i : clusters_[c]) cluster_of_[i] = int(c);
   constexpr double kReach_m = 0.01;
   constexpr int kMinReach = 3, kMaxReach = 12;
-  constexpr std::size_t kSizeRatio = 4;  // the larger one has at least this many times the points
+  constexpr std::size_t kSizeRatio = 4;        // the larger one has at least this many times the points
+  constexpr float kFloating_m = 0.02f;         // a fragment's lowest points this high above the plane float...
+  constexpr float kTopSlack_m = 0.01f;         // ...and it rises at most this far above the larger one's top
+  constexpr float kFloatingReach_m = 0.05f;    // ...whose points it comes this close to horizontally
+  constexpr double kLow = 0.02, kTop = 0.995;  // height quantiles: its lowest and its top
   std::size_t largest = 0;
   for (std::size_t c = 0; c < num_clusters; ++c) largest = std::max(largest, clusters_[c].size());
   // Each cluster's box in the image: a fragment looks only near the clusters large enough to take
@@ -531,6 +540,7 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
   const bool paired = num_clusters_ <= kMaxClustersBoxed;
   detail::reserve_with_headroom(image_boxes_, num_clusters);
   detail::reserve_with_headroom(near_targets_, num_clusters);
+  detail::reserve_with_headroom(holds_floating_, num_clusters);
   image_boxes_.resize(num_clusters);
   for (std::size_t c = 0; c < num_clusters; ++c) {
     ImageBox& box = image_boxes_[c];
@@ -546,6 +556,24 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
           image_boxes_[o].near(image_boxes_[c], kMaxReach))
         near_targets_.push_back(int(o));
     if (paired && near_targets_.empty()) continue;
+    // Which of the near targets may take it as a floating part (beyond the box pre-test: none).
+    holds_floating_.assign(num_clusters, 0);
+    if (paired) {
+      const float low = sampled_height_quantile(small, height, kLow);
+      if (low >= kFloating_m && seen_under(cloud, c)) {
+        const float top = sampled_height_quantile(small, height, kTop);
+        const ImageBox& piece = image_boxes_[c];
+        for (int o : near_targets_) {
+          // Beside it in the image, within its rows: an object whose foot is hidden behind a nearer
+          // one shows above it (farther up the image), not beside it.
+          const ImageBox& body = image_boxes_[std::size_t(o)];
+          if (piece.v0 < body.v0 || piece.v1 > body.v1) continue;
+          const std::vector<int>& other = clusters_[std::size_t(o)];
+          holds_floating_[std::size_t(o)] = sampled_height_quantile(other, height, kTop) + kTopSlack_m >= top &&
+                                            sampled_height_quantile(other, height, kLow) < low - kFloating_m / 2;
+        }
+      }
+    }
     int target = -1;
     for (int i : small) {
       const int v = i / W, u = i - v * W;
@@ -564,7 +592,9 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
         for (int du = std::max(-reach, -u); du <= reach && u + du < W; ++du) {
           const int j = i + dv * W + du, other = cluster_of_[j];
           if (other < 0 || other == int(c) || clusters_[other].size() < kSizeRatio * small.size()) continue;
-          if ((cloud.points[j] - cloud.points[i]).squaredNorm() <= limit * limit) {
+          const Vec3f d = cloud.points[j] - cloud.points[i];
+          if (d.squaredNorm() <= limit * limit || (holds_floating_[std::size_t(other)] &&
+                                                   d.head<2>().squaredNorm() <= kFloatingReach_m * kFloatingReach_m)) {
             target = other;
             break;
           }
@@ -579,6 +609,31 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const Organiz
   for (std::size_t c = 0; c < num_clusters; ++c)
     for (int i : clusters_[c]) cluster_of_[i] = -1;
   compact_clusters();
+}
+
+// Whether the image shows what lies under fragment `c` (while cluster_of_ marks the clusters):
+// below most of its columns' lowest pixels the first other pixel with depth is not nearer than it
+// (the table or the floor beyond it, not a thing in front hiding its foot). A handle floats in
+// view; a short object behind a box shows its top only, above the box's edge.
+bool ObjectExtractor::seen_under(const OrganizedCloud& cloud, std::size_t c) {
+  constexpr int kBelow_px = 6;        // at 640 wide: how far below a column's lowest pixel to look
+  constexpr float kNearer_m = 0.01f;  // a pixel this much nearer than the fragment's hides its foot
+  const int W = cloud.width, H = cloud.height;
+  const ImageBox& box = image_boxes_[c];
+  const int columns = box.u1 - box.u0 + 1, reach = std::max(2, kBelow_px * W / 640);
+  detail::reserve_with_headroom(column_low_, std::size_t(W));
+  column_low_.assign(std::size_t(columns), -1);
+  for (int i : clusters_[c]) column_low_[std::size_t(i % W - box.u0)] = i;  // row order: the last is the lowest
+  int hidden = 0, seen = 0;
+  for (const int i : column_low_) {
+    if (i < 0) continue;
+    for (int j = i + W, step = 1; step <= reach && j < W * H; j += W, ++step) {
+      if (!cloud.valid(j) || cluster_of_[std::size_t(j)] == int(c)) continue;
+      ++(cloud.depth_m[std::size_t(j)] < cloud.depth_m[std::size_t(i)] - kNearer_m ? hidden : seen);
+      break;
+    }
+  }
+  return seen > hidden;
 }
 
 // Cluster `from` joins cluster `into` (row order kept) and is left empty, for compact_clusters().

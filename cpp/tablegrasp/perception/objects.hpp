@@ -82,7 +82,9 @@ class ObjectExtractor {
                 std::vector<float>& heights) const;
   void keep_spare_objects(std::vector<ObjectSegment>& objects, std::size_t kept);
   void separate_tall_structures(const OrganizedCloud& cloud, int min_points, float max_size_m);
-  void merge_fragments(const OrganizedCloud& cloud, const OrganizedClustering::Tolerance& tolerance);
+  void merge_fragments(const OrganizedCloud& cloud, const std::vector<float>& height,
+                       const OrganizedClustering::Tolerance& tolerance);
+  bool seen_under(const OrganizedCloud& cloud, std::size_t c);
   void merge_container_pieces(const OrganizedCloud& cloud, const std::vector<float>& height);
   void split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double focal_px);
   bool split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double inv_f2, std::size_t c);
@@ -128,8 +130,10 @@ class ObjectExtractor {
       return u0 <= b.u1 + gap && b.u0 <= u1 + gap && v0 <= b.v1 + gap && b.v0 <= v1 + gap;
     }
   };
-  std::vector<ImageBox> image_boxes_;  // per cluster (the fragment merge)
-  std::vector<int> near_targets_;      // the clusters a fragment may join
+  std::vector<ImageBox> image_boxes_;         // per cluster (the fragment merge)
+  std::vector<int> near_targets_;             // the clusters a fragment may join
+  std::vector<std::uint8_t> holds_floating_;  // per cluster: may take the floating fragment (its handle)
+  std::vector<int> column_low_;               // per column of a fragment: its lowest pixel (seen_under)
   struct Piece {
     bool valid = false;
     Vec2d centre = Vec2d::Zero();
