@@ -373,6 +373,28 @@ TEST(Tracker, PiecesOfASplitObjectStartNoTrack) {
   EXPECT_EQ(tracker.tracks().size(), 2u);
 }
 
+// A cup's handle, seen apart from the body in one frame (the segmentation joins them in the others),
+// is a piece of the cup: the track of a cloth hidden nearby, whose gate grew while it was hidden,
+// does not take it (clutter sequence 5 lost the cloth's identity to a handle this way), and it
+// starts no track. The cloth's own detection, where it stood, is still its own.
+TEST(Tracker, AHandleSeenApartIsNoHiddenNeighbour) {
+  Tracker tracker;
+  const Detection cup{Vec3d(1.0, 0.0, 0.80), Vec3d(0.10, 0.08, 0.095), 0.0};
+  const Detection cloth{Vec3d(1.14, 0.0, 0.77), Vec3d(0.155, 0.10, 0.034), 0.0};
+  for (int k = 0; k < 3; ++k) tracker.update({cup, cloth}, Pose::Identity(), 0.1);
+  ASSERT_EQ(tracker.tracks().size(), 2u);
+  const int cloth_id = tracker.tracks()[1].id;
+  for (int k = 0; k < 8; ++k) tracker.update({cup}, Pose::Identity(), 0.1);                      // the cloth hidden
+  const Detection handle{cup.position + Vec3d(0.045, 0.0, 0.0), Vec3d(0.015, 0.02, 0.05), 0.0};  // at the cup's end
+  tracker.update({cup, handle}, Pose::Identity(), 0.1);
+  ASSERT_EQ(tracker.tracks().size(), 2u);
+  for (const Track& t : tracker.tracks())
+    if (t.id == cloth_id) EXPECT_LT(t.detection, 0) << "the cloth's track took the handle";
+  tracker.update({cup, cloth}, Pose::Identity(), 0.1);
+  for (const Track& t : tracker.tracks())
+    if (t.id == cloth_id) EXPECT_EQ(t.detection, 1);
+}
+
 TEST(Tracker, BadInput) {
   Tracker tracker;
   EXPECT_THROW(tracker.update({{Vec3d(NAN, 0, 0), Vec3d::Zero()}}, std::nullopt, 0.1), InvalidArgument);

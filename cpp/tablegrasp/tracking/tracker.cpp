@@ -321,7 +321,13 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   memory_.clear();
   const Vec3d eye = view ? Vec3d(view->T_base_camera->translation()) : Vec3d::Zero();
   association_costs(detections, live, view ? &eye : nullptr);
-  const std::vector<int>& match = assignment_.solve(cost_, int(tracks_.size()), int(detections.size()), kForbiddenCost);
+  const std::vector<int>& solved =
+      assignment_.solve(cost_, int(tracks_.size()), int(detections.size()), kForbiddenCost);
+  // Room for the next frame too: its rows will be about this frame's plus its new tracks.
+  detail::reserve_with_headroom(match_, tracks_.size() + detections.size());
+  match_.assign(solved.begin(), solved.end());
+  release_pieces(detections, match_);
+  const std::vector<int>& match = match_;
   if (params_.correct_odometry) correct_odometry(detections, match, dt_s);
   correct_tracks(detections, match, view, T_camera_base, live);
   return_to_memory(match, live);
@@ -386,6 +392,29 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
       cost_[std::size_t(a) * m + b] = d2 + extent_cost(t, d, detection_cut_[b]) +
                                       params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses + t.unseen);
     }
+  }
+}
+
+// A small detection that is a piece of an object another confirmed track holds this frame (inside
+// its footprint, at its height, at most half its narrower side across: a cup's handle seen apart
+// from the body in some frames) is no other object. It does not take a track that went undetected,
+// whose gate grew while it was hidden, away from where that track's object stood; it starts no
+// track either (start_tracks). Larger pieces are left alone: a stack's objects, seen as one in
+// some frames and apart in others, are that large.
+void Tracker::release_pieces(const std::vector<Detection>& detections, std::vector<int>& match) const {
+  for (std::size_t a = 0; a < tracks_.size(); ++a) {
+    const int b = match[a];
+    const Track& t = tracks_[a];
+    if (b < 0 || t.misses + t.unseen == 0) continue;
+    const Detection& d = detections[std::size_t(b)];
+    if (piece_of(t, d)) continue;  // where the track's own object stood: it coming back into view
+    for (std::size_t o = 0; o < tracks_.size(); ++o)
+      if (o != a && match[o] >= 0 && tracks_[o].status != TrackStatus::kTentative &&
+          d.extent_m.head<2>().maxCoeff() <= 0.5 * tracks_[o].extent_m.head<2>().minCoeff() &&
+          piece_of(tracks_[o], d)) {
+        match[a] = -1;
+        break;
+      }
   }
 }
 

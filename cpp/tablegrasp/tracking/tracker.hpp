@@ -110,6 +110,7 @@ class Tracker {
   void mark_cut_detections(const std::vector<Detection>& detections, const Camera* view, const Pose& T_camera_base);
   // `eye`: the camera's position (base frame) when the view is known.
   void association_costs(const std::vector<Detection>& detections, std::size_t live, const Vec3d* eye);
+  void release_pieces(const std::vector<Detection>& detections, std::vector<int>& match) const;
   void correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match, const Camera* view,
                       const Pose& T_camera_base, std::size_t live);
   void return_to_memory(const std::vector<int>& match, std::size_t live);
@@ -128,6 +129,7 @@ class Tracker {
   int next_id_ = 1;
   std::vector<double> cost_;  // reused per frame
   AssignmentSolver assignment_;
+  std::vector<int> match_;  // per track row: its detection this frame, or -1
   std::vector<char> detection_used_, detection_cut_;
   std::vector<int> landmarks_;  // tracks whose detections align the odometry this frame
 };
