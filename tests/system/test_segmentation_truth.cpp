@@ -494,7 +494,8 @@ TEST(Pipeline, CupHandleAcrossTheShadowStaysWithTheCup) {
   f.scene = sim::generate_scene(sim::Family::kSingle, 2026, 33, sim::SceneParams{});
   f.rendering = sim::render(f.scene, sim::SensorParams{}, 2026 * 7919 + 33);  // as cmd_synth.cpp
   const auto [truth, valid] = truth_and_valid(f);
-  const SegmentationResult& r = Pipeline().segment(f.rendering.depth, f.scene.camera);
+  Pipeline pipeline;  // the result lives in it
+  const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
   const eval::SegmentationScore s = eval::score_segmentation(truth, r.labels, valid);
   ASSERT_EQ(s.true_objects, 1);
   EXPECT_EQ(s.found_objects, 1);
