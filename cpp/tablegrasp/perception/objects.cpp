@@ -18,6 +18,8 @@ namespace {
 // kHigh: above max_height_m (in a band), clustered only to find what rises beyond it.
 constexpr std::uint8_t kCore = 1, kFringe = 2, kOpen = 3, kHigh = 4;
 constexpr float kHighBand_m = 0.05;
+// A cluster's top and base as height quantiles (sampled_height_quantile): stray points aside.
+constexpr double kTopQuantile = 0.995, kBaseQuantile = 0.02;
 
 // The noise (standard deviation) of a 3 x 3 mean of depths z: the axial noise of a structured-light
 // camera (Kinect; Nguyen, Izadi and Lovell, 3DIMPVT 2012: 1.2 mm + 1.9 mm (z - 0.4 m)^2, 1 cm at
@@ -528,11 +530,10 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const std::ve
     for (int i : clusters_[c]) cluster_of_[i] = int(c);
   constexpr double kReach_m = 0.01;
   constexpr int kMinReach = 3, kMaxReach = 12;
-  constexpr std::size_t kSizeRatio = 4;        // the larger one has at least this many times the points
-  constexpr float kFloating_m = 0.02f;         // a fragment's lowest points this high above the plane float...
-  constexpr float kTopSlack_m = 0.01f;         // ...and it rises at most this far above the larger one's top
-  constexpr float kFloatingReach_m = 0.05f;    // ...whose points it comes this close to horizontally
-  constexpr double kLow = 0.02, kTop = 0.995;  // height quantiles: its lowest and its top
+  constexpr std::size_t kSizeRatio = 4;      // the larger one has at least this many times the points
+  constexpr float kFloating_m = 0.02f;       // a fragment's lowest points this high above the plane float...
+  constexpr float kTopSlack_m = 0.01f;       // ...and it rises at most this far above the larger one's top
+  constexpr float kFloatingReach_m = 0.05f;  // ...whose points it comes this close to horizontally
   std::size_t largest = 0;
   for (std::size_t c = 0; c < num_clusters; ++c) largest = std::max(largest, clusters_[c].size());
   // Each cluster's box in the image: a fragment looks only near the clusters large enough to take
@@ -556,12 +557,12 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const std::ve
           image_boxes_[o].near(image_boxes_[c], kMaxReach))
         near_targets_.push_back(int(o));
     if (paired && near_targets_.empty()) continue;
-    // Which of the near targets may take it as a floating part (beyond the box pre-test: none).
+    // Which of the near targets may take it as a floating part (none past kMaxClustersBoxed).
     holds_floating_.assign(num_clusters, 0);
     if (paired) {
-      const float low = sampled_height_quantile(small, height, kLow);
+      const float low = sampled_height_quantile(small, height, kBaseQuantile);
       if (low >= kFloating_m && seen_under(cloud, c)) {
-        const float top = sampled_height_quantile(small, height, kTop);
+        const float top = sampled_height_quantile(small, height, kTopQuantile);
         const ImageBox& piece = image_boxes_[c];
         for (int o : near_targets_) {
           // Beside it in the image, within its rows: an object whose foot is hidden behind a nearer
@@ -569,8 +570,9 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const std::ve
           const ImageBox& body = image_boxes_[std::size_t(o)];
           if (piece.v0 < body.v0 || piece.v1 > body.v1) continue;
           const std::vector<int>& other = clusters_[std::size_t(o)];
-          holds_floating_[std::size_t(o)] = sampled_height_quantile(other, height, kTop) + kTopSlack_m >= top &&
-                                            sampled_height_quantile(other, height, kLow) < low - kFloating_m / 2;
+          holds_floating_[std::size_t(o)] =
+              sampled_height_quantile(other, height, kTopQuantile) + kTopSlack_m >= top &&
+              sampled_height_quantile(other, height, kBaseQuantile) < low - kFloating_m / 2;
         }
       }
     }
@@ -695,7 +697,8 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
   rim_tops_.resize(clusters_.size());
   bases_.resize(clusters_.size());
   pieces_.resize(clusters_.size());
-  for (std::size_t c = 0; c < num_clusters; ++c) rim_tops_[c] = sampled_height_quantile(clusters_[c], height, 0.995);
+  for (std::size_t c = 0; c < num_clusters; ++c)
+    rim_tops_[c] = sampled_height_quantile(clusters_[c], height, kTopQuantile);
   // Nothing to do unless two clusters have one height (most frames).
   scratch_.assign(rim_tops_.begin(), rim_tops_.begin() + std::ptrdiff_t(num_clusters));
   std::sort(scratch_.begin(), scratch_.end());
@@ -703,7 +706,7 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
   for (std::size_t k = 1; k < num_clusters; ++k) same_tops = same_tops || scratch_[k] - scratch_[k - 1] <= kSameTop_m;
   if (!same_tops) return;
   for (std::size_t c = 0; c < num_clusters; ++c) {
-    bases_[c] = sampled_height_quantile(clusters_[c], height, 0.02);
+    bases_[c] = sampled_height_quantile(clusters_[c], height, kBaseQuantile);
     pieces_[c].valid = false;
   }
   // A piece's centre on the ground plane and the visible area of its flat top (points within
@@ -858,7 +861,7 @@ void ObjectExtractor::merge_container_pieces(const OrganizedCloud& cloud, const 
   detail::reserve_with_headroom(scratch_, std::max(kQuantileSample, 2 * kRimSample));
   for (std::size_t c = 0; c < num_clusters; ++c) {
     const std::vector<int>& cluster = clusters_[c];
-    const float top_h = sampled_height_quantile(cluster, height, 0.995);  // as describe() measures the top
+    const float top_h = sampled_height_quantile(cluster, height, kTopQuantile);  // as describe() measures the top
     rim_tops_[c] = top_h;
     std::vector<Vec3f>& rim = rim_points_[c];
     rim.clear();
