@@ -334,9 +334,11 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
 
 // A cluster reaching into the band above max_height_m is a structure rising beyond it (a wall
 // behind the desk, a cupboard beside it, a person): no object; so is one whose part beyond the
-// support region is longer than that (a wall seen only up to less). It stands beyond the support
-// region, so its points inside the shrunk hull (core) are what stands on the table against it:
-// those are kept, as one cluster per connected part; the rest is reported in rejected_.
+// support region is longer than that (a wall seen only up to less), or half that when the image's
+// top border cuts that part (a wall seen only as a strip up to the top of the image). It stands
+// beyond the support region, so its points inside the shrunk hull (core) are what stands on the
+// table against it: those are kept, as one cluster per connected part; the rest is reported in
+// rejected_.
 void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int min_points, float max_size_m) {
   rejected_.clear();
   detail::reserve_with_headroom(rejected_, 8);
@@ -351,14 +353,21 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
     std::vector<int>& cluster = clusters_[c];
     int high = 0;
     Eigen::AlignedBox2f outside;  // the part beyond the support region, on the ground plane
+    bool outside_cut = false;     // whether the image's top border cuts that part
     for (int i : cluster) {
       const std::uint8_t m = mask_[std::size_t(i)];
       high += m == kHigh;
-      if (m == kFringe || m == kHigh) outside.extend(cloud.points[std::size_t(i)].head<2>());
+      if (m != kFringe && m != kHigh) continue;
+      outside.extend(cloud.points[std::size_t(i)].head<2>());
+      outside_cut |= i < 2 * W;  // the candidates' top row (the 3 x 3 mean needs the row above)
     }
     // Beyond the support region, a thing standing on the table reaches no further than its own
-    // size: a part longer than max_height_m there is a wall or cupboard along the table's edge.
-    const bool long_outside = !outside.isEmpty() && outside.diagonal().norm() > max_size_m;
+    // size: a part longer than max_height_m there is a wall or cupboard along the table's edge;
+    // longer than half that, when the image's top border cuts it (a wall behind a desk seen only
+    // as a strip up to the top of the image: how far it goes on up is not in view). A thing at
+    // the table's side cut by the side border shows its top, and is measured as any other.
+    const bool long_outside =
+        !outside.isEmpty() && outside.diagonal().norm() > (outside_cut ? 0.5f : 1.0f) * max_size_m;
     if (high == 0 && !long_outside) continue;
     if (high < min_points && !long_outside) {  // a few points above the limit (noise, a flying pixel): dropped
       cluster.erase(
@@ -369,8 +378,11 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
     }
     changed = true;
     RejectedStructure structure;
-    structure.reason = high >= min_points ? "rises beyond objects.max_height_m above the support plane"
-                                          : "goes on beyond the support region for more than objects.max_height_m";
+    structure.reason =
+        high >= min_points ? "rises beyond objects.max_height_m above the support plane"
+        : outside_cut
+            ? "goes on beyond the support region and up out of the image, for more than half objects.max_height_m"
+            : "goes on beyond the support region for more than objects.max_height_m";
     // Its footprint: a grid of kCell_m cells on the ground plane under its points beyond the
     // support region. Its points inside the region (its foot, a wall's lower part the hull
     // reaches) are those over that footprint: they go with it too.
