@@ -345,8 +345,9 @@ TEST(Pipeline, AWallCutByTheImageTopIsNoObject) {
   EXPECT_EQ(s.found_objects, 5);
   EXPECT_EQ(s.false_positives(), 0);
   for (const auto& o : r.objects) EXPECT_LT(o.extent_m.head<2>().maxCoeff(), 0.3);
-  ASSERT_FALSE(r.rejected.empty());
-  EXPECT_NE(std::string(r.rejected[0].reason).find("support region"), std::string::npos);
+  EXPECT_TRUE(std::any_of(r.rejected.begin(), r.rejected.end(), [](const auto& structure) {
+    return std::string(structure.reason).find("up out of the image") != std::string::npos;
+  }));
 }
 
 // Pens (1 cm thick) at 160 x 120, one or two pixels wide: the 3 x 3 mean height halves theirs, and
