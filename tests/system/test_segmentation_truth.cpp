@@ -325,29 +325,34 @@ TEST(Pipeline, WallsAndCupboardsAreNoObjects) {
   EXPECT_GE(scenes_with_rejected, 6);
 }
 
-// The wall behind the desk seen only as a strip up to the image's top border (frame 40 of a
-// generated sequence): it neither rises beyond max_height_m in view nor goes on 0.5 m beyond the
-// desk's edge, and it took the tea box standing against it into one object 0.54 m long, 20 cm off
-// the box's place. Cut by the top border, half that length beyond the edge (here 0.41 m) makes it
-// a structure; the tea box is found on its own.
+// The wall behind the desk seen only as a strip up to the image's top border (a generated
+// sequence's frames 40 and 77). In frame 40 it neither rises beyond max_height_m in view nor goes
+// on 0.5 m beyond the desk's edge, and it took the tea box standing against it into one object
+// 0.54 m long, 20 cm off the box's place: cut by the top border, half that length beyond the edge
+// (here 0.41 m) makes it a structure. In frame 77 a filter box stands against it, wholly inside
+// the desk's region; its points off the structure's footprint grid were taken for points over the
+// grid's border cells, and half the box went with the wall, the rest in two pieces.
 TEST(Pipeline, AWallCutByTheImageTopIsNoObject) {
   const std::uint64_t seed = 2026 * 1000003ull + 6;  // `synth --sequence --family against_wall --seed 2026`, the 7th
   const std::vector<sim::SequenceFrame> frames =
       sim::generate_sequence(seed, sim::SceneParams{}, sim::SequenceParams{}, sim::Family::kAgainstWall);
-  const int k = 40;
-  test::RenderedScene f{frames[std::size_t(k)].scene, {}};
-  f.rendering = sim::render(f.scene, sim::SensorParams{}, seed * 7919 + std::uint64_t(k));
-  const auto [truth, valid] = truth_and_valid(f);
-  Pipeline pipeline;
-  const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
-  const eval::SegmentationScore s = eval::score_segmentation(truth, r.labels, valid);
-  ASSERT_EQ(s.true_objects, 5);
-  EXPECT_EQ(s.found_objects, 5);
-  EXPECT_EQ(s.false_positives(), 0);
-  for (const auto& o : r.objects) EXPECT_LT(o.extent_m.head<2>().maxCoeff(), 0.3);
-  EXPECT_TRUE(std::any_of(r.rejected.begin(), r.rejected.end(), [](const auto& structure) {
-    return std::string(structure.reason).find("up out of the image") != std::string::npos;
-  }));
+  for (const int k : {40, 77}) {
+    test::RenderedScene f{frames[std::size_t(k)].scene, {}};
+    f.rendering = sim::render(f.scene, sim::SensorParams{}, seed * 7919 + std::uint64_t(k));
+    const auto [truth, valid] = truth_and_valid(f);
+    Pipeline pipeline;
+    const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
+    const eval::SegmentationScore s = eval::score_segmentation(truth, r.labels, valid);
+    EXPECT_GE(s.true_objects, 5) << "frame " << k;
+    EXPECT_EQ(s.found_objects, s.true_objects) << "frame " << k;
+    EXPECT_EQ(s.false_positives(), 0) << "frame " << k;
+    for (const auto& o : r.objects) EXPECT_LT(o.extent_m.head<2>().maxCoeff(), 0.3) << "frame " << k;
+    EXPECT_TRUE(std::any_of(r.rejected.begin(), r.rejected.end(),
+                            [](const auto& structure) {
+                              return std::string(structure.reason).find("up out of the image") != std::string::npos;
+                            }))
+        << "frame " << k;
+  }
 }
 
 // Pens (1 cm thick) at 160 x 120, one or two pixels wide: the 3 x 3 mean height halves theirs, and

@@ -395,23 +395,31 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
     const std::size_t num_cells = std::size_t(cells.x()) * std::size_t(cells.y());
     detail::reserve_with_headroom(footprint_cells_, num_cells);
     footprint_cells_.assign(num_cells, 0);
-    const auto cell = [&](const Vec3f& p) {
-      const Eigen::Vector2i at =
-          ((p.head<2>() - box.min()) / kCell_m).cast<int>().cwiseMax(0).cwiseMin(cells - Eigen::Vector2i::Ones());
-      return std::size_t(at.y()) * std::size_t(cells.x()) + std::size_t(at.x());
+    // A point's cell, or -1 off the grid (a point inside the region far from the structure: it
+    // lies over no cell of its footprint, however near the grid's border cell in one axis).
+    const auto cell = [&](const Vec3f& p) -> std::ptrdiff_t {
+      const Vec2f at = (p.head<2>() - box.min()) / kCell_m;
+      if (!(at.x() >= 0 && at.y() >= 0 && at.x() < float(cells.x()) && at.y() < float(cells.y()))) return -1;
+      return std::ptrdiff_t(at.y()) * cells.x() + std::ptrdiff_t(at.x());
     };
     for (int i : cluster)
       if (mask_[std::size_t(i)] != kCore) {
-        const std::size_t at = cell(cloud.points[std::size_t(i)]);
-        const std::size_t x = at % std::size_t(cells.x()), y = at / std::size_t(cells.x());
-        for (std::size_t yy = y > 0 ? y - 1 : 0; yy <= std::min(y + 1, std::size_t(cells.y()) - 1); ++yy)
-          for (std::size_t xx = x > 0 ? x - 1 : 0; xx <= std::min(x + 1, std::size_t(cells.x()) - 1); ++xx)
-            footprint_cells_[yy * std::size_t(cells.x()) + xx] = 1;
+        const std::ptrdiff_t at = cell(cloud.points[std::size_t(i)]);  // on the grid: it spans these points
+        const std::ptrdiff_t x = at % cells.x(), y = at / cells.x();
+        for (std::ptrdiff_t yy = std::max<std::ptrdiff_t>(y - 1, 0);
+             yy <= std::min<std::ptrdiff_t>(y + 1, cells.y() - 1); ++yy)
+          for (std::ptrdiff_t xx = std::max<std::ptrdiff_t>(x - 1, 0);
+               xx <= std::min<std::ptrdiff_t>(x + 1, cells.x() - 1); ++xx)
+            footprint_cells_[std::size_t(yy * cells.x() + xx)] = 1;
       }
+    const auto over_footprint = [&](const Vec3f& p) {
+      const std::ptrdiff_t at = cell(p);
+      return at >= 0 && footprint_cells_[std::size_t(at)];
+    };
     Vec3d sum = Vec3d::Zero();
     std::size_t kept = 0;
     for (int i : cluster) {
-      if (mask_[std::size_t(i)] == kCore && !footprint_cells_[cell(cloud.points[std::size_t(i)])]) {
+      if (mask_[std::size_t(i)] == kCore && !over_footprint(cloud.points[std::size_t(i)])) {
         cluster[kept++] = i;
       } else {
         ++structure.num_points;
