@@ -336,14 +336,14 @@ TEST(Pipeline, AWallCutByTheImageTopIsNoObject) {
   const std::uint64_t seed = 2026 * 1000003ull + 6;  // `synth --sequence --family against_wall --seed 2026`, the 7th
   const std::vector<sim::SequenceFrame> frames =
       sim::generate_sequence(seed, sim::SceneParams{}, sim::SequenceParams{}, sim::Family::kAgainstWall);
-  for (const int k : {40, 77}) {
+  for (const auto& [k, objects] : {std::pair{40, 5}, std::pair{77, 6}}) {
     test::RenderedScene f{frames[std::size_t(k)].scene, {}};
     f.rendering = sim::render(f.scene, sim::SensorParams{}, seed * 7919 + std::uint64_t(k));
     const auto [truth, valid] = truth_and_valid(f);
     Pipeline pipeline;
     const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
     const eval::SegmentationScore s = eval::score_segmentation(truth, r.labels, valid);
-    EXPECT_GE(s.true_objects, 5) << "frame " << k;
+    ASSERT_EQ(s.true_objects, objects) << "frame " << k;
     EXPECT_EQ(s.found_objects, s.true_objects) << "frame " << k;
     EXPECT_EQ(s.false_positives(), 0) << "frame " << k;
     for (const auto& o : r.objects) EXPECT_LT(o.extent_m.head<2>().maxCoeff(), 0.3) << "frame " << k;
