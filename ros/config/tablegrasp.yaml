@@ -50,7 +50,7 @@ tracker:  # multi-object tracker
   gate_chi2: 16.0  # squared Mahalanobis distance beyond which a detection never joins a track
   max_association_distance_m: 0.15  # distance beyond which a detection never joins a track
   extent_weight: 0.3  # association cost per 5 cm of extent difference (of a detection cut by the image border: where it is larger)
-  lost_frame_cost: 1.0  # association cost per frame (up to 10) a track went without a detection
+  lost_frame_cost: 1.0  # association cost per frame (up to 10) a track went undetected in view (not out of view)
   extent_smoothing: 0.3  # weight of a new extent in the track's smoothed extent
   coasting_velocity_decay: 0.5  # a coasting track's velocity shrinks by this factor per frame (objects on tables stop)
   correct_odometry: true  # align the established tracks to their detections each frame (static objects as landmarks)

@@ -1,6 +1,7 @@
 // CLEAR-MOT scoring, and segmentation plus tracking over generated sequences scored with it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <optional>
 #include <set>
@@ -82,6 +83,44 @@ TEST(Tracker, GeneratedSequencesEndToEnd) {
   EXPECT_GE(total.mota(), 0.85);
   EXPECT_EQ(static_switches, 0);
   EXPECT_LT(total.motp_m(), 0.015);
+}
+
+// Crowded sequence 7 of `synth --sequence --family crowded --seed 2026`: as the robot turns, a
+// box (object 5) that stood out of view for 20 frames comes back into the image where a narrow
+// filter box (object 10) leaves it. The first cut sliver of the box lay 8 cm from the box's
+// track and 12 cm from the filter box's. The box's track had grown a 36 cm uncertainty while out
+// of view (its velocity's uncertainty, though it stood still) and paid a cost for every frame
+// unseen, so the filter box's track took the sliver, and the box's track took the filter box
+// when it came back: two switches of objects nobody moved. A track out of view stands still
+// with the odometry's uncertainty only, and out of view is no cost.
+TEST(Tracker, AnObjectComingBackIntoViewKeepsItsTrack) {
+  const std::uint64_t seed = 2026 * 1000003ull + 7;
+  std::vector<sim::SequenceFrame> frames =
+      sim::generate_sequence(seed, sim::SceneParams{}, sim::SequenceParams{}, sim::Family::kCrowded);
+  Pipeline pipeline;
+  Tracker tracker;
+  eval::MotAccumulator mot(0.1);
+  std::optional<Pose> odometry_since;  // as `track` runs it: a blank frame is skipped, its motion kept
+  double previous_time = 0;
+  for (std::size_t k = 0; k < 60; ++k) {
+    sim::SequenceFrame& f = frames[k];
+    ASSERT_TRUE(f.moved_label != 5 && f.moved_label != 10) << "frame " << k;  // nobody moves them
+    if (k) odometry_since = odometry_since ? *odometry_since * f.odometry_T_prev_curr : f.odometry_T_prev_curr;
+    if (f.blank) continue;
+    const sim::Rendering r = sim::render(f.scene, sim::SensorParams{}, seed * 7919 + k);
+    const auto& tracks = tracker.update(detections_of(pipeline.segment(r.depth, f.scene.camera).objects),
+                                        odometry_since, k ? f.time_s - previous_time : NAN, &f.scene.camera);
+    odometry_since.reset();
+    previous_time = f.time_s;
+    std::map<int, Vec3d> reported;
+    for (const auto& t : tracks)
+      if (t.status == TrackStatus::kConfirmed) reported[t.id] = t.position;
+    const eval::MotTruth truth = eval::mot_truth_of(f.scene);
+    mot.add_frame(truth.positions, reported, truth.dont_care);
+  }
+  ASSERT_GT(mot.score().matches, 350);
+  EXPECT_EQ(mot.id_switches_of(5), 0);
+  EXPECT_EQ(mot.id_switches_of(10), 0);
 }
 
 }  // namespace

@@ -26,7 +26,8 @@ void TrackerParams::visit(ParamVisitor& v) {
   v.field(
       "extent_weight", extent_weight,
       "association cost per 5 cm of extent difference (of a detection cut by the image border: where it is larger)");
-  v.field("lost_frame_cost", lost_frame_cost, "association cost per frame (up to 10) a track went without a detection");
+  v.field("lost_frame_cost", lost_frame_cost,
+          "association cost per frame (up to 10) a track went undetected in view (not out of view)");
   v.field("extent_smoothing", extent_smoothing, "weight of a new extent in the track's smoothed extent");
   v.field("coasting_velocity_decay", coasting_velocity_decay,
           "a coasting track's velocity shrinks by this factor per frame (objects on tables stop)");
@@ -106,18 +107,19 @@ void Tracker::predict(const std::optional<Pose>& T_prev_curr, double dt) {
   Q.block<3, 3>(3, 3) = Mat3d::Identity() * q * dt;
   const double rot_noise = deg_to_rad(params_.odometry_rotation_noise_deg);
   for (Track& t : tracks_) {
+    t.detection = -1;
+    ++t.age;
+    // A track that went undetected is taken to stand still (objects on tables stop; its velocity
+    // decays): neither its position nor its uncertainty moves with its velocity, and the
+    // uncertainty grows with the odometry's only. Else after a long hiding it would take any
+    // neighbour's detection (the velocity's uncertainty alone spreads it by decimetres a second).
+    if (t.misses + t.unseen > 0) continue;
     Eigen::Matrix<double, 6, 1> x;
     x << t.position, t.velocity;
     x = F * x;
     t.position = x.head<3>();
     t.velocity = x.tail<3>();
-    // A track that went undetected is taken to stand still (objects on tables stop; its velocity
-    // decays): its uncertainty grows with the odometry's only, else after a long hiding it would
-    // take any neighbour's detection.
-    t.covariance = F * t.covariance * F.transpose();
-    if (t.misses + t.unseen == 0) t.covariance += Q;
-    t.detection = -1;
-    ++t.age;
+    t.covariance = F * t.covariance * F.transpose() + Q;
   }
   for (Track& m : memory_) ++m.unseen;
   std::erase_if(memory_, [&](const Track& m) { return m.unseen > params_.memory_frames; });
@@ -157,7 +159,7 @@ constexpr double kMinViewDepth_m = 0.1;
 constexpr double kViewMarginShare = 0.02;
 // Association cost: the extent difference is counted in units of this...
 constexpr double kExtentCostUnit_m = 0.05;
-// ...and frames unseen up to this many.
+// ...and frames missed in view up to this many.
 constexpr int kMaxLostFramesCost = 10;
 // Two boxes on one line of sight are two objects when they lie this much farther apart along it
 // than their half depths.
@@ -362,8 +364,8 @@ void Tracker::mark_cut_detections(const std::vector<Detection>& detections, cons
 }
 
 // Cost of every (track, detection) pair: squared Mahalanobis distance plus extent difference plus
-// the frames the track went unseen; gated pairs are forbidden. Rows from `live` on are remembered
-// tracks (see remembered_cost).
+// the frames the track went undetected in view (out of view is no sign that its object is gone);
+// gated pairs are forbidden. Rows from `live` on are remembered tracks (see remembered_cost).
 void Tracker::association_costs(const std::vector<Detection>& detections, std::size_t live, const Vec3d* eye) {
   const int n = int(tracks_.size()), m = int(detections.size());
   // Room for the next frame too: its tracks will be about as many as this frame's detections.
@@ -389,8 +391,8 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
       const int behind =
           eye ? which_is_behind(*eye, t.position, t.extent_m, t.yaw_rad, d.position, d.extent_m, d.yaw_rad) : 0;
       if (behind > 0 || (behind < 0 && !detection_cut_[b])) continue;
-      cost_[std::size_t(a) * m + b] = d2 + extent_cost(t, d, detection_cut_[b]) +
-                                      params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses + t.unseen);
+      cost_[std::size_t(a) * m + b] =
+          d2 + extent_cost(t, d, detection_cut_[b]) + params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses);
     }
   }
 }

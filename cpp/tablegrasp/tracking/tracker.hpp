@@ -24,7 +24,7 @@ struct TrackerParams {
   double gate_chi2 = 16.0;                      // squared Mahalanobis distance beyond which a pair is never made
   double max_association_distance_m = 0.15;     // ...nor beyond this distance
   double extent_weight = 0.3;                   // cost per 5 cm of extent difference (summed over the axes)
-  double lost_frame_cost = 1.0;                 // cost per frame a track went unseen (up to 10): seen tracks come first
+  double lost_frame_cost = 1.0;                 // cost per frame a track went undetected in view (up to 10)
   double extent_smoothing = 0.3;                // weight of a new extent in the smoothed one
   double coasting_velocity_decay = 0.5;         // a coasting track's velocity shrinks by this factor per frame
   bool correct_odometry = true;                 // align the established tracks to their detections each frame
