@@ -392,6 +392,34 @@ TEST(Pipeline, RealTablesWarpedByMillimetresMakeNoThinObjects) {
   }
 }
 
+// Real Kinect frames of a kitchen (7-Scenes, hand-held, pose unknown). The dominant plane facing up
+// is the floor with the table or a counter above it in some frames, and the near kitchen table in
+// others, with a counter seen beyond it 0.24-0.47 m higher. A plane above the dominant one was taken
+// for the table over the floor, and the counter's strip was reported with the kitchen's things on
+// it instead of the table and its mugs. Below the upper plane's edge in the image the floor lies
+// farther (under the table), the near table 1 m nearer (its far edge hides the counter's front).
+TEST(Pipeline, ANearTableIsTheSupportNotACounterSeenBeyondIt) {
+  const std::filesystem::path dir = std::filesystem::path(TABLEGRASP_SHARED_DIR) / "data/real/kitchen-7scenes";
+  if (!std::filesystem::exists(dir / "camera.json")) GTEST_SKIP() << dir << " is not here";
+  const Camera camera = io::read_camera_file((dir / "camera.json").string());
+  ASSERT_FALSE(camera.T_base_camera.has_value());
+  Pipeline pipeline;
+  const auto segment = [&](const char* frame) -> const SegmentationResult& {
+    return pipeline.segment(io::read_depth_png((dir / (std::string(frame) + "_depth.png")).string(), camera), camera);
+  };
+  for (const char* frame : {"frame_000250", "frame_000350", "frame_000450", "frame_000550", "frame_000950"}) {
+    const SegmentationResult& r = segment(frame);
+    ASSERT_TRUE(r.plane.found) << frame;
+    EXPECT_LT(std::abs(r.plane.height_m), 0.01) << frame;  // the dominant plane: the near table
+    EXPECT_GT(r.plane.num_inliers, 50000) << frame;
+  }
+  for (const char* frame : {"frame_000050", "frame_000150"}) {  // a table and a counter over the floor
+    const SegmentationResult& r = segment(frame);
+    ASSERT_TRUE(r.plane.found) << frame;
+    EXPECT_GT(r.plane.height_m, 0.5) << frame;
+  }
+}
+
 // A far table (family "far_table", 2.3-3 m) seen over an object's top: its disparity steps lift
 // rows of table pixels by 4-7 mm, and the 3 x 3 mean of those just behind an object took the
 // object's height too. A pixel's mean now leaves out the neighbours in front of it (nearer by more

@@ -36,6 +36,9 @@ namespace {
 // Pose unknown: a plane above the dominant one is the support surface when it holds at least this
 // share of the dominant plane's horizontal points (a table above the floor, not a box's top).
 constexpr double kShareAboveDominant = 0.2;
+// A counter seen beyond a near table: the table's far edge lies at least this much nearer the
+// camera than the counter's front edge (seen_beyond_dominant).
+constexpr float kBeyondStep_m = 0.3f;
 // The dominant plane's own points lie within this many inlier distances of z = 0.
 constexpr double kLevelWindow = 2.0;
 // A dominant plane whose hull spans no more than this may be an object's flat top (a shoe box, a
@@ -213,9 +216,10 @@ void Pipeline::run(bool pose_known, double focal_px, const Stopwatch& total) {
 
 // The base frame's z = 0 is the dominant plane facing up. The support surface is the one the other
 // things stand on: a table above it when the dominant plane is the floor (a crowded table shows
-// little of itself, but more than a box's top); else the dominant plane itself, unless it is no
-// larger than an object's top and stands on a horizontal plane at most objects.max_height_m below
-// (a large box's top on a crowded table may fill more of the image than the table does).
+// little of itself, but more than a box's top; a counter seen beyond a near table is not one);
+// else the dominant plane itself, unless it is no larger than an object's top and stands on a
+// horizontal plane at most objects.max_height_m below (a large box's top on a crowded table may
+// fill more of the image than the table does).
 void Pipeline::find_support_in_estimated_frame(int dominant_support) {
   const perception::SupportPlaneParams& sp = params_.support_plane;
   perception::SupportPlane& plane = result_.plane;
@@ -223,11 +227,13 @@ void Pipeline::find_support_in_estimated_frame(int dominant_support) {
     plane_finder_.find(cloud_, facing_up_, min_z, max_z, plane, result_.plane_mask, height_, &pool_);
   };
   find(sp.min_height_m, sp.max_height_m);
-  // Above: a fair share of the dominant plane's points, or wider than any object's top.
-  if (plane.found &&
-      (plane.ransac_inliers >= kShareAboveDominant * dominant_support || diameter(plane.hull) > kLargestObjectTop_m))
-    return;
   const double level = kLevelWindow * sp.inlier_distance_m;
+  // Above: a fair share of the dominant plane's points, or wider than any object's top, and over
+  // the dominant plane rather than beyond it.
+  if (plane.found &&
+      (plane.ransac_inliers >= kShareAboveDominant * dominant_support || diameter(plane.hull) > kLargestObjectTop_m) &&
+      !seen_beyond_dominant(level))
+    return;
   find(-level, level);
   if (!plane.found || diameter(plane.hull) > kLargestObjectTop_m) return;
   const Vec2d top_centre = vertex_mean(plane.hull);
@@ -244,6 +250,34 @@ void Pipeline::find_support_in_estimated_frame(int dominant_support) {
     if (below_region_.contains(top_centre)) return;
   }
   swap_kept();  // nothing under it: the dominant plane after all
+}
+
+// Pose estimated, a plane found above the dominant one: a table over the floor, or a counter or
+// shelf seen beyond a near table (a hand-held camera over a kitchen table)? Down each image
+// column from the upper plane's lowest inlier in the image, the first horizontal point at the
+// dominant plane's height lies farther than that edge over the floor (the floor under the table
+// and beyond its front), but far nearer beyond a table (its own far edge hides the counter's front).
+// Beyond when at least two thirds of the columns that have both say so (every fourth column).
+bool Pipeline::seen_beyond_dominant(double level) {
+  constexpr int kColumnStep = 4;
+  const int W = cloud_.width, H = cloud_.height;
+  const std::vector<std::uint8_t>& upper = result_.plane_mask;
+  column_edge_.assign(std::size_t(W), -1);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; u += kColumnStep)
+      if (upper[std::size_t(v) * W + u]) column_edge_[std::size_t(u)] = v;
+  int beyond = 0, over = 0;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; u += kColumnStep) {
+      const int edge = column_edge_[std::size_t(u)];
+      const std::size_t i = std::size_t(v) * W + u;
+      if (edge < 0 || v <= edge || facing_up_[i] != perception::kFacing || !(std::abs(cloud_.points[i].z()) <= level))
+        continue;
+      const bool nearer = cloud_.depth_m[std::size_t(edge) * W + u] - cloud_.depth_m[i] > kBeyondStep_m;
+      (nearer ? beyond : over) += 1;
+      column_edge_[std::size_t(u)] = -1;  // this column is done
+    }
+  return beyond > 2 * over;
 }
 
 // Whether `surface` lies over one of the first `count` surfaces, less than objects.max_height_m

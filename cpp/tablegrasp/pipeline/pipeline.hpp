@@ -91,6 +91,7 @@ class Pipeline {
   void run(bool pose_known, double focal_px, const Stopwatch& total);
   // The support plane in a base frame estimated from the dominant plane facing up (see run).
   void find_support_in_estimated_frame(int dominant_support);
+  bool seen_beyond_dominant(double level);
   // Surfaces beyond the primary one (support_plane.max_surfaces > 1), then each one's objects.
   void find_more_surfaces();
   bool over_found_surface(const perception::SupportPlane& surface, std::size_t count) const;
@@ -111,6 +112,7 @@ class Pipeline {
   std::vector<std::uint8_t> kept_mask_;
   std::vector<float> kept_height_;
   perception::ConvexRegion below_region_;  // the hull of the plane tried under it
+  std::vector<int> column_edge_;           // per image column, a row (seen_beyond_dominant)
   perception::SupportPlane unbridged_;     // a further surface's own extent (find_more_surfaces)
   // Surfaces beyond the primary one: surface k's inlier mask and heights at k - 1.
   struct MoreSurface {
