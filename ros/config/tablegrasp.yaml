@@ -25,6 +25,7 @@ objects:  # object candidates, clustering and shape
   min_height_m: 0.006  # least height above the plane of an object point: of its 3 x 3 mean, or of a thin ridge's line of three (a pen at a low resolution)
   min_height_noise_sigmas: 2.0  # that smoothed height also exceeds this many standard deviations of its noise at the point's depth, sigma(z) / 3 (Kinect: sigma(z) = 1.2 mm + 1.9 mm (z - 0.4 m)^2; 0: off): sensor noise far away is no object
   max_height_m: 0.5  # a structure rising beyond this above the plane is no object (a wall, a cupboard); the objects standing against it are kept
+  max_length_m: 1.0  # a cluster longer than this on the ground plane is no object (a wall or a counter's back along the surface, inside its hull)
   hull_margin_m: 0.01  # shrink the plane's convex hull by this before the inside test (shelf walls)
   hull_extension_m: 0.06  # points this far beyond the shrunk hull join objects that are partly inside it (occluded table corners)
   min_inside_fraction: 0.25  # an object has at least this share of its points inside the shrunk hull or beyond its open edges (image border, hidden corner)

@@ -417,6 +417,34 @@ TEST(Pipeline, ANearTableIsTheSupportNotACounterSeenBeyondIt) {
     const SegmentationResult& r = segment(frame);
     ASSERT_TRUE(r.plane.found) << frame;
     EXPECT_GT(r.plane.height_m, 0.5) << frame;
+    // The wall at the counter's back is no object (AStructureLongerThanAnyObjectIsNoObject).
+    for (const perception::ObjectSegment& object : r.objects)
+      EXPECT_LE(object.extent_m.head<2>().maxCoeff(), 1.0) << frame;
+  }
+}
+
+// A partition 1.15 m long and 0.3 m high standing across a table, inside its hull: it
+// rises no higher than objects.max_height_m and goes on nowhere beyond the support region, but it
+// is longer than any object (objects.max_length_m). Kitchen frame 150 of 7-Scenes shows such a wall
+// at a counter's back, 1.23 m long and 0.44 m up to the cupboards, reported as an object before.
+TEST(Pipeline, AStructureLongerThanAnyObjectIsNoObject) {
+  for (const int index : {3, 4}) {
+    sim::Scene scene = sim::generate_scene(sim::Family::kEmptyTable, 2026, index, sim::SceneParams{});
+    Eigen::AlignedBox2d table;
+    for (const Vec2d& corner : scene.support.outline) table.extend(corner);
+    ASSERT_GT(table.sizes().y(), 1.3) << "scene " << index;
+    const Vec3d centre(table.center().x(), table.center().y(), scene.support.height_m + 0.15);
+    scene.environment.push_back(
+        sim::Shape::box(Pose(Eigen::Translation3d(centre)), Vec3d(0.02, 0.575, 0.15), 0));  // background
+    const sim::Rendering r = sim::render(scene, sim::SensorParams{}, 2026 * 31 + std::uint64_t(index));
+    Pipeline pipeline;
+    const SegmentationResult& result = pipeline.segment(r.depth, scene.camera);
+    ASSERT_TRUE(result.plane.found) << "scene " << index;
+    EXPECT_TRUE(result.objects.empty()) << "scene " << index << ": " << result.objects.size() << " objects";
+    EXPECT_TRUE(std::any_of(
+        result.rejected.begin(), result.rejected.end(),
+        [](const auto& structure) { return std::string(structure.reason) == "longer than objects.max_length_m"; }))
+        << "scene " << index;
   }
 }
 

@@ -84,6 +84,9 @@ void ObjectParams::visit(ParamVisitor& v) {
   v.field("max_height_m", max_height_m,
           "a structure rising beyond this above the plane is no object (a wall, a cupboard); the objects standing "
           "against it are kept");
+  v.field("max_length_m", max_length_m,
+          "a cluster longer than this on the ground plane is no object (a wall or a counter's back along the "
+          "surface, inside its hull)");
   v.field("hull_margin_m", hull_margin_m,
           "shrink the plane's convex hull by this before the inside test (shelf walls)");
   v.field("hull_extension_m", hull_extension_m,
@@ -111,6 +114,7 @@ void ObjectParams::validate() const {
   check::positive("objects.min_height_m", min_height_m);
   check::in_range("objects.min_height_noise_sigmas", min_height_noise_sigmas, 0.0, 10.0);
   check::less("objects.min_height_m", min_height_m, "objects.max_height_m", max_height_m);
+  check::less("objects.min_size_m", min_size_m, "objects.max_length_m", max_length_m);
   check::non_negative("objects.hull_margin_m", hull_margin_m);
   check::non_negative("objects.hull_extension_m", hull_extension_m);
   check::in_range("objects.min_inside_fraction", min_inside_fraction, 0.0, 1.0);
@@ -330,6 +334,33 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
     describe(cloud, plane, objects[std::size_t(k)], object_heights_[std::size_t(k)]);
   };
   run_tasks(pool, int(kept), describe_one);
+  reject_long_structures(objects, labels);
+}
+
+// An object longer than max_length_m is a structure along the surface inside its hull (a wall at a
+// counter's back, reaching up to the cupboards over it: neither higher than max_height_m nor
+// beyond the support region). The objects after it move up, their ids and labels with them.
+void ObjectExtractor::reject_long_structures(std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels) {
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    ObjectSegment& object = objects[k];
+    if (object.extent_m.head<2>().maxCoeff() > params_.max_length_m) {
+      RejectedStructure structure;
+      structure.reason = "longer than objects.max_length_m";
+      structure.num_points = int(object.pixels.size());
+      structure.centroid = object.centroid;
+      rejected_.push_back(structure);
+      for (int i : object.pixels) labels[std::size_t(i)] = 0;
+      continue;
+    }
+    if (kept != k) {
+      std::swap(objects[kept], object);
+      objects[kept].id = int(kept + 1);
+      for (int i : objects[kept].pixels) labels[std::size_t(i)] = std::uint16_t(kept + 1);
+    }
+    ++kept;
+  }
+  keep_spare_objects(objects, kept);
 }
 
 // A cluster reaching into the band above max_height_m is a structure rising beyond it (a wall

@@ -17,6 +17,7 @@ struct ObjectParams {
   double min_height_m = 0.006;  // least height above the plane (3 x 3 mean, or a thin ridge) of an object point...
   double min_height_noise_sigmas = 2.0;  // ...and this many standard deviations of its noise there (0: off)
   double max_height_m = 0.5;             // what rises beyond this above the plane is no object (a wall, a cupboard)
+  double max_length_m = 1.0;             // ...nor what is longer than this (a wall, a counter's back along it)
   double hull_margin_m = 0.01;           // shrink the plane's hull by this (clears shelf walls)
   double hull_extension_m = 0.06;        // beyond the shrunk hull, points may still join objects...
   double min_inside_fraction =
@@ -80,6 +81,7 @@ class ObjectExtractor {
  private:
   void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object,
                 std::vector<float>& heights) const;
+  void reject_long_structures(std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels);
   void keep_spare_objects(std::vector<ObjectSegment>& objects, std::size_t kept);
   void separate_tall_structures(const OrganizedCloud& cloud, int min_points, float max_size_m);
   void merge_fragments(const OrganizedCloud& cloud, const std::vector<float>& height,
