@@ -448,6 +448,49 @@ TEST(Pipeline, AStructureLongerThanAnyObjectIsNoObject) {
   }
 }
 
+// A real Kinect table bulges by some millimetres in fixed places of the image: in OSD, smooth bumps
+// of 7-9 mm at 1.1-1.5 m were small false objects in six frames. A thing on a table stands up from
+// it in a step; a bump's surroundings rise with it. Here a smooth bump of 9 mm (a Gaussian, 6
+// pixels wide) raises a generated table's depth image; the same frames of OSD come clean.
+TEST(Pipeline, ASmoothBumpOfTheTableIsNoObject) {
+  const auto f = render_scene(sim::Family::kEmptyTable, 2026, 0, false, 640);
+  const Camera& camera = f.scene.camera;
+  const CameraIntrinsics& k = camera.intrinsics;
+  const Vec3d up = camera.T_base_camera->linear().transpose() * Vec3d::UnitZ();  // in the camera frame
+  std::vector<std::uint16_t> raw(f.rendering.depth.uint16_data().begin(), f.rendering.depth.uint16_data().end());
+  const int W = k.width, H = k.height;
+  // The bump's centre: the table pixel nearest the image centre.
+  int centre = -1;
+  for (int r = 0; r < W / 2 && centre < 0; ++r)
+    for (int i : {(H / 2 + r) * W + W / 2, (H / 2 - r) * W + W / 2})
+      if (centre < 0 && f.rendering.labels[std::size_t(i)] == 1) centre = i;
+  ASSERT_GE(centre, 0);
+  constexpr double kPeak_m = 0.009, kSigma_px = 6.0;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const double d2 = std::pow(u - centre % W, 2) + std::pow(v - centre / W, 2);
+      std::uint16_t& z = raw[std::size_t(v) * W + u];
+      if (z == 0 || d2 > 36 * kSigma_px * kSigma_px) continue;
+      // The ray meets the table raised by dh where n . p = c + dh: its depth changes by dh / (ray . n).
+      const Vec3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+      const double dh = kPeak_m * std::exp(-d2 / (2 * kSigma_px * kSigma_px));
+      z = std::uint16_t(std::lround(z + dh / ray.dot(up) / camera.depth_scale_m));
+    }
+  const DepthImage bumped = DepthImage::from_uint16(W, H, raw, camera.depth_scale_m);
+  Pipeline pipeline;
+  const SegmentationResult& r = pipeline.segment(bumped, camera);
+  ASSERT_TRUE(r.plane.found);
+  EXPECT_TRUE(r.objects.empty()) << r.objects.size() << " objects, the first " << r.objects[0].height_m << " m high";
+
+  const OsdFrames osd;
+  if (!osd.present()) GTEST_SKIP() << osd.dir() << " is not here";
+  for (const char* name : {"learn11", "learn13", "learn16", "learn36", "learn43", "learn44"}) {
+    const auto s = osd.score(name);
+    EXPECT_EQ(s.found_objects, s.true_objects) << name;
+    EXPECT_EQ(s.false_positives(), 0) << name;
+  }
+}
+
 // A far table (family "far_table", 2.3-3 m) seen over an object's top: its disparity steps lift
 // rows of table pixels by 4-7 mm, and the 3 x 3 mean of those just behind an object took the
 // object's height too. A pixel's mean now leaves out the neighbours in front of it (nearer by more

@@ -20,6 +20,8 @@ constexpr std::uint8_t kCore = 1, kFringe = 2, kOpen = 3, kHigh = 4;
 constexpr float kHighBand_m = 0.05;
 // A cluster's top and base as height quantiles (sampled_height_quantile): stray points aside.
 constexpr double kTopQuantile = 0.995, kBaseQuantile = 0.02;
+// A surface bump covers at most this much visible surface (ObjectExtractor::is_surface_bump).
+constexpr double kMaxBumpArea_m2 = 0.005;
 
 // The noise (standard deviation) of a 3 x 3 mean of depths z: the axial noise of a structured-light
 // camera (Kinect; Nguyen, Izadi and Lovell, 3DIMPVT 2012: 1.2 mm + 1.9 mm (z - 0.4 m)^2, 1 cm at
@@ -313,6 +315,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
     }
     if (double(core) < params_.min_inside_fraction * double(cluster.size()) || area < min_area) continue;
+    if (area <= kMaxBumpArea_m2 && is_surface_bump(cloud, height, cluster, tolerance.focal_px)) continue;
     if (objects.size() <= kept) {  // an object more than the last frame had: a spare one's buffers
       if (spare_objects_.empty()) spare_objects_.emplace_back();
       objects.push_back(std::move(spare_objects_.back()));
@@ -335,6 +338,53 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   };
   run_tasks(pool, int(kept), describe_one);
   reject_long_structures(objects, labels);
+}
+
+// A small low cluster (visible surface up to kMaxBumpArea_m2, all of it below kLowObject_m)
+// whose surroundings kOut_m out stand at least kBumpShare of its height above the plane is a
+// smooth bump of the surface, not a thing on it: a flat thing (a pen, a cloth) stands up from the
+// table in a step, and a few millimetres out the table is level (generated pens and cloths: at most
+// 0.2 of their height there; a box seen over a nearer thing as a low strip 0.33). Real Kinect
+// tables bulge by 7-9 mm in fixed places of the image (OSD: 0.69-0.77 there, eight false objects
+// of 40-133 pixels, 2-7 cm^2, at 1.1-1.5 m).
+bool ObjectExtractor::is_surface_bump(const OrganizedCloud& cloud, const std::vector<float>& height,
+                                      const std::vector<int>& cluster, double focal_px) {
+  constexpr float kLowObject_m = 0.02f, kBumpShare = 0.5f;
+  constexpr double kOut_m = 0.007;  // how far out the surroundings are looked at (3 pixels in OSD)
+  constexpr int kMinRing = 8;
+  constexpr float kAway_m2 = float(0.25 * kOut_m * kOut_m);  // half that away on the ground at least
+  double inside = 0, depth = 0;
+  float top = 0;
+  for (int i : cluster) {
+    inside += height[std::size_t(i)], depth += cloud.depth_m[std::size_t(i)];
+    top = std::max(top, height[std::size_t(i)]);
+  }
+  if (!(top < kLowObject_m)) return false;
+  const float h = float(inside / double(cluster.size()));
+  const int kOut = std::max(1, int(std::lround(kOut_m * focal_px * double(cluster.size()) / depth)));
+  const int W = cloud.width, H = cloud.height;
+  if (index_in_cluster_.size() != std::size_t(cloud.size())) index_in_cluster_.assign(std::size_t(cloud.size()), -1);
+  for (int i : cluster) index_in_cluster_[std::size_t(i)] = 0;
+  double ring = 0;
+  int count = 0;
+  for (int i : cluster) {
+    const int v = i / W, u = i - v * W;
+    for (const auto& [du, dv] : {std::pair{kOut, 0}, std::pair{-kOut, 0}, std::pair{0, kOut}, std::pair{0, -kOut}}) {
+      if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+      const std::size_t j = std::size_t(i + dv * W + du);
+      const float hj = height[j];
+      // Its own pixel, another candidate (a thing beside it, or hiding part of it), no depth; or
+      // not away from it on the ground (the lower part of its own face: a box seen over a nearer
+      // thing as a low strip).
+      if (index_in_cluster_[j] == 0 || mask_[j] != 0 || !(hj < 1.5f * h) ||
+          (cloud.points[j].head<2>() - cloud.points[std::size_t(i)].head<2>()).squaredNorm() < kAway_m2)
+        continue;
+      ring += hj;
+      ++count;
+    }
+  }
+  for (int i : cluster) index_in_cluster_[std::size_t(i)] = -1;
+  return count >= kMinRing && ring / count >= kBumpShare * h;
 }
 
 // An object longer than max_length_m is a structure along the surface inside its hull (a wall at a
