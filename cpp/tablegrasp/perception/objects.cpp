@@ -361,7 +361,7 @@ bool ObjectExtractor::is_surface_bump(const OrganizedCloud& cloud, const std::ve
   }
   if (!(top < kLowObject_m)) return false;
   const float h = float(inside / double(cluster.size()));
-  const int kOut = std::max(1, int(std::lround(kOut_m * focal_px * double(cluster.size()) / depth)));
+  const int out_px = std::max(1, int(std::lround(kOut_m * focal_px * double(cluster.size()) / depth)));
   const int W = cloud.width, H = cloud.height;
   if (index_in_cluster_.size() != std::size_t(cloud.size())) index_in_cluster_.assign(std::size_t(cloud.size()), -1);
   for (int i : cluster) index_in_cluster_[std::size_t(i)] = 0;
@@ -369,7 +369,8 @@ bool ObjectExtractor::is_surface_bump(const OrganizedCloud& cloud, const std::ve
   int count = 0;
   for (int i : cluster) {
     const int v = i / W, u = i - v * W;
-    for (const auto& [du, dv] : {std::pair{kOut, 0}, std::pair{-kOut, 0}, std::pair{0, kOut}, std::pair{0, -kOut}}) {
+    for (const auto& [du, dv] :
+         {std::pair{out_px, 0}, std::pair{-out_px, 0}, std::pair{0, out_px}, std::pair{0, -out_px}}) {
       if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
       const std::size_t j = std::size_t(i + dv * W + du);
       const float hj = height[j];
