@@ -20,8 +20,6 @@ constexpr std::uint8_t kCore = 1, kFringe = 2, kOpen = 3, kHigh = 4;
 constexpr float kHighBand_m = 0.05;
 // A cluster's top and base as height quantiles (sampled_height_quantile): stray points aside.
 constexpr double kTopQuantile = 0.995, kBaseQuantile = 0.02;
-// A surface bump covers at most this much visible surface (ObjectExtractor::is_surface_bump).
-constexpr double kMaxBumpArea_m2 = 0.005;
 
 // The noise (standard deviation) of a 3 x 3 mean of depths z: the axial noise of a structured-light
 // camera (Kinect; Nguyen, Izadi and Lovell, 3DIMPVT 2012: 1.2 mm + 1.9 mm (z - 0.4 m)^2, 1 cm at
@@ -315,7 +313,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       area += double(cloud.depth_m[i]) * cloud.depth_m[i] * inv_f2;
     }
     if (double(core) < params_.min_inside_fraction * double(cluster.size()) || area < min_area) continue;
-    if (area <= kMaxBumpArea_m2 && is_surface_bump(cloud, height, cluster, tolerance.focal_px)) continue;
+    if (is_surface_bump(cloud, height, cluster, area, tolerance.focal_px)) continue;
     if (objects.size() <= kept) {  // an object more than the last frame had: a spare one's buffers
       if (spare_objects_.empty()) spare_objects_.emplace_back();
       objects.push_back(std::move(spare_objects_.back()));
@@ -340,7 +338,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   reject_long_structures(objects, labels);
 }
 
-// A small low cluster (visible surface up to kMaxBumpArea_m2, all of it below kLowObject_m)
+// A small low cluster (visible surface `area_m2` up to kMaxBumpArea_m2, all of it below kLowObject_m)
 // whose surroundings kOut_m out stand at least kBumpShare of its height above the plane is a
 // smooth bump of the surface, not a thing on it: a flat thing (a pen, a cloth) stands up from the
 // table in a step, and a few millimetres out the table is level (generated pens and cloths: at most
@@ -348,8 +346,10 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
 // tables bulge by 7-9 mm in fixed places of the image (OSD: 0.69-0.77 there, eight false objects
 // of 40-133 pixels, 2-7 cm^2, at 1.1-1.5 m).
 bool ObjectExtractor::is_surface_bump(const OrganizedCloud& cloud, const std::vector<float>& height,
-                                      const std::vector<int>& cluster, double focal_px) {
+                                      const std::vector<int>& cluster, double area_m2, double focal_px) {
+  constexpr double kMaxBumpArea_m2 = 0.005;
   constexpr float kLowObject_m = 0.02f, kBumpShare = 0.5f;
+  if (area_m2 > kMaxBumpArea_m2) return false;
   constexpr double kOut_m = 0.007;  // how far out the surroundings are looked at (3 pixels in OSD)
   constexpr int kMinRing = 8;
   constexpr float kAway_m2 = float(0.25 * kOut_m * kOut_m);  // half that away on the ground at least

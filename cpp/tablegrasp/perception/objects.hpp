@@ -82,7 +82,7 @@ class ObjectExtractor {
   void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object,
                 std::vector<float>& heights) const;
   bool is_surface_bump(const OrganizedCloud& cloud, const std::vector<float>& height, const std::vector<int>& cluster,
-                       double focal_px);
+                       double area_m2, double focal_px);
   void reject_long_structures(std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels);
   void keep_spare_objects(std::vector<ObjectSegment>& objects, std::size_t kept);
   void separate_tall_structures(const OrganizedCloud& cloud, int min_points, float max_size_m);
