@@ -93,7 +93,11 @@ TEST(Tracker, GeneratedSequencesEndToEnd) {
 // unseen, so the filter box's track took the sliver, and the box's track took the filter box
 // when it came back: two switches of objects nobody moved. A track out of view stands still
 // with the odometry's uncertainty only, and out of view is no cost.
-TEST(Tracker, AnObjectComingBackIntoViewKeepsItsTrack) {
+// In frame 16 of the same sequence a board is put down in front of a large flat box (object 2),
+// both cut by the image border. The board's visible part, 31 cm high, took the box's track (8 cm
+// high), and the box, back in view at frame 46, took a new one. A part of an object is no taller
+// than the object.
+TEST(Tracker, ObjectsComingBackIntoViewOrHiddenKeepTheirTracks) {
   const std::uint64_t seed = 2026 * 1000003ull + 7;
   std::vector<sim::SequenceFrame> frames =
       sim::generate_sequence(seed, sim::SceneParams{}, sim::SequenceParams{}, sim::Family::kCrowded);
@@ -121,6 +125,7 @@ TEST(Tracker, AnObjectComingBackIntoViewKeepsItsTrack) {
   ASSERT_GT(mot.score().matches, 350);
   EXPECT_EQ(mot.id_switches_of(5), 0);
   EXPECT_EQ(mot.id_switches_of(10), 0);
+  EXPECT_EQ(mot.id_switches_of(2), 0);
 }
 
 }  // namespace

@@ -296,6 +296,33 @@ TEST(Tracker, ObjectCutByTheImageBorder) {
   EXPECT_TRUE(other.tracks().empty());
 }
 
+// A long box the robot drives past until it leaves the image across its right border: its
+// detections are the visible part, their centres up to 8 cm inside the image from the box's
+// centre. The track stays on the box: the part's inner end is the box's, and the box is as long
+// as when it was seen whole. Taking the part's centre for the box's pulled the track inwards, and
+// the scores lost the box (stacked sequence 4 of `synth --sequence --family stacked --seed 2026`).
+TEST(Tracker, ABoxLeavingTheViewIsTrackedWhereItIsNotWhereItsVisiblePartIs) {
+  Tracker tracker;
+  const Camera camera = forward_camera();
+  const double depth = 1.5, half_length = 0.15;
+  const double border_y = -(640 - 319.5) / 525.0 * depth;  // the image's right border at that depth
+  Vec3d centre(depth, -0.6, 0.8);
+  const double step = 0.03;  // the robot moves left by this per frame
+  double worst_part = 0, worst_track = 0;
+  for (int k = 0; k < 14; ++k) {
+    if (k) centre.y() -= step;
+    const double right = std::max(centre.y() - half_length, border_y), left = centre.y() + half_length;
+    const Detection part{Vec3d(depth, 0.5 * (left + right), 0.8), Vec3d(left - right, 0.1, 0.1), deg_to_rad(90)};
+    tracker.update({part}, k ? std::optional<Pose>(planar(0, step, 0)) : std::nullopt, 0.1, &camera);
+    ASSERT_EQ(tracker.tracks().size(), 1u);
+    ASSERT_EQ(tracker.tracks()[0].detection, 0) << "frame " << k;
+    worst_part = std::max(worst_part, (part.position - centre).norm());
+    worst_track = std::max(worst_track, (tracker.tracks()[0].position - centre).norm());
+  }
+  EXPECT_GT(worst_part, 0.07);
+  EXPECT_LT(worst_track, 0.01);
+}
+
 // A box and a slim object beside it, out of view while the robot looks elsewhere (their tracks
 // grow as uncertain as its odometry); it turns back, and the box comes into view first, cut by the
 // image border: its detection is a sliver as narrow as the slim object and about as far from both

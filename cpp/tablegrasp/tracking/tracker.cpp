@@ -164,6 +164,12 @@ constexpr int kMaxLostFramesCost = 10;
 // Two boxes on one line of sight are two objects when they lie this much farther apart along it
 // than their half depths.
 constexpr double kLineOfSightSlack_m = 0.02;
+// A cut detection is no part of a track's object when taller than it by more than this, or this
+// share of its height (see may_be_part_of).
+constexpr double kPartExcess_m = 0.05;
+constexpr double kPartExcessShare = 0.5;
+// A cut detection's top this near a track's is its object's (see uncut_position).
+constexpr double kUncutTopTolerance_m = 0.02;
 // The assignment's cost of a gated (forbidden) pair.
 constexpr double kForbiddenCost = 1e18;
 // Odometry correction: tracks with at least this many hits are landmarks...
@@ -238,6 +244,29 @@ bool piece_of(const Track& t, const Detection& d) {
 // The major axis is a line: the heading difference folded into [-pi/2, pi/2).
 double axis_difference(double to, double from) { return std::remainder(to - from, kPi); }
 
+// Whether a detection's centre lies within a track's footprint widened by `margin`, and within
+// half its height (at least `margin`) of its centre.
+bool within_footprint(const Track& t, const Detection& d, double margin) {
+  const Vec3d offset = d.position - t.position;
+  const double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
+  const double along = c * offset.x() + s * offset.y(), across = -s * offset.x() + c * offset.y();
+  return std::abs(along) <= t.extent_m.x() / 2 + margin && std::abs(across) <= t.extent_m.y() / 2 + margin &&
+         std::abs(offset.z()) <= std::max(margin, t.extent_m.z() / 2);
+}
+
+// Whether `front` stands before `back` seen from the eye: nearer along the ray to back's centre,
+// overlapping it across that ray, and as tall (a camera looks down over lower things).
+bool hides(const Vec3d& eye, const Track& front, const Track& back) {
+  if (front.position.z() + 0.5 * front.extent_m.z() < back.position.z() + 0.5 * back.extent_m.z()) return false;
+  const Vec2d ray = (back.position - eye).head<2>();
+  if (!(ray.norm() > kMinViewDepth_m)) return false;
+  const Vec2d along = ray.normalized(), across(-along.y(), along.x());
+  const Vec2d offset = (front.position - back.position).head<2>();
+  if (!(offset.dot(along) < 0)) return false;
+  return std::abs(offset.dot(across)) <
+         0.5 * (size_along(front.extent_m, front.yaw_rad, across) + size_along(back.extent_m, back.yaw_rad, across));
+}
+
 // Position noise of a detection: larger for larger objects, whose visible part shifts with the view.
 double measurement_sigma(const TrackerParams& p, const Detection& d) {
   return p.measurement_noise_m + p.measurement_noise_per_extent * d.extent_m.maxCoeff();
@@ -246,6 +275,48 @@ double measurement_sigma(const TrackerParams& p, const Detection& d) {
 // The part of an object cut off by the image border shifts its detected centre by up to half its
 // size: a cut detection measures a track's position this much more loosely.
 double cut_slack(const Track& t, bool cut) { return cut ? 0.5 * t.extent_m.head<2>().maxCoeff() : 0.0; }
+
+// A detection cut by the image border is the visible part of its object, its centre shifted
+// away from the border. Along each of the track's horizontal axes where the visible part is
+// shorter than the track's object and only one of its ends lies at the border, the object's
+// centre is half the object's size from the other end, the real one. (A box leaving the view
+// otherwise drags its track inwards by up to half its length.) Only when the part's top is the
+// object's (the border cut its footprint only): a lower part may be of some other object coming
+// into view where the track's left it.
+Vec3d uncut_position(const Track& t, const Detection& d, const Camera& camera, const Pose& T_camera_base) {
+  Vec3d position = d.position;
+  const auto top = [](const Vec3d& centre, const Vec3d& extent) { return centre.z() + 0.5 * extent.z(); };
+  if (!(std::abs(top(d.position, d.extent_m) - top(t.position, t.extent_m)) <= kUncutTopTolerance_m)) return position;
+  const Vec2d major(std::cos(t.yaw_rad), std::sin(t.yaw_rad)), minor(-major.y(), major.x());
+  const double c = std::abs(std::cos(d.yaw_rad - t.yaw_rad)), s = std::abs(std::sin(d.yaw_rad - t.yaw_rad));
+  const Vec2d seen_size(c * d.extent_m.x() + s * d.extent_m.y(), s * d.extent_m.x() + c * d.extent_m.y());
+  for (int axis = 0; axis < 2; ++axis) {
+    const Vec2d u = axis == 0 ? major : minor;
+    const double seen = seen_size[axis], whole = t.extent_m[axis];
+    if (!(whole > seen)) continue;
+    const Vec3d half_seen(0.5 * seen * u.x(), 0.5 * seen * u.y(), 0.0);
+    const bool plus_cut = !in_view(camera, T_camera_base, d.position + half_seen);
+    const bool minus_cut = !in_view(camera, T_camera_base, d.position - half_seen);
+    if (plus_cut == minus_cut) continue;
+    position.head<2>() += (plus_cut ? 0.5 : -0.5) * (whole - seen) * u;
+  }
+  return position;
+}
+
+// Where a detection puts a track's object: its centre, or for one cut by the image border (with
+// the view known) its uncut centre.
+Vec3d measured_position(const Track& t, const Detection& d, bool cut, const Camera* view, const Pose& T_camera_base) {
+  return cut && view ? uncut_position(t, d, *view, T_camera_base) : d.position;
+}
+
+// Whether a detection cut by the image border can be the visible part of a track's object: no
+// taller than the object (beyond a tolerance for noise and a merged neighbour). A taller one is
+// some other object coming into view where the track's is leaving it: a board put down in front
+// of a box. (Its footprint and its top say less: the border cuts the footprint, and at the top
+// and bottom of the image the top of a tall object too.) Tracks never seen whole know no height.
+bool may_be_part_of(const Track& t, const Detection& d) {
+  return !t.seen_whole || d.extent_m.z() <= t.extent_m.z() + std::max(kPartExcess_m, kPartExcessShare * t.extent_m.z());
+}
 
 // Innovation covariance of a detection against a track.
 Mat3d innovation_covariance(const TrackerParams& p, const Track& t, const Detection& d, bool cut) {
@@ -321,8 +392,7 @@ const std::vector<Track>& Tracker::update(const std::vector<Detection>& detectio
   detail::reserve_with_headroom(tracks_, live + memory_.size());
   tracks_.insert(tracks_.end(), memory_.begin(), memory_.end());
   memory_.clear();
-  const Vec3d eye = view ? Vec3d(view->T_base_camera->translation()) : Vec3d::Zero();
-  association_costs(detections, live, view ? &eye : nullptr);
+  association_costs(detections, live, view, T_camera_base);
   const std::vector<int>& solved =
       assignment_.solve(cost_, int(tracks_.size()), int(detections.size()), kForbiddenCost);
   // Room for the next frame too: its rows will be about this frame's plus its new tracks.
@@ -366,7 +436,9 @@ void Tracker::mark_cut_detections(const std::vector<Detection>& detections, cons
 // Cost of every (track, detection) pair: squared Mahalanobis distance plus extent difference plus
 // the frames the track went undetected in view (out of view is no sign that its object is gone);
 // gated pairs are forbidden. Rows from `live` on are remembered tracks (see remembered_cost).
-void Tracker::association_costs(const std::vector<Detection>& detections, std::size_t live, const Vec3d* eye) {
+void Tracker::association_costs(const std::vector<Detection>& detections, std::size_t live, const Camera* view,
+                                const Pose& T_camera_base) {
+  const Vec3d eye = view ? Vec3d(view->T_base_camera->translation()) : Vec3d::Zero();
   const int n = int(tracks_.size()), m = int(detections.size());
   // Room for the next frame too: its tracks will be about as many as this frame's detections.
   const std::size_t side = std::size_t(std::max(n, m));
@@ -380,16 +452,21 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
         cost_[std::size_t(a) * m + b] = remembered_cost(t, d, detection_cut_[b]);
         continue;
       }
-      const Vec3d y = d.position - t.position;
+      if (detection_cut_[b] && !may_be_part_of(t, d)) continue;
       const double max_distance = params_.max_association_distance_m + cut_slack(t, detection_cut_[b]);
+      // Putting a cut detection back whole moves it by at most half the track's footprint.
+      const double reach = max_distance + (detection_cut_[b] ? 0.5 * t.extent_m.head<2>().norm() : 0.0);
+      if ((d.position - t.position).squaredNorm() > reach * reach) continue;
+      const Vec3d y = measured_position(t, d, detection_cut_[b], view, T_camera_base) - t.position;
       if (y.squaredNorm() > max_distance * max_distance) continue;
       const double d2 = y.dot(innovation_covariance(params_, t, d, detection_cut_[b]).ldlt().solve(y));
       if (!(d2 <= params_.gate_chi2)) continue;
+      if (view && shields(t, d, live, eye)) continue;
       // One behind the other on a line of sight: two objects. A detection cut by the image border
       // (the visible part of its object: its centre is not the object's) only when it is the
       // farther one, coming out from behind the track's object.
       const int behind =
-          eye ? which_is_behind(*eye, t.position, t.extent_m, t.yaw_rad, d.position, d.extent_m, d.yaw_rad) : 0;
+          view ? which_is_behind(eye, t.position, t.extent_m, t.yaw_rad, d.position, d.extent_m, d.yaw_rad) : 0;
       if (behind > 0 || (behind < 0 && !detection_cut_[b])) continue;
       cost_[std::size_t(a) * m + b] =
           d2 + extent_cost(t, d, detection_cut_[b]) + params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses);
@@ -431,15 +508,18 @@ void Tracker::correct_tracks(const std::vector<Detection>& detections, const std
     const int b = match[a];
     if (std::size_t(a) >= live && b < 0) continue;  // still remembered
     if (b < 0) {
-      if (view && (t.last_seen_cut || !wholly_in_view(*view, T_camera_base, t.position, t.extent_m, t.yaw_rad)))
+      if (view && (t.last_seen_cut || !wholly_in_view(*view, T_camera_base, t.position, t.extent_m, t.yaw_rad))) {
         ++t.unseen;
-      else
+      } else {
         ++t.misses;
+        t.hidden_by = view ? hider_of(a, match, live, view->T_base_camera->translation()) : 0;
+      }
       if (t.status == TrackStatus::kConfirmed) t.status = TrackStatus::kCoasting;
       t.velocity *= params_.coasting_velocity_decay;
       continue;
     }
     t.unseen = 0;
+    t.hidden_by = 0;
     detection_used_[b] = 1;
     const Detection& d = detections[b];
     const bool cut = t.last_seen_cut = detection_cut_[b];
@@ -451,13 +531,14 @@ void Tracker::correct_tracks(const std::vector<Detection>& detections, const std
           t.covariance.block<6, 3>(0, 0) * innovation_covariance(params_, t, d, cut).inverse();
       Eigen::Matrix<double, 6, 1> x;
       x << t.position, t.velocity;
-      x += K * (d.position - t.position);
+      x += K * (measured_position(t, d, cut, view, T_camera_base) - t.position);
       t.position = x.head<3>();
       t.velocity = x.tail<3>();
       t.covariance -= (K * t.covariance.block<3, 6>(0, 0)).eval();
       t.covariance = 0.5 * (t.covariance + t.covariance.transpose()).eval();
     }
     if (!cut) {  // a cut detection's box is the visible part's
+      t.seen_whole = true;
       t.extent_m = (1 - params_.extent_smoothing) * t.extent_m + params_.extent_smoothing * d.extent_m;
       t.yaw_rad += params_.extent_smoothing * axis_difference(d.yaw_rad, t.yaw_rad);
     }
@@ -499,6 +580,34 @@ void Tracker::drop_lost_tracks() {
   });
 }
 
+// The live track, detected this frame, that stands in front of track `a` (missed in view this
+// frame), or 0.
+int Tracker::hider_of(int a, const std::vector<int>& match, std::size_t live, const Vec3d& eye) const {
+  for (std::size_t o = 0; o < live; ++o)
+    if (int(o) != a && match[o] >= 0 && tracks_[o].status != TrackStatus::kTentative &&
+        hides(eye, tracks_[o], tracks_[a]))
+      return tracks_[o].id;
+  return 0;
+}
+
+// Whether a detection lies where an object stood that track `t` hid (an undetected or remembered
+// track whose object was behind it): then it is that object coming out from behind it, not the
+// track's own. A board taken away from in front of a box does not take the box's identity.
+bool Tracker::shields(const Track& t, const Detection& d, std::size_t live, const Vec3d& eye) const {
+  bool behind_hidden = false;
+  for (std::size_t h = 0; h < tracks_.size() && !behind_hidden; ++h) {
+    const Track& hidden = tracks_[h];
+    behind_hidden = hidden.hidden_by == t.id && (h >= live || hidden.misses > 0) &&
+                    within_footprint(hidden, d, params_.memory_distance_m);
+  }
+  if (!behind_hidden) return false;
+  // Only a detection beyond the track's back (its own object's detection is about at its centre).
+  const Vec2d ray = (t.position - eye).head<2>();
+  if (!(ray.norm() > kMinViewDepth_m)) return false;
+  const Vec2d along = ray.normalized();
+  return (d.position - t.position).head<2>().dot(along) > 0.5 * size_along(t.extent_m, t.yaw_rad, along);
+}
+
 // The association cost of a remembered track and a detection: allowed when the detection's centre
 // is within the track's footprint (widened by memory_distance_m) and half its height of where it
 // stood, and the detection is no larger than it (a part of it may still be hidden); then the cost
@@ -506,17 +615,12 @@ void Tracker::drop_lost_tracks() {
 // memory_distance_m.
 double Tracker::remembered_cost(const Track& m, const Detection& d, bool cut) const {
   const double margin = params_.memory_distance_m;
-  const Vec3d offset = d.position - m.position;
-  const double c = std::cos(m.yaw_rad), s = std::sin(m.yaw_rad);
-  const double along = c * offset.x() + s * offset.y(), across = -s * offset.x() + c * offset.y();
-  if (std::abs(along) > m.extent_m.x() / 2 + margin || std::abs(across) > m.extent_m.y() / 2 + margin ||
-      std::abs(offset.z()) > std::max(margin, m.extent_m.z() / 2))
-    return kForbiddenCost;
+  if (!within_footprint(m, d, margin)) return kForbiddenCost;
   if (d.extent_m.head<2>().maxCoeff() > m.extent_m.head<2>().maxCoeff() + 2 * margin ||
       d.extent_m.z() > m.extent_m.z() + margin)
     return kForbiddenCost;
   return params_.lost_frame_cost * kMaxLostFramesCost + extent_cost(m, d, cut) +
-         offset.squaredNorm() / std::max(margin * margin, 1e-6);
+         (d.position - m.position).squaredNorm() / std::max(margin * margin, 1e-6);
 }
 
 // The association cost of the extent difference. A detection cut by the image border is the
@@ -557,6 +661,7 @@ void Tracker::start_tracks(const std::vector<Detection>& detections) {
     t.extent_m = d.extent_m;
     t.yaw_rad = d.yaw_rad;
     t.last_seen_cut = detection_cut_[b];
+    t.seen_whole = !detection_cut_[b];
     t.detection = int(b);
     t.hits = 1;
     if (params_.confirm_hits <= 1) t.status = TrackStatus::kConfirmed;

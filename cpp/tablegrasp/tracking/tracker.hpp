@@ -67,6 +67,8 @@ struct Track {
   int unseen = 0;                  // consecutive frames out of the camera's view
   int detection = -1;              // index of this frame's detection that updated it, or -1
   bool last_seen_cut = false;      // its last detection was cut by the image border
+  bool seen_whole = false;         // some detection of it was not cut (its extent is its object's)
+  int hidden_by = 0;               // the track in front of it when it was last missed in view (0: none)
 };
 
 class Tracker {
@@ -81,11 +83,15 @@ class Tracker {
   // Objects stand still more often than odometry is exact: with correct_odometry, the established
   // tracks are aligned to their detections first (a planar turn and shift, robust to an object
   // that moved), which removes the odometry's per-frame error from every track.
-  // A detection cut by the image border measures its track loosely (its box is the visible part).
+  // A detection cut by the image border measures its track loosely (its box is the visible part):
+  // standing as high as the track's object, its centre is put back where the part's far end and
+  // the track's size say; taller than the object of a track seen whole, it is some other object's.
   // With the view known, a track and a detection one behind the other on the camera's line of
   // sight are two objects, never associated: a board put down in front of a cup is not the cup,
   // nor is the cup coming out from behind the board. A detection cut by the image border counts
-  // only when it is the farther one (its centre is its visible part's).
+  // only when it is the farther one (its centre is its visible part's). A track that stood in
+  // front of one missed in view does not take a detection beyond its back where that one stood:
+  // a board taken away from in front of a box does not take the box's identity.
   // A detection inside the footprint of a track another detection updated is a piece of that
   // object (the segmentation split it) and starts no track. A confirmed track dropped for want of
   // detections is remembered where it stood (see remembered()): a later detection there, no
@@ -108,14 +114,16 @@ class Tracker {
                            double dt_s) const;
   void predict(const std::optional<Pose>& T_prev_curr, double dt);
   void mark_cut_detections(const std::vector<Detection>& detections, const Camera* view, const Pose& T_camera_base);
-  // `eye`: the camera's position (base frame) when the view is known.
-  void association_costs(const std::vector<Detection>& detections, std::size_t live, const Vec3d* eye);
+  void association_costs(const std::vector<Detection>& detections, std::size_t live, const Camera* view,
+                         const Pose& T_camera_base);
   void release_pieces(const std::vector<Detection>& detections, std::vector<int>& match) const;
   void correct_tracks(const std::vector<Detection>& detections, const std::vector<int>& match, const Camera* view,
                       const Pose& T_camera_base, std::size_t live);
   void return_to_memory(const std::vector<int>& match, std::size_t live);
   void drop_lost_tracks();
   void start_tracks(const std::vector<Detection>& detections);
+  int hider_of(int a, const std::vector<int>& match, std::size_t live, const Vec3d& eye) const;
+  bool shields(const Track& t, const Detection& d, std::size_t live, const Vec3d& eye) const;
   double remembered_cost(const Track& m, const Detection& d, bool cut) const;
   double extent_cost(const Track& t, const Detection& d, bool cut) const;
   void restart_at(Track& t, const Detection& d) const;
