@@ -384,6 +384,34 @@ TEST(Tracker, AnObjectPutInFrontOfAnotherIsNotIt) {
   EXPECT_EQ(beside_tracker.tracks()[0].detection, 0);
 }
 
+// The same with a board so tall that the image's top cuts it (stacked sequence 1 of `synth
+// --sequence --family stacked --seed 7`): its detection is cut, but only its top. Its footprint,
+// and so its centre across the table, is whole, and the line-of-sight rule holds for it as for an
+// uncut one. It is also not much taller than the bottle, so the rule that a part is no taller
+// than its object does not tell them apart.
+TEST(Tracker, ABoardCutByTheImageTopIsNotTheBottleBehindIt) {
+  Tracker tracker;
+  const Camera camera = forward_camera();  // at (0, 0, 1), looking along +x: the image's top at
+                                           // 1.08 m is 1.49 m up
+  const Detection bottle{Vec3d(1.2, 0.0, 1.05), Vec3d(0.08, 0.08, 0.6)};
+  const Detection board{Vec3d(1.08, 0.01, 1.12), Vec3d(0.25, 0.04, 0.74), deg_to_rad(90)};
+  for (int k = 0; k < 5; ++k) tracker.update({bottle}, std::nullopt, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const int bottle_id = tracker.tracks()[0].id;
+  for (int k = 0; k < 20; ++k) {
+    tracker.update({board}, std::nullopt, 0.1, &camera);
+    for (const Track& t : tracker.tracks())
+      if (t.detection == 0) {
+        ASSERT_NE(t.id, bottle_id) << "frame " << k << " with the board";
+      }
+  }
+  tracker.update({bottle}, std::nullopt, 0.1, &camera);
+  int taken_by = -1;
+  for (const Track& t : tracker.tracks())
+    if (t.detection == 0) taken_by = t.id;
+  EXPECT_EQ(taken_by, bottle_id);
+}
+
 // The segmentation split a pen in two: the half its track does not take starts no track, while a
 // detection beside the pen does.
 TEST(Tracker, PiecesOfASplitObjectStartNoTrack) {
@@ -416,10 +444,14 @@ TEST(Tracker, AHandleSeenApartIsNoHiddenNeighbour) {
   tracker.update({cup, handle}, Pose::Identity(), 0.1);
   ASSERT_EQ(tracker.tracks().size(), 2u);
   for (const Track& t : tracker.tracks())
-    if (t.id == cloth_id) EXPECT_LT(t.detection, 0) << "the cloth's track took the handle";
+    if (t.id == cloth_id) {
+      EXPECT_LT(t.detection, 0) << "the cloth's track took the handle";
+    }
   tracker.update({cup, cloth}, Pose::Identity(), 0.1);
   for (const Track& t : tracker.tracks())
-    if (t.id == cloth_id) EXPECT_EQ(t.detection, 1);
+    if (t.id == cloth_id) {
+      EXPECT_EQ(t.detection, 1);
+    }
 }
 
 TEST(Tracker, BadInput) {

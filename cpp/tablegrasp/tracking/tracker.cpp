@@ -188,11 +188,12 @@ bool in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d& p_bas
 }
 
 // The whole box in the image: its centre and its eight corners (x along the major axis, at `yaw`).
+// `base_only`: its four lower corners only (its footprint on the table).
 bool wholly_in_view(const Camera& camera, const Pose& T_camera_base, const Vec3d& centre, const Vec3d& extent,
-                    double yaw) {
+                    double yaw, bool base_only = false) {
   if (!in_view(camera, T_camera_base, centre)) return false;
   const Vec3d major(std::cos(yaw), std::sin(yaw), 0), minor(-major.y(), major.x(), 0);
-  for (int c = 0; c < 8; ++c) {
+  for (int c = 0; c < (base_only ? 4 : 8); ++c) {
     const Vec3d corner = centre + (c & 1 ? 0.5 : -0.5) * extent.x() * major +
                          (c & 2 ? 0.5 : -0.5) * extent.y() * minor + Vec3d(0, 0, (c & 4 ? 0.5 : -0.5) * extent.z());
     if (!in_view(camera, T_camera_base, corner)) return false;
@@ -425,11 +426,15 @@ double Tracker::checked_time_step(const std::vector<Detection>& detections, cons
 void Tracker::mark_cut_detections(const std::vector<Detection>& detections, const Camera* view,
                                   const Pose& T_camera_base) {
   detail::reserve_with_headroom(detection_cut_, detections.size());
+  detail::reserve_with_headroom(footprint_cut_, detections.size());
   detection_cut_.assign(detections.size(), 0);
+  footprint_cut_.assign(detections.size(), 0);
   if (!view) return;
   for (std::size_t b = 0; b < detections.size(); ++b) {
     const Detection& d = detections[b];
     detection_cut_[b] = !wholly_in_view(*view, T_camera_base, d.position, d.extent_m, d.yaw_rad);
+    footprint_cut_[b] =
+        detection_cut_[b] && !wholly_in_view(*view, T_camera_base, d.position, d.extent_m, d.yaw_rad, true);
   }
 }
 
@@ -462,12 +467,12 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
       const double d2 = y.dot(innovation_covariance(params_, t, d, detection_cut_[b]).ldlt().solve(y));
       if (!(d2 <= params_.gate_chi2)) continue;
       if (view && shields(t, d, live, eye)) continue;
-      // One behind the other on a line of sight: two objects. A detection cut by the image border
-      // (the visible part of its object: its centre is not the object's) only when it is the
-      // farther one, coming out from behind the track's object.
+      // One behind the other on a line of sight: two objects. A detection whose footprint the
+      // image border cuts (the visible part of its object: its centre is not the object's) only
+      // when it is the farther one, coming out from behind the track's object.
       const int behind =
           view ? which_is_behind(eye, t.position, t.extent_m, t.yaw_rad, d.position, d.extent_m, d.yaw_rad) : 0;
-      if (behind > 0 || (behind < 0 && !detection_cut_[b])) continue;
+      if (behind > 0 || (behind < 0 && !footprint_cut_[b])) continue;
       cost_[std::size_t(a) * m + b] =
           d2 + extent_cost(t, d, detection_cut_[b]) + params_.lost_frame_cost * std::min(kMaxLostFramesCost, t.misses);
     }

@@ -88,8 +88,9 @@ class Tracker {
   // the track's size say; taller than the object of a track seen whole, it is some other object's.
   // With the view known, a track and a detection one behind the other on the camera's line of
   // sight are two objects, never associated: a board put down in front of a cup is not the cup,
-  // nor is the cup coming out from behind the board. A detection cut by the image border counts
-  // only when it is the farther one (its centre is its visible part's). A track that stood in
+  // nor is the cup coming out from behind the board. A detection whose footprint the image border
+  // cuts counts only when it is the farther one (its centre is its visible part's); one cut at its
+  // top only (a tall board near the camera) counts both ways. A track that stood in
   // front of one missed in view does not take a detection beyond its back where that one stood:
   // a board taken away from in front of a box does not take the box's identity.
   // A detection inside the footprint of a track another detection updated is a piece of that
@@ -139,7 +140,8 @@ class Tracker {
   AssignmentSolver assignment_;
   std::vector<int> match_;  // per track row: its detection this frame, or -1
   std::vector<char> detection_used_, detection_cut_;
-  std::vector<int> landmarks_;  // tracks whose detections align the odometry this frame
+  std::vector<char> footprint_cut_;  // cut detections whose footprint is cut too (not only their top)
+  std::vector<int> landmarks_;       // tracks whose detections align the odometry this frame
 };
 
 }  // namespace tablegrasp::tracking
