@@ -62,7 +62,7 @@ tracker:  # multi-object tracker
   max_misses: 10  # frames in view a confirmed track coasts without detections before it is dropped
   max_unseen_frames: 600  # frames out of the camera's view a track is kept
   memory_frames: 600  # frames a confirmed track is remembered where it stood after it was dropped (0: never)
-  memory_distance_m: 0.05  # a new detection within this distance of a remembered track's footprint takes its identity
+  memory_distance_m: 0.05  # a new detection within this distance of a remembered track's footprint takes its identity (and only one as near may take a track undetected for max_misses / 2 frames)
   frame_period_s: 0.1  # time step when frames carry no time
 grasping:  # grasp planner
   num_side_samples: 36  # side grasps: pre-grasp poses on the ellipse around the object, equal angular steps

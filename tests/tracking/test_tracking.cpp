@@ -412,6 +412,35 @@ TEST(Tracker, ABoardCutByTheImageTopIsNotTheBottleBehindIt) {
   EXPECT_EQ(taken_by, bottle_id);
 }
 
+// A box hidden (undetected in view) for six frames of a robot standing still (its odometry's
+// noise grows the box's gate); then a bottle is put down 12 cm beside where the box stood, within
+// that gate. The box's track does not take it: undetected for half the frames it may coast, it
+// is held to where it stood, as it will be once remembered (crowded sequence 1 of `synth
+// --sequence --family crowded --seed 7`, where a hidden box's track took a bottle coming into
+// view). The box, seen again, is its track's.
+TEST(Tracker, ATrackUndetectedForLongTakesOnlyWhatStandsWhereItStood) {
+  Tracker tracker;
+  const Camera camera = forward_camera();
+  const Detection box{Vec3d(1.5, 0.0, 0.8), Vec3d(0.08, 0.08, 0.1)};
+  const Detection bottle{Vec3d(1.5, 0.12, 0.8), Vec3d(0.04, 0.04, 0.1)};
+  const Pose still = Pose::Identity();
+  for (int k = 0; k < 5; ++k) tracker.update({box}, still, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const int box_id = tracker.tracks()[0].id;
+  for (int k = 0; k < 6; ++k) tracker.update({}, still, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks()[0].misses, 6);
+  const auto id_of = [&](int detection) {
+    for (const Track& t : tracker.tracks())
+      if (t.detection == detection) return t.id;
+    return -1;
+  };
+  tracker.update({bottle}, still, 0.1, &camera);
+  EXPECT_NE(id_of(0), box_id);
+  EXPECT_GT(id_of(0), 0);  // a track of its own
+  tracker.update({bottle, box}, still, 0.1, &camera);
+  EXPECT_EQ(id_of(1), box_id);
+}
+
 // The segmentation split a pen in two: the half its track does not take starts no track, while a
 // detection beside the pen does.
 TEST(Tracker, PiecesOfASplitObjectStartNoTrack) {

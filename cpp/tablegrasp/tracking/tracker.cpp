@@ -43,7 +43,8 @@ void TrackerParams::visit(ParamVisitor& v) {
   v.field("memory_frames", memory_frames,
           "frames a confirmed track is remembered where it stood after it was dropped (0: never)");
   v.field("memory_distance_m", memory_distance_m,
-          "a new detection within this distance of a remembered track's footprint takes its identity");
+          "a new detection within this distance of a remembered track's footprint takes its identity (and only one "
+          "as near may take a track undetected for max_misses / 2 frames)");
   v.field("frame_period_s", frame_period_s, "time step when frames carry no time");
 }
 
@@ -444,6 +445,7 @@ void Tracker::mark_cut_detections(const std::vector<Detection>& detections, cons
 void Tracker::association_costs(const std::vector<Detection>& detections, std::size_t live, const Camera* view,
                                 const Pose& T_camera_base) {
   const Vec3d eye = view ? Vec3d(view->T_base_camera->translation()) : Vec3d::Zero();
+  const int held_after = std::max(1, params_.max_misses / 2);
   const int n = int(tracks_.size()), m = int(detections.size());
   // Room for the next frame too: its tracks will be about as many as this frame's detections.
   const std::size_t side = std::size_t(std::max(n, m));
@@ -458,6 +460,9 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
         continue;
       }
       if (detection_cut_[b] && !may_be_part_of(t, d)) continue;
+      // Undetected for half the frames it may coast in view, a track is held to where it stood,
+      // as it will be once remembered: a neighbour's detection nearby is not its object.
+      if (t.misses + t.unseen >= held_after && !within_footprint(t, d, params_.memory_distance_m)) continue;
       const double max_distance = params_.max_association_distance_m + cut_slack(t, detection_cut_[b]);
       // Putting a cut detection back whole moves it by at most half the track's footprint.
       const double reach = max_distance + (detection_cut_[b] ? 0.5 * t.extent_m.head<2>().norm() : 0.0);

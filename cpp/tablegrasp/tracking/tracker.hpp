@@ -36,6 +36,7 @@ struct TrackerParams {
   int max_unseen_frames = 600;                  // ...and up to this many out of the camera's view
   int memory_frames = 600;                      // a dropped confirmed track is remembered this long (0: never)
   double memory_distance_m = 0.05;              // ...and a new detection this near its footprint takes its identity
+                                                // (only one as near may take a track undetected for max_misses / 2)
   double frame_period_s = 0.1;                  // time step when the frames carry no time
 
   void visit(ParamVisitor& v);
@@ -93,6 +94,8 @@ class Tracker {
   // top only (a tall board near the camera) counts both ways. A track that stood in
   // front of one missed in view does not take a detection beyond its back where that one stood:
   // a board taken away from in front of a box does not take the box's identity.
+  // A track undetected for max_misses / 2 frames or more (in view or out of it) is held to where
+  // it stood: only a detection within its footprint widened by memory_distance_m may take it.
   // A detection inside the footprint of a track another detection updated is a piece of that
   // object (the segmentation split it) and starts no track. A confirmed track dropped for want of
   // detections is remembered where it stood (see remembered()): a later detection there, no
