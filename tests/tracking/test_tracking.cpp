@@ -247,6 +247,30 @@ Camera forward_camera() {
   return camera;
 }
 
+// The id of the track that detection `detection` updated this frame, or -1.
+int track_of(const Tracker& tracker, int detection) {
+  for (const Track& t : tracker.tracks())
+    if (t.detection == detection) return t.id;
+  return -1;
+}
+
+// An object seen for five frames, then a board standing in front of it for 20 (the object
+// hidden), then the object again: the board never takes the object's track, and the object, seen
+// again, is its track's.
+void expect_the_board_is_not_the_object_behind_it(const Detection& object, const Detection& board) {
+  Tracker tracker;
+  const Camera camera = forward_camera();  // at (0, 0, 1), looking along +x
+  for (int k = 0; k < 5; ++k) tracker.update({object}, std::nullopt, 0.1, &camera);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const int object_id = tracker.tracks()[0].id;
+  for (int k = 0; k < 20; ++k) {
+    tracker.update({board}, std::nullopt, 0.1, &camera);
+    ASSERT_NE(track_of(tracker, 0), object_id) << "frame " << k << " with the board";
+  }
+  tracker.update({object}, std::nullopt, 0.1, &camera);
+  EXPECT_EQ(track_of(tracker, 0), object_id);
+}
+
 TEST(Tracker, OutOfViewTracksCoastWithoutMisses) {
   TrackerParams p;
   p.max_misses = 1;
@@ -347,34 +371,17 @@ TEST(Tracker, CutDetectionKeepsItsObjectsTrackBesideASlimNeighbour) {
   const Detection sliver{Vec3d(box_now.x(), box_now.y() + 0.06, 0.8), Vec3d(0.08, 0.04, 0.15)};
   ASSERT_NEAR((sliver.position - box_now).norm(), (sliver.position - slim_now).norm(), 0.01);
   tracker.update({sliver}, planar(0, 0, back), 0.1, &camera);
-  int taken_by = -1;
-  for (const Track& t : tracker.tracks())
-    if (t.detection == 0) taken_by = t.id;
-  EXPECT_EQ(taken_by, box_id);
+  EXPECT_EQ(track_of(tracker, 0), box_id);
 }
 
 // A board put down in front of a cup hides it: the board is not the cup (it stands between the
 // cup and the camera, on one line of sight), and when the board goes, the cup coming out from
 // behind it is not the board. The cup keeps its identity throughout.
 TEST(Tracker, AnObjectPutInFrontOfAnotherIsNotIt) {
-  Tracker tracker;
-  const Camera camera = forward_camera();  // at (0, 0, 1), looking along +x
+  const Camera camera = forward_camera();
   const Detection cup{Vec3d(1.2, 0.0, 0.8), Vec3d(0.08, 0.08, 0.1)};
   const Detection board{Vec3d(1.08, 0.01, 0.87), Vec3d(0.25, 0.04, 0.25), deg_to_rad(90)};
-  for (int k = 0; k < 5; ++k) tracker.update({cup}, std::nullopt, 0.1, &camera);
-  ASSERT_EQ(tracker.tracks().size(), 1u);
-  const int cup_id = tracker.tracks()[0].id;
-  const auto id_of = [&](int detection) {
-    for (const Track& t : tracker.tracks())
-      if (t.detection == detection) return t.id;
-    return -1;
-  };
-  for (int k = 0; k < 20; ++k) {
-    tracker.update({board}, std::nullopt, 0.1, &camera);
-    ASSERT_NE(id_of(0), cup_id) << "frame " << k << " with the board";
-  }
-  tracker.update({cup}, std::nullopt, 0.1, &camera);
-  EXPECT_EQ(id_of(0), cup_id);
+  expect_the_board_is_not_the_object_behind_it(cup, board);
   // Beside the cup rather than in front of it, the board would have been the cup moved (within the
   // gate): the rule is about the line of sight only.
   Tracker beside_tracker;
@@ -390,26 +397,10 @@ TEST(Tracker, AnObjectPutInFrontOfAnotherIsNotIt) {
 // uncut one. It is also not much taller than the bottle, so the rule that a part is no taller
 // than its object does not tell them apart.
 TEST(Tracker, ABoardCutByTheImageTopIsNotTheBottleBehindIt) {
-  Tracker tracker;
-  const Camera camera = forward_camera();  // at (0, 0, 1), looking along +x: the image's top at
-                                           // 1.08 m is 1.49 m up
+  // The image's top at 1.08 m is 1.49 m up: the board's top at 1.49 m is cut, its foot is not.
   const Detection bottle{Vec3d(1.2, 0.0, 1.05), Vec3d(0.08, 0.08, 0.6)};
   const Detection board{Vec3d(1.08, 0.01, 1.12), Vec3d(0.25, 0.04, 0.74), deg_to_rad(90)};
-  for (int k = 0; k < 5; ++k) tracker.update({bottle}, std::nullopt, 0.1, &camera);
-  ASSERT_EQ(tracker.tracks().size(), 1u);
-  const int bottle_id = tracker.tracks()[0].id;
-  for (int k = 0; k < 20; ++k) {
-    tracker.update({board}, std::nullopt, 0.1, &camera);
-    for (const Track& t : tracker.tracks())
-      if (t.detection == 0) {
-        ASSERT_NE(t.id, bottle_id) << "frame " << k << " with the board";
-      }
-  }
-  tracker.update({bottle}, std::nullopt, 0.1, &camera);
-  int taken_by = -1;
-  for (const Track& t : tracker.tracks())
-    if (t.detection == 0) taken_by = t.id;
-  EXPECT_EQ(taken_by, bottle_id);
+  expect_the_board_is_not_the_object_behind_it(bottle, board);
 }
 
 // A box hidden (undetected in view) for six frames of a robot standing still (its odometry's
@@ -429,16 +420,11 @@ TEST(Tracker, ATrackUndetectedForLongTakesOnlyWhatStandsWhereItStood) {
   const int box_id = tracker.tracks()[0].id;
   for (int k = 0; k < 6; ++k) tracker.update({}, still, 0.1, &camera);
   ASSERT_EQ(tracker.tracks()[0].misses, 6);
-  const auto id_of = [&](int detection) {
-    for (const Track& t : tracker.tracks())
-      if (t.detection == detection) return t.id;
-    return -1;
-  };
   tracker.update({bottle}, still, 0.1, &camera);
-  EXPECT_NE(id_of(0), box_id);
-  EXPECT_GT(id_of(0), 0);  // a track of its own
+  EXPECT_NE(track_of(tracker, 0), box_id);
+  EXPECT_GT(track_of(tracker, 0), 0);  // a track of its own
   tracker.update({bottle, box}, still, 0.1, &camera);
-  EXPECT_EQ(id_of(1), box_id);
+  EXPECT_EQ(track_of(tracker, 1), box_id);
 }
 
 // The segmentation split a pen in two: the half its track does not take starts no track, while a

@@ -460,13 +460,13 @@ void Tracker::association_costs(const std::vector<Detection>& detections, std::s
         continue;
       }
       if (detection_cut_[b] && !may_be_part_of(t, d)) continue;
-      // Undetected for half the frames it may coast in view, a track is held to where it stood,
-      // as it will be once remembered: a neighbour's detection nearby is not its object.
-      if (t.misses + t.unseen >= held_after && !within_footprint(t, d, params_.memory_distance_m)) continue;
       const double max_distance = params_.max_association_distance_m + cut_slack(t, detection_cut_[b]);
       // Putting a cut detection back whole moves it by at most half the track's footprint.
       const double reach = max_distance + (detection_cut_[b] ? 0.5 * t.extent_m.head<2>().norm() : 0.0);
       if ((d.position - t.position).squaredNorm() > reach * reach) continue;
+      // Undetected for half the frames it may coast in view, a track is held to where it stood,
+      // as it will be once remembered: a neighbour's detection nearby is not its object.
+      if (t.misses + t.unseen >= held_after && !within_footprint(t, d, params_.memory_distance_m)) continue;
       const Vec3d y = measured_position(t, d, detection_cut_[b], view, T_camera_base) - t.position;
       if (y.squaredNorm() > max_distance * max_distance) continue;
       const double d2 = y.dot(innovation_covariance(params_, t, d, detection_cut_[b]).ldlt().solve(y));
