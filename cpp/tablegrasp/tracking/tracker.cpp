@@ -229,17 +229,26 @@ int which_is_behind(const Vec3d& eye, const Vec3d& p, const Vec3d& p_extent, dou
   return behind > 0 ? 1 : -1;
 }
 
+// A point's horizontal offset from a track's centre along its major and its minor axis.
+Vec2d offset_in_axes(const Track& t, const Vec3d& p) {
+  const Vec2d offset = (p - t.position).head<2>();
+  const double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
+  return {c * offset.x() + s * offset.y(), -s * offset.x() + c * offset.y()};
+}
+
+// A detection's box size along a track's major and minor axis.
+Vec2d size_in_axes(const Track& t, const Detection& d) {
+  const double turn = d.yaw_rad - t.yaw_rad, c = std::abs(std::cos(turn)), s = std::abs(std::sin(turn));
+  return {c * d.extent_m.x() + s * d.extent_m.y(), s * d.extent_m.x() + c * d.extent_m.y()};
+}
+
 // Whether a detection is a piece of a track's object: its centre within the track's width and
 // height, and its footprint overlapping the track's along the track's major axis (a pen split in
 // two halves).
 bool piece_of(const Track& t, const Detection& d) {
-  const Vec2d offset = (d.position - t.position).head<2>();
-  const double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
-  const double along = c * offset.x() + s * offset.y(), across = -s * offset.x() + c * offset.y();
-  const double turn = d.yaw_rad - t.yaw_rad;
-  const double half_length =
-      0.5 * (std::abs(std::cos(turn)) * d.extent_m.x() + std::abs(std::sin(turn)) * d.extent_m.y());
-  return std::abs(across) <= t.extent_m.y() / 2 && std::abs(along) <= t.extent_m.x() / 2 + half_length &&
+  const Vec2d offset = offset_in_axes(t, d.position);
+  return std::abs(offset.y()) <= t.extent_m.y() / 2 &&
+         std::abs(offset.x()) <= t.extent_m.x() / 2 + size_in_axes(t, d).x() / 2 &&
          std::abs(d.position.z() - t.position.z()) <= t.extent_m.z() / 2;  // not what stands on it
 }
 
@@ -249,11 +258,9 @@ double axis_difference(double to, double from) { return std::remainder(to - from
 // Whether a detection's centre lies within a track's footprint widened by `margin`, and within
 // half its height (at least `margin`) of its centre.
 bool within_footprint(const Track& t, const Detection& d, double margin) {
-  const Vec3d offset = d.position - t.position;
-  const double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
-  const double along = c * offset.x() + s * offset.y(), across = -s * offset.x() + c * offset.y();
-  return std::abs(along) <= t.extent_m.x() / 2 + margin && std::abs(across) <= t.extent_m.y() / 2 + margin &&
-         std::abs(offset.z()) <= std::max(margin, t.extent_m.z() / 2);
+  const Vec2d offset = offset_in_axes(t, d.position);
+  return std::abs(offset.x()) <= t.extent_m.x() / 2 + margin && std::abs(offset.y()) <= t.extent_m.y() / 2 + margin &&
+         std::abs(d.position.z() - t.position.z()) <= std::max(margin, t.extent_m.z() / 2);
 }
 
 // Whether `front` stands before `back` seen from the eye: nearer along the ray to back's centre,
@@ -290,8 +297,7 @@ Vec3d uncut_position(const Track& t, const Detection& d, const Camera& camera, c
   const auto top = [](const Vec3d& centre, const Vec3d& extent) { return centre.z() + 0.5 * extent.z(); };
   if (!(std::abs(top(d.position, d.extent_m) - top(t.position, t.extent_m)) <= kUncutTopTolerance_m)) return position;
   const Vec2d major(std::cos(t.yaw_rad), std::sin(t.yaw_rad)), minor(-major.y(), major.x());
-  const double c = std::abs(std::cos(d.yaw_rad - t.yaw_rad)), s = std::abs(std::sin(d.yaw_rad - t.yaw_rad));
-  const Vec2d seen_size(c * d.extent_m.x() + s * d.extent_m.y(), s * d.extent_m.x() + c * d.extent_m.y());
+  const Vec2d seen_size = size_in_axes(t, d);
   for (int axis = 0; axis < 2; ++axis) {
     const Vec2d u = axis == 0 ? major : minor;
     const double seen = seen_size[axis], whole = t.extent_m[axis];
