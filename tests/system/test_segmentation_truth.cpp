@@ -764,6 +764,27 @@ TEST(Pipeline, FloorNoiseFarAwayIsNoObjectWithThePoseUnknown) {
   EXPECT_GE(objects_fixed_height, 5);
 }
 
+// No table, the pose unknown, a wall 2.8 m away beyond the floor. Normals on every third pixel
+// (normals.stride_px 3) reach the floor's hull into the wall's foot, where the depth noise (1.2 cm
+// there) scatters the wall's lowest points by centimetres across the hull's edge: those inside it,
+// off the wall's footprint by a cell or more, came out as 30 slivers of 8-24 points. A part lying
+// within the noise's reach of the footprint is the wall's.
+TEST(Pipeline, AFarWallsFootScatteredByNoiseIsNoObjects) {
+  sim::Scene scene = sim::generate_scene(sim::Family::kNoTable, 2026, 37, sim::SceneParams{});
+  // As `synth --family no_table --seed 2026` renders its 38th scene.
+  const sim::Rendering rendering = sim::render(scene, sim::SensorParams{}, 2026 * 7919 + 37);
+  Camera unknown = scene.camera;
+  unknown.T_base_camera.reset();
+  PipelineParams params;
+  params.normals.stride_px = 3;
+  Pipeline pipeline(params);
+  const SegmentationResult& r = pipeline.segment(rendering.depth, unknown);
+  ASSERT_TRUE(r.pose_estimated && r.plane.found);
+  EXPECT_LE(r.objects.size(), 1u);
+  ASSERT_FALSE(r.rejected.empty());
+  EXPECT_GT(r.rejected.front().num_points, 10000);
+}
+
 // A narrow view of a crowded table: a large flat box's top fills more of the image than the table
 // around it, so it is the dominant plane. With the pose unknown the table under it is still the
 // support (the box's top is no larger than an object's and stands on it) and the box is an object.

@@ -21,10 +21,13 @@ constexpr float kHighBand_m = 0.05;
 // A cluster's top and base as height quantiles (sampled_height_quantile): stray points aside.
 constexpr double kTopQuantile = 0.995, kBaseQuantile = 0.02;
 
-// The noise (standard deviation) of a 3 x 3 mean of depths z: the axial noise of a structured-light
-// camera (Kinect; Nguyen, Izadi and Lovell, 3DIMPVT 2012: 1.2 mm + 1.9 mm (z - 0.4 m)^2, 1 cm at
-// 2.5 m; the generator's sensor model too) over 3, nine pixels' noise being independent.
-float smoothed_depth_noise_m(float z) { return (0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f)) / 3.0f; }
+// The axial noise (standard deviation) of one depth z of a structured-light camera (Kinect;
+// Nguyen, Izadi and Lovell, 3DIMPVT 2012: 1.2 mm + 1.9 mm (z - 0.4 m)^2, 1 cm at 2.5 m; the
+// generator's sensor model too), and that of a 3 x 3 mean (over 3: nine pixels' noise independent).
+float depth_noise_m(float z) { return 0.0012f + 0.0019f * (z - 0.4f) * (z - 0.4f); }
+float smoothed_depth_noise_m(float z) { return depth_noise_m(z) / 3.0f; }
+// A structure's foot inside the support region lies within this many noise sigmas of its footprint.
+constexpr float kFootNoiseSigmas = 4.0f;
 
 // A thin object (a pen one or two pixels wide at a low resolution) loses half its height in the
 // 3 x 3 mean; the mean along the best of eight lines of three pixels through it keeps it (the four
@@ -419,8 +422,8 @@ void ObjectExtractor::reject_long_structures(std::vector<ObjectSegment>& objects
 // support region is longer than that (a wall seen only up to less), or half that when the image's
 // top border cuts that part (a wall seen only as a strip up to the top of the image). It stands
 // beyond the support region, so its points inside the shrunk hull (core) are what stands on the
-// table against it: those are kept, as one cluster per connected part; the rest is reported in
-// rejected_.
+// table against it: those are kept, as one cluster per connected part, but for parts within the
+// depth noise's reach of its footprint (its own foot); the rest is reported in rejected_.
 void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int min_points, float max_size_m) {
   rejected_.clear();
   detail::reserve_with_headroom(rejected_, 8);
@@ -498,18 +501,35 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
       const std::ptrdiff_t at = cell(p);
       return at >= 0 && footprint_cells_[std::size_t(at)];
     };
+    // Its foot as the sensor's noise scatters it: a far wall's points inside the region lie up to
+    // a few noise sigmas off its footprint along the rays, in slivers of a few pixels each. Is a
+    // footprint cell within that reach of point p (at depth z)? The footprint's cells reach one
+    // cell out already; the cells off the grid are none.
+    const auto near_footprint = [&](const Vec3f& p, float z) {
+      const int reach = int(kFootNoiseSigmas * depth_noise_m(z) / kCell_m) - 1;  // whole cells
+      if (reach <= 0) return over_footprint(p);
+      const Vec2f at = (p.head<2>() - box.min()) / kCell_m;
+      if (!(at.x() > float(-reach - 1) && at.y() > float(-reach - 1) && at.x() < float(cells.x() + reach) &&
+            at.y() < float(cells.y() + reach)))
+        return false;  // NaN too
+      const int x = int(std::floor(at.x())), y = int(std::floor(at.y()));
+      for (int yy = std::max(y - reach, 0); yy <= std::min(y + reach, cells.y() - 1); ++yy)
+        for (int xx = std::max(x - reach, 0); xx <= std::min(x + reach, cells.x() - 1); ++xx)
+          if (footprint_cells_[std::size_t(yy) * std::size_t(cells.x()) + std::size_t(xx)]) return true;
+      return false;
+    };
     Vec3d sum = Vec3d::Zero();
+    const auto to_structure = [&](int i) {
+      ++structure.num_points;
+      sum += cloud.points[std::size_t(i)].cast<double>();
+    };
     std::size_t kept = 0;
     for (int i : cluster) {
-      if (mask_[std::size_t(i)] == kCore && !over_footprint(cloud.points[std::size_t(i)])) {
+      if (mask_[std::size_t(i)] == kCore && !over_footprint(cloud.points[std::size_t(i)]))
         cluster[kept++] = i;
-      } else {
-        ++structure.num_points;
-        sum += cloud.points[std::size_t(i)].cast<double>();
-      }
+      else
+        to_structure(i);
     }
-    structure.centroid = sum / double(std::max(1, structure.num_points));
-    rejected_.push_back(structure);
     // The parts left (objects against the structure), each connected in the image; the first
     // takes the cluster's buffer.
     std::vector<int>& rest = stack_work_;
@@ -533,6 +553,18 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
         }
       }
       if (int(queue_.size()) < min_points) continue;
+      // A part lying within the noise's reach of the footprint, all but a tenth of it, is of the
+      // structure: a thing standing against it shows its front that much nearer at least.
+      const std::size_t beyond_allowed = queue_.size() / 10;
+      std::size_t beyond = 0;
+      for (std::size_t q = 0; q < queue_.size() && beyond <= beyond_allowed; ++q) {
+        const int i = rest[std::size_t(queue_[q])];
+        beyond += !near_footprint(cloud.points[std::size_t(i)], cloud.depth_m[std::size_t(i)]);
+      }
+      if (beyond <= beyond_allowed) {
+        for (int k : queue_) to_structure(rest[std::size_t(k)]);
+        continue;
+      }
       // The first part takes the cluster's place, the others come after all clusters.
       std::size_t slot = c;
       if (!first) {
@@ -549,6 +581,8 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
     for (int i : rest) index_in_cluster_[std::size_t(i)] = -1;
     if (first) clusters_[c].clear();  // nothing stands against it
     rest.clear();
+    structure.centroid = sum / double(std::max(1, structure.num_points));
+    rejected_.push_back(structure);
   }
   if (changed) compact_clusters();
 }
