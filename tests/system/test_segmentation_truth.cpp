@@ -527,6 +527,27 @@ TEST(Pipeline, FarTableAtALowResolutionHasItsPlane) {
   EXPECT_GE(s.true_objects, 1);
 }
 
+// Bowls 1.7-2.3 m away at 160 x 120 (held-out scenes: `synth --seed 99 --size 160x120`, against_wall
+// 0 and far_table 11): a pixel spans 1.3-1.8 cm there, and the rim's sides, seen edge-on, are lost,
+// so the near wall's and the far inner wall's rims end 4.7-6.8 cm apart, beyond three quarters of
+// the ring's radius. Within six pixel footprints they are one object; three bowls were two each.
+TEST(Pipeline, BowlsFarAwayAtALowResolutionAreOneObjectEach) {
+  for (const auto& [family, index] : {std::pair{sim::Family::kAgainstWall, 0}, std::pair{sim::Family::kFarTable, 11}}) {
+    sim::SceneParams params;
+    params.image_width_px = 160;
+    params.image_height_px = 120;
+    test::RenderedScene f{sim::generate_scene(family, 99, index, params), {}};
+    f.rendering = sim::render(f.scene, sim::SensorParams{}, 99 * 7919 + std::uint64_t(index));
+    const auto [truth, valid] = truth_and_valid(f);
+    Pipeline pipeline;
+    const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
+    const eval::SegmentationScore s = eval::score_segmentation(truth, r.labels, valid);
+    ASSERT_GE(s.true_objects, 3) << "scene " << index;
+    EXPECT_EQ(s.found_objects, s.true_objects) << "scene " << index;
+    EXPECT_EQ(s.false_positives(), 0) << "scene " << index;
+  }
+}
+
 // Two boxes of one height side by side look to merge_container_pieces like a bowl's two walls
 // when their tops (all in the "rim") surround the joint centre. A top's points lie near that
 // centre too (3.7-4.5 % of the rim here), a bowl's pieces' hardly (none, or 1.9 % on OSD). These

@@ -294,7 +294,7 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
       clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
   separate_tall_structures(cloud, params_.min_points, float(params_.max_height_m));
   merge_fragments(cloud, height, tolerance);
-  if (params_.merge_container_pieces) merge_container_pieces(cloud, height);
+  if (params_.merge_container_pieces) merge_container_pieces(cloud, height, tolerance.focal_px);
   if (params_.min_stack_step_m > 0) {
     split_stacked(cloud, height, tolerance.focal_px);
     merge_bridged_pieces(cloud, height, tolerance.focal_px);
@@ -831,6 +831,7 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
   const int W = cloud.width, H = cloud.height;
   const std::size_t num_clusters = std::size_t(num_clusters_);
   rim_tops_.resize(clusters_.size());
+  rim_depths_.resize(clusters_.size());
   bases_.resize(clusters_.size());
   pieces_.resize(clusters_.size());
   for (std::size_t c = 0; c < num_clusters; ++c)
@@ -975,7 +976,8 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
 // near each one's top) close into one ring: the joint rim surrounds a lower interior (rim points
 // all round its centre, hardly any near it), and the two rims come close at its sides.
 // Two boxes of the same height side by side have flat tops: their "rim" is full, and they stay.
-void ObjectExtractor::merge_container_pieces(const OrganizedCloud& cloud, const std::vector<float>& height) {
+void ObjectExtractor::merge_container_pieces(const OrganizedCloud& cloud, const std::vector<float>& height,
+                                             double focal_px) {
   if (num_clusters_ < 2 || num_clusters_ > kMaxClustersPaired) return;
   constexpr double kMinTop_m = 0.03;            // lower things are no containers
   constexpr double kRimBand = 0.15;             // the rim: points within this share of the top below it...
@@ -984,6 +986,8 @@ void ObjectExtractor::merge_container_pieces(const OrganizedCloud& cloud, const 
   constexpr double kMinTopTolerance_m = 0.006;  // ...or this
   constexpr double kRimGap_m = 0.03;            // the two rims come this close, or within...
   constexpr float kRimGapPerRadius = 0.75f;     // ...this share of the ring's radius (the rim's sides are often lost)
+  constexpr float kRimGapPixels = 6.0f;         // ...or this many pixel footprints (at a low resolution the
+                                                // rim's sides, seen edge-on, are a pixel wide or lost)
   constexpr float kMinRadius_m = 0.015f;
   constexpr std::size_t kRimSample = 256;       // rim points compared per piece, at most
   constexpr int kSectors = 8, kMinSectors = 7;  // directions around the centre the joint rim covers
@@ -992,6 +996,7 @@ void ObjectExtractor::merge_container_pieces(const OrganizedCloud& cloud, const 
   // Buffers for every cluster slot (clusters_ keeps spares), each large enough for two pieces'
   // rims: frame after frame nothing is allocated.
   rim_tops_.resize(clusters_.size());
+  rim_depths_.resize(clusters_.size());
   if (rim_points_.size() < clusters_.size()) rim_points_.resize(clusters_.size());
   for (std::vector<Vec3f>& rim : rim_points_) detail::reserve_with_headroom(rim, 2 * kRimSample);
   detail::reserve_with_headroom(scratch_, std::max(kQuantileSample, 2 * kRimSample));
@@ -1007,9 +1012,15 @@ void ObjectExtractor::merge_container_pieces(const OrganizedCloud& cloud, const 
     for (int i : cluster) count += height[i] >= rim_low && height[i] <= top_h;
     const std::size_t stride = std::max<std::size_t>(1, (count + kRimSample - 1) / kRimSample);
     std::size_t k = 0;
+    float depth_sum = 0.0f;
     for (int i : cluster)
-      if (height[i] >= rim_low && height[i] <= top_h && k++ % stride == 0) rim.push_back(cloud.points[i]);
+      if (height[i] >= rim_low && height[i] <= top_h && k++ % stride == 0) {
+        rim.push_back(cloud.points[i]);
+        depth_sum += cloud.depth_m[i];
+      }
+    rim_depths_[c] = depth_sum / float(std::max<std::size_t>(1, rim.size()));
   }
+  const float inv_focal = float(1.0 / focal_px);
   const auto rims_meet = [&](std::size_t a, std::size_t b, float gap) {
     const float gap2 = gap * gap;
     for (const Vec3f& p : rim_points_[a])
@@ -1059,7 +1070,10 @@ void ObjectExtractor::merge_container_pieces(const OrganizedCloud& cloud, const 
       const float top = std::max(rim_tops_[a], rim_tops_[b]);
       if (std::abs(rim_tops_[a] - rim_tops_[b]) > std::max(kMinTopTolerance_m, kTopTolerance * top)) continue;
       const float radius = ring_radius(a, b);
-      if (!(radius > 0) || !rims_meet(a, b, std::max(float(kRimGap_m), kRimGapPerRadius * radius))) continue;
+      const float pixel_m = std::max(rim_depths_[a], rim_depths_[b]) * inv_focal;
+      if (!(radius > 0) ||
+          !rims_meet(a, b, std::max({float(kRimGap_m), kRimGapPerRadius * radius, kRimGapPixels * pixel_m})))
+        continue;
       absorb(a, b);
       detail::reserve_with_headroom(rim_points_[a], rim_points_[a].size() + rim_points_[b].size());
       rim_points_[a].insert(rim_points_[a].end(), rim_points_[b].begin(), rim_points_[b].end());

@@ -89,7 +89,7 @@ class ObjectExtractor {
   void merge_fragments(const OrganizedCloud& cloud, const std::vector<float>& height,
                        const OrganizedClustering::Tolerance& tolerance);
   bool seen_under(const OrganizedCloud& cloud, std::size_t c);
-  void merge_container_pieces(const OrganizedCloud& cloud, const std::vector<float>& height);
+  void merge_container_pieces(const OrganizedCloud& cloud, const std::vector<float>& height, double focal_px);
   void split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double focal_px);
   bool split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double inv_f2, std::size_t c);
   static bool may_hold_a_stack(const OrganizedCloud& cloud, const std::vector<int>& cluster,
@@ -122,6 +122,7 @@ class ObjectExtractor {
   std::vector<int> cluster_of_;               // cluster index per pixel, for merging fragments
   std::vector<float> scratch_;                // heights, for the public describe and the container merge
   std::vector<float> rim_tops_, bases_;       // per cluster: top and lowest heights (the merges)
+  std::vector<float> rim_depths_;             // per cluster: its rim's mean depth (the container merge)
   std::vector<int> touching_;                 // clusters touching one (the bridged merge)
   std::vector<int> merged_;                   // two clusters' points merged in row order (absorb)
   struct ImageBox {                           // pixel columns and rows, inclusive
