@@ -504,10 +504,9 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
     // Its foot as the sensor's noise scatters it: a far wall's points inside the region lie up to
     // a few noise sigmas off its footprint along the rays, in slivers of a few pixels each. Is a
     // footprint cell within that reach of point p (at depth z)? The footprint's cells reach one
-    // cell out already; the cells off the grid are none.
+    // cell out already (reach 0 is over_footprint); the cells off the grid are none.
     const auto near_footprint = [&](const Vec3f& p, float z) {
-      const int reach = int(kFootNoiseSigmas * depth_noise_m(z) / kCell_m) - 1;  // whole cells
-      if (reach <= 0) return over_footprint(p);
+      const int reach = std::max(0, int(kFootNoiseSigmas * depth_noise_m(z) / kCell_m) - 1);  // whole cells
       const Vec2f at = (p.head<2>() - box.min()) / kCell_m;
       if (!(at.x() > float(-reach - 1) && at.y() > float(-reach - 1) && at.x() < float(cells.x() + reach) &&
             at.y() < float(cells.y() + reach)))
@@ -831,7 +830,6 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
   const int W = cloud.width, H = cloud.height;
   const std::size_t num_clusters = std::size_t(num_clusters_);
   rim_tops_.resize(clusters_.size());
-  rim_depths_.resize(clusters_.size());
   bases_.resize(clusters_.size());
   pieces_.resize(clusters_.size());
   for (std::size_t c = 0; c < num_clusters; ++c)
