@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "tablegrasp/core/detail/buffers.hpp"
+#include "tablegrasp/core/detail/pixels.hpp"
 
 namespace tablegrasp::perception {
 
@@ -30,19 +31,10 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     else if (b < a)
       parent_[a] = b;
   };
-  // The members, by a scan that skips eight empty mask bytes at a time (candidates are sparse).
-  // parent_ is set for them only: every read of another pixel's entry checks its mask first.
+  // The members (candidates are sparse). parent_ is set for them only: every read of another
+  // pixel's entry checks its mask first.
   members_.clear();
-  int at = 0;
-  for (; at + 8 <= n; at += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, mask.data() + at, sizeof word);
-    if (!word) continue;
-    for (int j = at; j < at + 8; ++j)
-      if (mask[j]) members_.push_back(j);
-  }
-  for (; at < n; ++at)
-    if (mask[at]) members_.push_back(at);
+  detail::append_marked(mask.data(), n, members_);
   for (int m : members_) parent_[m] = m;
 
   const int k = window_px;
@@ -53,8 +45,10 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   const auto window_distance = [&](int dv, int du) { return pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)]; };
   const float diagonal_distance = window_distance(1, 1);
   {
+    detail::RowCursor pixel(W);
     for (int i : members_) {
-      const int v = i / W, u = i - v * W;
+      pixel.move_to(i);
+      const int v = pixel.v(), u = pixel.u();
       const Vec3f& p = cloud.points[i];
       const float z = cloud.depth_m[i];
       // Pairs join within the tolerance of the nearer point.
@@ -102,9 +96,11 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   const float inv_focal = float(1.0 / tolerance.focal_px);
   const int blocks_wide = (W + kBlock - 1) / kBlock;
   block_label_.assign(std::size_t(blocks_wide) * ((H + kBlock - 1) / kBlock), kNoCluster);
+  detail::RowCursor pixel(W);
   for (int i : members_) {
     const int label = first_root_[i] = root(i);  // labels after the first pass, flat
-    const int v = i / W, u = i - v * W;
+    pixel.move_to(i);
+    const int v = pixel.v(), u = pixel.u();
     int& block = block_label_[std::size_t(v / kBlock) * blocks_wide + u / kBlock];
     block = block == kNoCluster || block == label ? label : kSeveralClusters;
   }
@@ -126,8 +122,10 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       block_quiet_[std::size_t(by) * blocks_wide + bx] = quiet;
     }
   const auto first = [&](int j) { return mask[j] ? first_root_[j] : -1; };
+  pixel = detail::RowCursor(W);
   for (int i : members_) {
-    const int v = i / W, u = i - v * W;
+    pixel.move_to(i);
+    const int v = pixel.v(), u = pixel.u();
     if (block_quiet_[std::size_t(v / kBlock) * blocks_wide + u / kBlock]) continue;
     const int li = first_root_[i];
     const bool border = u == 0 || v == 0 || u + 1 == W || v + 1 == H || first(i - 1) != li || first(i + 1) != li ||
@@ -179,7 +177,7 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   // buffer that is there already.
   if (clusters.size() < std::size_t(kept)) clusters.resize(std::size_t(kept) + std::size_t(kept) / 4 + 4);
   for (std::vector<int>& cluster : clusters) detail::reserve_with_headroom(cluster, std::size_t(largest));
-  for (int k = 0; k < kept; ++k) clusters[std::size_t(k)].clear();
+  for (int c = 0; c < kept; ++c) clusters[std::size_t(c)].clear();
   for (int i : members_) {
     const int s = slot_[first_root_[i]];
     if (s < 0) clusters[-s - 1].push_back(i);

@@ -2,6 +2,7 @@
 
 #include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/detail/lanes.hpp"
+#include "tablegrasp/core/detail/pixels.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/math.hpp"
 
@@ -820,10 +821,11 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
                                            double focal_px) {
   if (num_clusters_ < 3 || num_clusters_ > kMaxClustersPaired) return;
   const double inv_f2 = 1.0 / (focal_px * focal_px);
-  constexpr float kMinBase_m = 0.02f;             // an object resting on others is held this high at least...
-  constexpr float kRestTolerance_m = 0.015f;      // ...with its lowest points this close to their tops
-  constexpr float kSameTop_m = 0.006f;            // the pieces' tops are this close
-  constexpr int kTouch = 3;                       // pixels between touching clusters, at most...
+  constexpr float kMinBase_m = 0.02f;         // an object resting on others is held this high at least...
+  constexpr float kRestTolerance_m = 0.015f;  // ...with its lowest points this close to their tops
+  constexpr float kSameTop_m = 0.006f;        // the pieces' tops are this close
+  constexpr int kTouch = 3;                   // pixels between touching clusters, at most...
+  static_assert(kTouch == 3, "a window row is read as columns -3..0 and 0..3");
   constexpr int kMaxShadow = 60;                  // ...or this many pixels without depth along a row
   constexpr double kMinFlatTop_m2 = 0.03 * 0.03;  // pieces of one box show this much of its flat top each...
   constexpr double kCrossSection_m = 0.015;       // ...and their sides across the line joining them agree this well
@@ -925,8 +927,11 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
     if (clusters_[u].empty()) continue;
     // The clusters touching it in the image.
     touching_.clear();
+    const detail::IntLanes own_lanes = detail::IntLanes{} + int(u), none_lanes = detail::IntLanes{} - 1;
+    detail::RowCursor pixel(W);  // the cluster is in row order
     for (int i : clusters_[u]) {
-      const int v = i / W, x = i - v * W;
+      pixel.move_to(i);
+      const int v = pixel.v(), x = pixel.u();
       const auto own = [&](int j) { return cluster_of_[std::size_t(j)] == int(u); };
       if (x > 0 && v > 0 && x + 1 < W && v + 1 < H && own(i - 1) && own(i + 1) && own(i - W) && own(i + W))
         continue;  // inside: only its border pixels can touch another
@@ -936,8 +941,20 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
             std::find(touching_.begin(), touching_.end(), other) == touching_.end())
           touching_.push_back(other);
       };
-      for (int dv = std::max(-kTouch, -v); dv <= kTouch && v + dv < H; ++dv)
+      // Away from the image's sides a window row is two sets of four lanes (overlapping in the
+      // middle), and a row holding only this cluster and pixels of none is passed over.
+      const bool lanes_fit = x >= kTouch && x + kTouch < W;
+      for (int dv = std::max(-kTouch, -v); dv <= kTouch && v + dv < H; ++dv) {
+        if (lanes_fit) {
+          const int* row = cluster_of_.data() + std::ptrdiff_t(i + dv * W - kTouch);
+          const detail::IntLanes left = detail::load_lanes<detail::IntLanes>(row),
+                                 right = detail::load_lanes<detail::IntLanes>(row + kTouch);
+          if (!detail::lane_bits(((left != own_lanes) & (left != none_lanes)) |
+                                 ((right != own_lanes) & (right != none_lanes))))
+            continue;
+        }
         for (int du = std::max(-kTouch, -x); du <= kTouch && x + du < W; ++du) touch(i + dv * W + du);
+      }
       // Across the shadow an occluder casts beside it (no depth, along the rows: the sensor's
       // baseline), to the first pixel with depth.
       for (const int step : {-1, 1}) {
@@ -1090,7 +1107,8 @@ void ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   if (index_in_cluster_.size() != n) index_in_cluster_.assign(n, -1);
   std::size_t largest = 0;
   for (int c = 0; c < num_clusters_; ++c) largest = std::max(largest, clusters_[std::size_t(c)].size());
-  for (std::vector<int>* buffer : {&plateau_of_, &queue_, &walls_}) detail::reserve_with_headroom(*buffer, largest);
+  for (std::vector<int>* buffer : {&plateau_of_, &flat_, &queue_, &walls_})
+    detail::reserve_with_headroom(*buffer, largest);
   detail::reserve_with_headroom(state_, largest);
   detail::reserve_with_headroom(plateaus_, largest / 8);  // a flat top has a few points at least
   detail::reserve_with_headroom(plateau_rank_, largest / 8);
@@ -1179,15 +1197,20 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
     }
     return -1;
   };
+  // The flat points are listed (ascending): the passes below visit only them.
+  flat_.clear();
+  detail::RowCursor pixel(W);  // the cluster is in row order
   for (int k = 0; k < m; ++k) {
-    const int i = cluster[std::size_t(k)], v = i / W, u = i - v * W;
+    const int i = cluster[std::size_t(k)];
+    pixel.move_to(i);
+    const int u = pixel.u(), v = pixel.v();
     if (height[i] < kMinPlateauHeight_m || 3 * smoothed_depth_noise_m(cloud.depth_m[std::size_t(i)]) > kPlateauStep_m)
       continue;
     // Up and down first: most of an object's points are on its walls, which fail there.
     const int up = apart(u, v, 0, -1), down = up < 0 ? -1 : apart(u, v, 0, 1);
     if (down < 0 || !slope_ok(up, down)) continue;
     const int l = apart(u, v, -1, 0), r = l < 0 ? -1 : apart(u, v, 1, 0);
-    if (r >= 0 && slope_ok(l, r)) plateau_of_[std::size_t(k)] = k;  // its own root for now
+    if (r >= 0 && slope_ok(l, r)) plateau_of_[std::size_t(k)] = k, flat_.push_back(k);  // its own root for now
   }
   // Flat tops: flat neighbours of about one height, joined (union by smaller index).
   const auto root = [&](int k) {
@@ -1195,8 +1218,7 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
       k = plateau_of_[std::size_t(k)] = plateau_of_[std::size_t(plateau_of_[std::size_t(k)])];
     return k;
   };
-  for (int k = 0; k < m; ++k) {
-    if (plateau_of_[std::size_t(k)] < 0) continue;
+  for (const int k : flat_) {
     const int i = cluster[std::size_t(k)];
     for (const int j : {i + 1, i + W}) {
       if (j >= int(cloud.size())) continue;
@@ -1206,27 +1228,28 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
       if (a != b) plateau_of_[std::size_t(std::max(a, b))] = std::min(a, b);
     }
   }
+  // Each flat point's plateau index, in one pass in ascending order: a parent is always a smaller
+  // index (the union above), so it is done before its children. A root takes the next index and
+  // keeps it encoded below -1 (-1 is "not flat") until the pass ends; a child takes its parent's.
   plateaus_.clear();
   int num_roots = 0;
-  for (int k = 0; k < m; ++k) num_roots += plateau_of_[std::size_t(k)] >= 0 && root(k) == k;
+  for (const int k : flat_) num_roots += plateau_of_[std::size_t(k)] == k;
   detail::reserve_with_headroom(plateaus_, std::size_t(num_roots));
   detail::reserve_with_headroom(plateau_rank_, std::size_t(num_roots));
-  for (int k = 0; k < m; ++k) {
-    if (plateau_of_[std::size_t(k)] < 0) continue;
-    const int r = root(k);
-    plateau_of_[std::size_t(k)] = r;
-    if (r == k) plateaus_.push_back(Plateau{k});
+  const auto encoded = [](int p) { return -2 - p; };  // its own inverse
+  for (const int k : flat_) {
+    int& p = plateau_of_[std::size_t(k)];
+    if (p == k) {
+      plateaus_.push_back(Plateau{k});
+      p = encoded(int(plateaus_.size()) - 1);
+    } else {
+      const int parent = plateau_of_[std::size_t(p)];
+      p = parent < -1 ? encoded(parent) : parent;
+    }
   }
-  for (Plateau& p : plateaus_) p.pixels = 0;
-  // Roots are ascending in plateaus_: find each point's plateau by binary search.
-  const auto plateau_index = [&](int r) {
-    return int(std::lower_bound(plateaus_.begin(), plateaus_.end(), r,
-                                [](const Plateau& p, int value) { return p.root < value; }) -
-               plateaus_.begin());
-  };
-  for (int k = 0; k < m; ++k) {
-    if (plateau_of_[std::size_t(k)] < 0) continue;
-    const int p = plateau_of_[std::size_t(k)] = plateau_index(plateau_of_[std::size_t(k)]);
+  for (const int k : flat_) {
+    int& p = plateau_of_[std::size_t(k)];
+    if (p < -1) p = encoded(p);
     Plateau& plateau = plateaus_[std::size_t(p)];
     const int i = cluster[std::size_t(k)];
     ++plateau.pixels;
@@ -1237,12 +1260,13 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   // before the sort).
   plateau_rank_.resize(plateaus_.size());
   for (std::size_t p = 0; p < plateaus_.size(); ++p) plateaus_[p].root = int(p);
+  for (Plateau& p : plateaus_) p.mean_height_m = p.height_m();
   std::sort(plateaus_.begin(), plateaus_.end(),
-            [](const Plateau& a, const Plateau& b) { return a.height_m() < b.height_m(); });
+            [](const Plateau& a, const Plateau& b) { return a.mean_height_m < b.mean_height_m; });
   for (std::size_t p = 0; p < plateaus_.size(); ++p) plateau_rank_[std::size_t(plateaus_[p].root)] = int(p);
   // Pieces of fewer than kMinPiecePixels are left out: noise makes such specks on any surface.
-  for (int& p : plateau_of_) {
-    if (p < 0) continue;
+  for (const int k : flat_) {
+    int& p = plateau_of_[std::size_t(k)];
     const int rank = plateau_rank_[std::size_t(p)];
     p = plateaus_[std::size_t(rank)].pixels >= kMinPiecePixels ? rank : -1;
   }
@@ -1253,7 +1277,8 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   for (std::size_t first = 0, end = 0; first < plateaus_.size(); first = end) {
     Plateau top_face;
     for (end = first;
-         end < plateaus_.size() && plateaus_[end].height_m() <= plateaus_[first].height_m() + kPlateauStep_m; ++end) {
+         end < plateaus_.size() && plateaus_[end].mean_height_m <= plateaus_[first].mean_height_m + kPlateauStep_m;
+         ++end) {
       if (plateaus_[end].pixels < kMinPiecePixels) continue;
       top_face.pixels += plateaus_[end].pixels;
       top_face.height_sum += plateaus_[end].height_sum;
@@ -1272,9 +1297,12 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
     // at a grazing angle, a box's front face spans few rows per centimetre of height: six pixels.
     // A wall rising on the way (a container's, however thin in the image) is no drop.
     int edge = 0, drops = 0;
-    for (int k = 0; k < m; ++k) {
+    pixel = detail::RowCursor(W);
+    for (const int k : flat_) {
       if (!on_top(k)) continue;
-      const int i = cluster[std::size_t(k)], v = i / W, u = i - v * W;
+      const int i = cluster[std::size_t(k)];
+      pixel.move_to(i);
+      const int u = pixel.u(), v = pixel.v();
       bool on_edge = false, drop = false;
       for (const auto& [du, dv] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
         if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;

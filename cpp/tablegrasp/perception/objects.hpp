@@ -148,13 +148,14 @@ class ObjectExtractor {
   std::vector<Piece> pieces_;
   std::vector<std::vector<Vec3f>> rim_points_;  // per cluster, a sample of the points near its top
   // The stacked split's work: per pixel its index in the cluster at hand (-1 elsewhere); per
-  // cluster point its flat-top component (by height rank), state, the search queue and the walls
-  // of a part beside a top.
-  std::vector<int> index_in_cluster_, plateau_of_, plateau_rank_, queue_, walls_, stack_work_;
+  // cluster point its flat-top component (by height rank), the flat points, state, the search
+  // queue and the walls of a part beside a top.
+  std::vector<int> index_in_cluster_, plateau_of_, plateau_rank_, flat_, queue_, walls_, stack_work_;
   std::vector<std::uint8_t> state_;
   struct Plateau {
     int root = 0, pixels = 0;
     double height_sum = 0, area = 0;
+    float mean_height_m = 0;  // height_m(), kept for the sort
     float height_m() const { return float(height_sum / pixels); }
   };
   std::vector<Plateau> plateaus_;
