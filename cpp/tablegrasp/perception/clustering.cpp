@@ -154,25 +154,22 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       }
   }
 
-  // Gather: count per root, keep the large ones, fill in row order.
-  slot_.resize(std::size_t(n));  // only the members' entries are used: cleared here, not the whole image
-  for (int i : members_) slot_[i] = 0;
-  for (int i : members_) ++slot_[first_root_[i] = root(i)];  // the final labels, flat
+  // Gather: count per root, keep the large ones, fill in row order. A root is its cluster's first
+  // member in row order: it is met before the others, and its count starts there.
+  slot_.resize(std::size_t(n));  // only the roots' entries are used: cleared here, not the whole image
+  roots_.clear();
+  detail::reserve_with_headroom(roots_, members_.size());
+  for (int i : members_) {
+    const int r = first_root_[i] = root(i);  // the final labels, flat
+    if (r == i) slot_[i] = 0, roots_.push_back(i);
+    ++slot_[r];
+  }
   // Every cluster's buffer takes the largest cluster: the clusters' order changes when one comes or
   // goes, and then each buffer holds another cluster than the last frame's.
   int largest = 0;
-  for (int i : members_)
-    if (parent_[i] == i) largest = std::max(largest, slot_[i]);
+  for (int r : roots_) largest = std::max(largest, slot_[r]);
   int kept = 0;
-  for (int i : members_) {
-    if (parent_[i] != i) continue;
-    if (slot_[i] >= min_points) {
-      slot_[i] = -(kept + 1);  // mark the root with its cluster slot
-      ++kept;
-    } else {
-      slot_[i] = 0;
-    }
-  }
+  for (int r : roots_) slot_[r] = slot_[r] >= min_points ? -(++kept) : 0;  // a kept root: minus its slot
   // Grown, a few buffers more than this frame needs: a noise speck more in the next frame takes a
   // buffer that is there already.
   if (clusters.size() < std::size_t(kept)) clusters.resize(std::size_t(kept) + std::size_t(kept) / 4 + 4);
