@@ -259,6 +259,33 @@ TEST(Pipeline, StacksSeenAtAGrazingAngleAreSeparated) {
   }
 }
 
+// A lower box's top about 1 m away, a strip of it showing beside what stands on it: its points'
+// noise (2.3 mm) is as large as a 20 degree slope over the few pixels each flatness test spans, and
+// most of the strip failed that test (`synth --family stacked --seed 2026`, scenes 7, 10 and 25 as
+// the CLI renders them: one stack each came out as one object).
+TEST(Pipeline, LowerTopsFlatWithinTheNoiseSplitTheStack) {
+  for (const int index : {7, 10, 25}) {
+    test::RenderedScene f{sim::generate_scene(sim::Family::kStacked, 2026, index, sim::SceneParams{}), {}};
+    f.rendering = sim::render(f.scene, sim::SensorParams{}, 2026 * 7919 + std::uint64_t(index));
+    const auto [truth, valid] = truth_and_valid(f);
+    Pipeline pipeline;
+    const auto s = eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
+    EXPECT_EQ(s.found_objects, s.true_objects) << "scene " << index;
+    EXPECT_EQ(s.false_positives(), 0) << "scene " << index;
+  }
+}
+
+// A real cereal box leaning on another one (OSD learn26): bands of its face, 22-26 degrees from
+// level, pass each point's flatness test within the noise; their fitted planes are not level, and
+// the box stays one object.
+TEST(Pipeline, ALeaningFaceIsNoTop) {
+  const OsdFrames osd;
+  if (!osd.present()) GTEST_SKIP() << osd.dir() << " is not here";
+  const auto s = osd.score("learn26");
+  EXPECT_EQ(s.found_objects, s.true_objects);
+  EXPECT_EQ(s.false_positives(), 0);
+}
+
 // Stacks whose lower top shows only in pieces, cut by what stands on it, its shadow and the
 // sensor's holes (scenes 24, 35); taller boxes beside lower ones, which keep their walls down to
 // the table (3, 13, 19, 30, 33: their front faces went half to the lower ones, mean IoU 0.89), also

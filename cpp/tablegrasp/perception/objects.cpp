@@ -1141,6 +1141,37 @@ bool ObjectExtractor::may_hold_a_stack(const OrganizedCloud& cloud, const std::v
   return false;
 }
 
+namespace {
+// Whether the cluster points `flat` (indices into `cluster`) for which on_top holds are level: the
+// least-squares plane through them (x, y and height, about their mean) slopes by at most
+// max_slope. Points on a line (no plane) are taken as level.
+template <class OnTop>
+bool level(const OrganizedCloud& cloud, const std::vector<float>& height, const std::vector<int>& cluster,
+           const std::vector<int>& flat, const OnTop& on_top, float max_slope) {
+  const auto point = [&](int k) {
+    const int i = cluster[std::size_t(k)];
+    const Vec3f& p = cloud.points[std::size_t(i)];
+    return Eigen::Vector3d(p.x(), p.y(), height[std::size_t(i)]);
+  };
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const int k : flat)
+    if (on_top(k)) sum += point(k), ++n;
+  if (n < 3) return true;
+  const Eigen::Vector3d mean = sum / n;
+  Eigen::Matrix2d xx = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d xh = Eigen::Vector2d::Zero();
+  for (const int k : flat)
+    if (on_top(k)) {
+      const Eigen::Vector3d d = point(k) - mean;
+      xx += d.head<2>() * d.head<2>().transpose();
+      xh += d.head<2>() * d.z();
+    }
+  if (xx.determinant() <= 1e-12 * xx.trace() * xx.trace()) return true;
+  return (xx.inverse() * xh).squaredNorm() <= double(max_slope) * max_slope;
+}
+}  // namespace
+
 bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double inv_f2,
                                     std::size_t c) {
   constexpr float kMinPlateauHeight_m = 0.02f;  // a supporting top is at least this high
@@ -1164,6 +1195,10 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   constexpr int kNear = 4;                  // a wall's foot this many pixels from a top stands on it
   constexpr int kMaxTopsExamined = 4;       // flat tops tried per cluster (each costs a pass over it)
   constexpr double kMinWallArea_m2 = 0.02 * 0.02;  // of a wall going on down below the top, beside it
+  // A flat point's neighbours kD pixels out may differ by this many sigmas of two pixels' depth noise
+  // more than kFlatSlope allows (a box's top strip 1 m away has 2.3 mm of noise, a slope's worth
+  // over the 8 mm between them); the top they make is then held to kFlatSlope by its fitted plane.
+  constexpr float kFlatNoiseSigmas = 1.0f;
   // The cluster is worked on out of clusters_, which may grow (and move) with the parts split off.
   std::vector<int>& cluster = stack_work_;
   cluster.swap(clusters_[c]);
@@ -1182,11 +1217,12 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   // the sensor's noise (one pixel's) exceeds a flat top's steps, beyond about 1.8 m, noise alone
   // makes flat specks: no flat points there.
   plateau_of_.assign(std::size_t(m), -1);
+  float noise2 = 0;  // the point's allowance: (kFlatNoiseSigmas sigma of a difference of two)^2
   const auto slope_ok = [&](int a, int b) {
     const Vec3f& pa = cloud.points[std::size_t(a)];
     const Vec3f& pb = cloud.points[std::size_t(b)];
     const float dh = height[a] - height[b];
-    return dh * dh <= kFlatSlope * kFlatSlope * (pa.head<2>() - pb.head<2>()).squaredNorm();
+    return dh * dh <= kFlatSlope * kFlatSlope * (pa.head<2>() - pb.head<2>()).squaredNorm() + noise2;
   };
   // The neighbour kD pixels away in a direction, or (a hole there: the sensor drops single
   // pixels) the next one out or in; -1 without one in the cluster.
@@ -1204,8 +1240,9 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
     const int i = cluster[std::size_t(k)];
     pixel.move_to(i);
     const int u = pixel.u(), v = pixel.v();
-    if (height[i] < kMinPlateauHeight_m || 3 * smoothed_depth_noise_m(cloud.depth_m[std::size_t(i)]) > kPlateauStep_m)
-      continue;
+    const float z = cloud.depth_m[std::size_t(i)];
+    if (height[i] < kMinPlateauHeight_m || 3 * smoothed_depth_noise_m(z) > kPlateauStep_m) continue;
+    noise2 = 2 * kFlatNoiseSigmas * kFlatNoiseSigmas * depth_noise_m(z) * depth_noise_m(z);
     // Up and down first: most of an object's points are on its walls, which fail there.
     const int up = apart(u, v, 0, -1), down = up < 0 ? -1 : apart(u, v, 0, 1);
     if (down < 0 || !slope_ok(up, down)) continue;
@@ -1291,6 +1328,8 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
     };
     const float h_top = top_face.height_m();
     if (top_face.area < kMinBesideTopArea_m2 || top_face.pixels < kMinPlateauPixels || h_top + step > top) continue;
+    // A face leaning 25 degrees may be flat within its points' noise, but it is not level.
+    if (!level(cloud, height, cluster, flat_, on_top, kFlatSlope)) continue;
     const bool strip_only = top_face.area < kMinPlateauArea_m2;  // only a part beside it is split off
     if (++examined > kMaxTopsExamined) break;                    // the lowest few: a real stack is three or four high
     // Its edge drops away somewhere (a lower object's top, not a container's inner bottom). Seen
