@@ -32,6 +32,24 @@ std::pair<std::vector<std::uint32_t>, std::vector<std::uint8_t>> truth_and_valid
   return {truth, valid};
 }
 
+// A generated scene as `tablegrasp synth` renders it (its noise seeded with seed * 7919 + index).
+test::RenderedScene render_as_synth(sim::Family family, std::uint64_t seed, int index,
+                                    const sim::SceneParams& params = {}) {
+  test::RenderedScene f{sim::generate_scene(family, seed, index, params), {}};
+  f.rendering = sim::render(f.scene, sim::SensorParams{}, seed * 7919 + std::uint64_t(index));
+  return f;
+}
+
+// Segments the scene with the defaults: every object found, no false one.
+void expect_every_object_found(const test::RenderedScene& f, int index) {
+  const auto [truth, valid] = truth_and_valid(f);
+  Pipeline pipeline;
+  const auto s = eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
+  ASSERT_GE(s.true_objects, 3) << "scene " << index;
+  EXPECT_EQ(s.found_objects, s.true_objects) << "scene " << index;
+  EXPECT_EQ(s.false_positives(), 0) << "scene " << index;
+}
+
 // A w x h label image with `id` on the columns [first, end) of every row.
 std::vector<std::uint32_t> columns(int w, int h, int first, int end, std::uint32_t id,
                                    std::vector<std::uint32_t> labels = {}) {
@@ -249,14 +267,8 @@ TEST(Pipeline, GeneratedStacksAreSeparated) {
 // object is one segment. Scenes 3, 4 and 22 came out with a stack merged while the drop below the
 // lower top was sought three pixels out only and the top had to show 4 x 4 cm.
 TEST(Pipeline, StacksSeenAtAGrazingAngleAreSeparated) {
-  for (const int index : {3, 4, 11, 19, 22}) {
-    const auto f = render_scene(sim::Family::kStacked, 2026, index, false, 640);
-    const auto [truth, valid] = truth_and_valid(f);
-    Pipeline pipeline;
-    const auto s = eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
-    EXPECT_EQ(s.found_objects, s.true_objects) << "scene " << index;
-    EXPECT_EQ(s.false_positives(), 0) << "scene " << index;
-  }
+  for (const int index : {3, 4, 11, 19, 22})
+    expect_every_object_found(render_scene(sim::Family::kStacked, 2026, index, false, 640), index);
 }
 
 // A lower box's top about 1 m away, a strip of it showing beside what stands on it: its points'
@@ -264,15 +276,8 @@ TEST(Pipeline, StacksSeenAtAGrazingAngleAreSeparated) {
 // most of the strip failed that test (`synth --family stacked --seed 2026`, scenes 7, 10 and 25 as
 // the CLI renders them: one stack each came out as one object).
 TEST(Pipeline, LowerTopsFlatWithinTheNoiseSplitTheStack) {
-  for (const int index : {7, 10, 25}) {
-    test::RenderedScene f{sim::generate_scene(sim::Family::kStacked, 2026, index, sim::SceneParams{}), {}};
-    f.rendering = sim::render(f.scene, sim::SensorParams{}, 2026 * 7919 + std::uint64_t(index));
-    const auto [truth, valid] = truth_and_valid(f);
-    Pipeline pipeline;
-    const auto s = eval::score_segmentation(truth, pipeline.segment(f.rendering.depth, f.scene.camera).labels, valid);
-    EXPECT_EQ(s.found_objects, s.true_objects) << "scene " << index;
-    EXPECT_EQ(s.false_positives(), 0) << "scene " << index;
-  }
+  for (const int index : {7, 10, 25})
+    expect_every_object_found(render_as_synth(sim::Family::kStacked, 2026, index), index);
 }
 
 // A real cereal box leaning on another one (OSD learn26): bands of its face, 22-26 degrees from
@@ -563,15 +568,7 @@ TEST(Pipeline, BowlsFarAwayAtALowResolutionAreOneObjectEach) {
     sim::SceneParams params;
     params.image_width_px = 160;
     params.image_height_px = 120;
-    test::RenderedScene f{sim::generate_scene(family, 99, index, params), {}};
-    f.rendering = sim::render(f.scene, sim::SensorParams{}, 99 * 7919 + std::uint64_t(index));
-    const auto [truth, valid] = truth_and_valid(f);
-    Pipeline pipeline;
-    const SegmentationResult& r = pipeline.segment(f.rendering.depth, f.scene.camera);
-    const eval::SegmentationScore s = eval::score_segmentation(truth, r.labels, valid);
-    ASSERT_GE(s.true_objects, 3) << "scene " << index;
-    EXPECT_EQ(s.found_objects, s.true_objects) << "scene " << index;
-    EXPECT_EQ(s.false_positives(), 0) << "scene " << index;
+    expect_every_object_found(render_as_synth(family, 99, index, params), index);
   }
 }
 
