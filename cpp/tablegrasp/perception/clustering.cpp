@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 
 #include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/detail/pixels.hpp"

@@ -821,11 +821,10 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
                                            double focal_px) {
   if (num_clusters_ < 3 || num_clusters_ > kMaxClustersPaired) return;
   const double inv_f2 = 1.0 / (focal_px * focal_px);
-  constexpr float kMinBase_m = 0.02f;         // an object resting on others is held this high at least...
-  constexpr float kRestTolerance_m = 0.015f;  // ...with its lowest points this close to their tops
-  constexpr float kSameTop_m = 0.006f;        // the pieces' tops are this close
-  constexpr int kTouch = 3;                   // pixels between touching clusters, at most...
-  static_assert(kTouch == 3, "a window row is read as columns -3..0 and 0..3");
+  constexpr float kMinBase_m = 0.02f;             // an object resting on others is held this high at least...
+  constexpr float kRestTolerance_m = 0.015f;      // ...with its lowest points this close to their tops
+  constexpr float kSameTop_m = 0.006f;            // the pieces' tops are this close
+  constexpr int kTouch = 3;                       // pixels between touching clusters, at most...
   constexpr int kMaxShadow = 60;                  // ...or this many pixels without depth along a row
   constexpr double kMinFlatTop_m2 = 0.03 * 0.03;  // pieces of one box show this much of its flat top each...
   constexpr double kCrossSection_m = 0.015;       // ...and their sides across the line joining them agree this well
@@ -943,6 +942,7 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
       };
       // Away from the image's sides a window row is two sets of four lanes (overlapping in the
       // middle), and a row holding only this cluster and pixels of none is passed over.
+      static_assert(kTouch == 3, "a window row is read as columns -3..0 and 0..3");
       const bool lanes_fit = x >= kTouch && x + kTouch < W;
       for (int dv = std::max(-kTouch, -v); dv <= kTouch && v + dv < H; ++dv) {
         if (lanes_fit) {
