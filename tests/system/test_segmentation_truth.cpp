@@ -280,6 +280,27 @@ TEST(Pipeline, LowerTopsFlatWithinTheNoiseSplitTheStack) {
     expect_every_object_found(render_as_synth(sim::Family::kStacked, 2026, index), index);
 }
 
+// At 160 x 120 a lower box's top about 1.4 m away may show as 9-11 pixels (held-out scenes:
+// `synth --family stacked --size 160x120`, seed 7 scenes 9 and 20, seed 99 scene 18: one stack or
+// pair each came out as one object while a top needed 12).
+TEST(Pipeline, SmallLowerTopsAtALowResolutionSplitTheStack) {
+  sim::SceneParams params;
+  params.image_width_px = 160;
+  params.image_height_px = 120;
+  for (const auto& [seed, index] : {std::pair{7, 9}, std::pair{7, 20}, std::pair{99, 18}})
+    expect_every_object_found(render_as_synth(sim::Family::kStacked, std::uint64_t(seed), index, params), index);
+}
+
+// A bowl's inner bottom at 160 x 120 is as flat and as few pixels as such a top, with the bowl's
+// walls rising round it. Most of it lies under the walls' footprint, and it is no stack (tabletop
+// scene 9 as `scripts/evaluate` renders it: the bowl came out as two objects without that test).
+TEST(Pipeline, ABowlsInnerBottomIsNoTop) {
+  sim::SceneParams params;
+  params.image_width_px = 160;
+  params.image_height_px = 120;
+  expect_every_object_found(render_as_synth(sim::Family::kTabletop, 2026, 9, params), 9);
+}
+
 // A real cereal box leaning on another one (OSD learn26): bands of its face, 22-26 degrees from
 // level, pass each point's flatness test within the noise; their fitted planes are not level, and
 // the box stays one object.

@@ -1175,14 +1175,15 @@ bool level(const OrganizedCloud& cloud, const std::vector<float>& height, const 
 bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double inv_f2,
                                     std::size_t c) {
   constexpr float kMinPlateauHeight_m = 0.02f;  // a supporting top is at least this high
-  // A supporting top is partly covered by what stands on it: 3 x 3 cm visible, in 12 pixels at
-  // least (fewer, at a low resolution, is a bowl's inner bottom as likely as a top). A lower box
+  // A supporting top is partly covered by what stands on it: 3 x 3 cm visible, in 9 pixels at
+  // least (fewer are noise; a container's inner bottom is as flat, and is told apart below: it
+  // lies under the footprint of the walls round it). A lower box
   // behind a taller one it touches may show only a strip of its top (2 x 2 cm): enough for the
   // taller one to be found standing beside it, whose walls go on down past it, not on it (smaller
   // flat specks on real objects' faces made false stacks).
   constexpr double kMinPlateauArea_m2 = 0.03 * 0.03;
   constexpr double kMinBesideTopArea_m2 = 0.02 * 0.02;
-  constexpr int kMinPlateauPixels = 12;
+  constexpr int kMinPlateauPixels = 9;
   constexpr int kMinPiecePixels = 6;  // of each piece of it
   constexpr double kMinUpperArea_m2 = 0.03 * 0.03;
   constexpr float kFlatSlope = 0.36f;       // tan 20 degrees: a flat top's height changes less than this per metre
@@ -1195,6 +1196,8 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   constexpr int kNear = 4;                  // a wall's foot this many pixels from a top stands on it
   constexpr int kMaxTopsExamined = 4;       // flat tops tried per cluster (each costs a pass over it)
   constexpr double kMinWallArea_m2 = 0.02 * 0.02;  // of a wall going on down below the top, beside it
+  constexpr double kMaxShareUnderBeside = 0.1;     // of the top under a part standing beside it, at most
+  constexpr double kMaxShareUnderInterior = 0.5;   // of the top under the walls round a container's bottom, over
   // A flat point's neighbours kD pixels out may differ by this many sigmas of two pixels' depth noise
   // more than kFlatSlope allows (a box's top strip 1 m away has 2.3 mm of noise, a slope's worth
   // over the 8 mm between them); the top they make is then held to kFlatSlope by its fitted plane.
@@ -1419,10 +1422,17 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
         }
       }
       const bool large = area >= kMinUpperArea_m2 && contacts > 0;
+      // Most of the top under the part's footprint: a container's inner bottom with its walls round
+      // it (a bowl at a low resolution), no stack.
+      const double under = large && supported > 0 ? share_under_footprint(cloud, cluster, m) : -1.0;
+      if (under > kMaxShareUnderInterior) {
+        for (int k : queue_) state_[std::size_t(k)] = 5;  // stays with the lower object
+        continue;
+      }
       // A taller object beside the lower one hides hardly any of the top under its footprint, and
       // where its walls show they go on down below the top, to the table. It then takes them.
       bool beside = false;
-      if (large && supported > 0 && stands_beside(cloud, cluster, m)) {
+      if (under >= 0 && under <= kMaxShareUnderBeside) {
         const double below = beside_walls(cloud, height, cluster, m, h_top - kDrop_m, inv_f2);
         beside = below >= kMinWallArea_m2 || double(supported) < kMinSupportShare * contacts;
         for (int k : walls_) state_[std::size_t(k)] = beside && state_[std::size_t(k)] == 4 ? 4 : 0;
@@ -1460,14 +1470,15 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   return split;
 }
 
-// For split_stacked: does the upper part (state 3, in queue_) stand beside the top (state 1)
-// rather than on it? Its footprint (the convex hull of its points on the ground plane, left in
-// beside_region_) holds at most kMaxShareUnder of the top's points kBesideMargin_m inside.
-bool ObjectExtractor::stands_beside(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m) {
+// For split_stacked: the share of the top's points (state 1) that the upper part's (state 3, in
+// queue_) footprint holds kBesideMargin_m inside, -1 without a footprint or a top. The footprint is
+// the convex hull of its points on the ground plane, left in beside_region_. A part standing on the
+// top hides what it holds; one beside the top holds hardly any of it; walls round a container's
+// inner bottom hold most of it.
+double ObjectExtractor::share_under_footprint(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m) {
   constexpr double kBesideMargin_m = 0.003;
-  constexpr double kMaxShareUnder = 0.1;
   constexpr int kShareStride = 3;  // the share from every third point
-  if (!footprint(cloud, cluster, m, 3, beside_region_)) return false;
+  if (!footprint(cloud, cluster, m, 3, beside_region_)) return -1.0;
   int top = 0, under = 0;
   for (int k = 0; k < m; k += kShareStride) {
     if (state_[std::size_t(k)] != 1) continue;
@@ -1475,11 +1486,11 @@ bool ObjectExtractor::stands_beside(const OrganizedCloud& cloud, const std::vect
     under += beside_region_.depth(cloud.points[std::size_t(cluster[std::size_t(k)])].head<2>().cast<double>()) >=
              kBesideMargin_m;
   }
-  return top > 0 && double(under) <= kMaxShareUnder * top;
+  return top > 0 ? double(under) / top : -1.0;
 }
 
-// For split_stacked, after stands_beside: what the part beside the top (in queue_) takes, left
-// in walls_ as state 4 (with those tried and not taken, state 7). That is what adjoins it in the
+// For split_stacked, after share_under_footprint: what the part beside the top (in queue_) takes,
+// left in walls_ as state 4 (with those tried and not taken, state 7). That is what adjoins it in the
 // image and lies under its footprint or within three standard deviations outside it (3 x 3 mean
 // positions and footprints: its walls lie on the footprint's edge), nearer to it than to the
 // top's. Returned: the area of those lower than `low` on the edge (within six standard deviations

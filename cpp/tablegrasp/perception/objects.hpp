@@ -95,7 +95,7 @@ class ObjectExtractor {
   static bool may_hold_a_stack(const OrganizedCloud& cloud, const std::vector<int>& cluster,
                                const std::vector<float>& height, double inv_f2, float min_height, double min_area,
                                float step);
-  bool stands_beside(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m);
+  double share_under_footprint(const OrganizedCloud& cloud, const std::vector<int>& cluster, int m);
   double beside_walls(const OrganizedCloud& cloud, const std::vector<float>& height, const std::vector<int>& cluster,
                       int m, float low, double inv_f2);
   Vec2d mean_position(const OrganizedCloud& cloud, int pixel) const;
