@@ -1177,10 +1177,10 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   constexpr float kMinPlateauHeight_m = 0.02f;  // a supporting top is at least this high
   // A supporting top is partly covered by what stands on it: 3 x 3 cm visible, in 9 pixels at
   // least (fewer are noise; a container's inner bottom is as flat, and is told apart below: it
-  // lies under the footprint of the walls round it). A lower box
-  // behind a taller one it touches may show only a strip of its top (2 x 2 cm): enough for the
-  // taller one to be found standing beside it, whose walls go on down past it, not on it (smaller
-  // flat specks on real objects' faces made false stacks).
+  // lies under the footprint of the walls round it). A lower box behind a taller one it touches
+  // may show only a strip of its top (2 x 2 cm): enough for the taller one to be found standing
+  // beside it, whose walls go on down past it, not on it (smaller flat specks on real objects'
+  // faces made false stacks).
   constexpr double kMinPlateauArea_m2 = 0.03 * 0.03;
   constexpr double kMinBesideTopArea_m2 = 0.02 * 0.02;
   constexpr int kMinPlateauPixels = 9;
@@ -1299,8 +1299,8 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   // In order of height, each point's plateau its rank (`root`, no longer needed, keeps the index
   // before the sort).
   plateau_rank_.resize(plateaus_.size());
-  for (std::size_t p = 0; p < plateaus_.size(); ++p) plateaus_[p].root = int(p);
-  for (Plateau& p : plateaus_) p.mean_height_m = p.height_m();
+  for (std::size_t p = 0; p < plateaus_.size(); ++p)
+    plateaus_[p].root = int(p), plateaus_[p].mean_height_m = plateaus_[p].height_m();
   std::sort(plateaus_.begin(), plateaus_.end(),
             [](const Plateau& a, const Plateau& b) { return a.mean_height_m < b.mean_height_m; });
   for (std::size_t p = 0; p < plateaus_.size(); ++p) plateau_rank_[std::size_t(plateaus_[p].root)] = int(p);
