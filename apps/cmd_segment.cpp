@@ -54,7 +54,8 @@ struct Truth {
   bool has_plane = false;
   double plane_height_m = 0;
   Vec2d plane_centre = Vec2d::Zero();
-  bool expects_no_objects = false;  // empty table, no table
+  bool expects_no_objects = false;         // empty table, no table
+  std::map<std::uint32_t, double> base_m;  // per object id: its bottom above its surface (> 0: stacked)
 };
 
 // Synthetic truth (NAME_truth.json + NAME_label.png: 1 support, 2.. objects) or an OSD label image
@@ -75,6 +76,11 @@ std::optional<Truth> load_truth(const fs::path& dir, const std::string& name, in
     truth.plane_height_m = scene.support.height_m;
     for (const Vec2d& p : scene.support.outline) truth.plane_centre += p / double(scene.support.outline.size());
     truth.expects_no_objects = scene.objects.empty();
+    for (const sim::ObjectTruth& o : scene.objects) {
+      const std::size_t s = std::size_t(o.surface);
+      const double surface_m = s == 0 ? scene.support.height_m : scene.more_supports.at(s - 1).height_m;
+      truth.base_m[o.label] = o.pose.translation().z() - surface_m;
+    }
     for (std::size_t i = 0; i < labels.data.size(); ++i) truth.objects[i] = labels.data[i] >= 2 ? labels.data[i] : 0;
   } else {
     for (std::size_t i = 0; i < labels.data.size(); ++i)
@@ -88,6 +94,9 @@ struct Tally {
   eval::SegmentationScore score;
   eval::OverlapMean overlap;  // the OSD/OCID metric, mean over frames
   std::vector<double> height_errors_mm, normal_errors_deg, times_ms;
+  std::vector<double> base_errors_mm;  // of the objects found standing on another (pose known)
+  int bases_checked = 0;               // objects found, pose known
+  int stacked_wrong = 0;               // of those, stacked (base above 1 cm) where the truth is not, or not where it is
   void add(const Tally& o) {
     scenes += o.scenes, planes_expected += o.planes_expected, planes_missed += o.planes_missed;
     empty_scenes += o.empty_scenes, objects_in_empty += o.objects_in_empty;
@@ -96,6 +105,8 @@ struct Tally {
     height_errors_mm.insert(height_errors_mm.end(), o.height_errors_mm.begin(), o.height_errors_mm.end());
     normal_errors_deg.insert(normal_errors_deg.end(), o.normal_errors_deg.begin(), o.normal_errors_deg.end());
     times_ms.insert(times_ms.end(), o.times_ms.begin(), o.times_ms.end());
+    base_errors_mm.insert(base_errors_mm.end(), o.base_errors_mm.begin(), o.base_errors_mm.end());
+    bases_checked += o.bases_checked, stacked_wrong += o.stacked_wrong;
   }
   void print(const std::string& name) const {
     const auto& s = score;
@@ -114,9 +125,42 @@ struct Tally {
     const eval::OverlapScore m = overlap.mean();
     std::cout << "  time median " << median(times_ms) << " ms  overlap P/R/F " << m.overlap_precision << " "
               << m.overlap_recall << " " << m.overlap_f << "  boundary P/R/F " << m.boundary_precision << " "
-              << m.boundary_recall << " " << m.boundary_f << "  %75 " << m.share_f75 << "\n";
+              << m.boundary_recall << " " << m.boundary_f << "  %75 " << m.share_f75;
+    if (!base_errors_mm.empty() || stacked_wrong)
+      std::cout << "  stacked " << base_errors_mm.size() << " base err median " << median(base_errors_mm)
+                << " mm, stacked wrong " << stacked_wrong << " of " << bases_checked;
+    std::cout << "\n";
   }
 };
+
+// Each object found (the true object holding most of its pixels, IoU >= 0.5) against that object's
+// true base: its bottom above its surface, 0 unless it stands on another object. Prints those
+// taken for stacked wrongly, or for not stacked.
+void check_bases(const std::string& name, const Truth& truth, const SegmentationResult& r,
+                 const std::vector<std::uint8_t>& valid, Tally& tally) {
+  constexpr double kStacked_m = 0.01;
+  constexpr int kMinValidPixels = 30;  // as score_segmentation counts them
+  std::map<std::uint32_t, int> true_pixels;
+  for (std::size_t i = 0; i < valid.size(); ++i)
+    if (valid[i] && truth.objects[i]) ++true_pixels[truth.objects[i]];
+  for (const perception::ObjectSegment& o : r.objects) {
+    std::map<std::uint32_t, int> shared;
+    for (int i : o.pixels) ++shared[truth.objects[std::size_t(i)]];
+    shared.erase(0);
+    if (shared.empty()) continue;
+    const auto [id, common] = *std::max_element(shared.begin(), shared.end(),
+                                                [](const auto& a, const auto& b) { return a.second < b.second; });
+    const auto base = truth.base_m.find(id);
+    const int whole = true_pixels[id];
+    if (base == truth.base_m.end() || whole < kMinValidPixels || 2 * common < int(o.pixels.size()) + whole - common)
+      continue;
+    ++tally.bases_checked;
+    if (base->second > kStacked_m) tally.base_errors_mm.push_back(1000.0 * std::abs(o.base_m - base->second));
+    if ((o.base_m > kStacked_m) == (base->second > kStacked_m)) continue;
+    ++tally.stacked_wrong;
+    std::cout << name << ": object " << o.id << " has base " << o.base_m << " m, truly " << base->second << " m\n";
+  }
+}
 
 void run_dir(const SegmentOptions& options, const AppParams& params) {
   if (!fs::is_directory(options.dir)) throw IoError(options.dir + ": not a directory");
@@ -185,6 +229,7 @@ void run_dir(const SegmentOptions& options, const AppParams& params) {
         tally.normal_errors_deg.push_back(rad_to_deg(std::acos(std::clamp(normal.dot(true_normal), -1.0, 1.0))));
       }
     }
+    if (!truth->base_m.empty() && !r.pose_estimated) check_bases(name, *truth, r, valid, tally);
     if (s.found_objects < s.true_objects || s.predicted_objects > s.found_objects)
       std::cout << name << ": found " << s.found_objects << " of " << s.true_objects << " objects, "
                 << s.predicted_objects - s.found_objects << " false\n";

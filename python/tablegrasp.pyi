@@ -52,6 +52,7 @@ class ObjectSegment:
     box_pose: np.ndarray
     extent_m: np.ndarray
     height_m: float
+    base_m: float  # 0, or the top of the object it stands on: the box spans base_m to height_m
     major_axis: np.ndarray
     minor_axis: np.ndarray
     num_points: int

@@ -92,6 +92,8 @@ void bind_pipeline(py::module_& m) {
           "4x4 box centre pose: x major axis, y minor axis, z the plane normal")
       .def_readonly("extent_m", &perception::ObjectSegment::extent_m, "(3,) box size along major, minor, up")
       .def_readonly("height_m", &perception::ObjectSegment::height_m, "top above the plane")
+      .def_readonly("base_m", &perception::ObjectSegment::base_m,
+                    "bottom above the plane: 0, or the top of the object it stands on (the box spans base to top)")
       .def_readonly("major_axis", &perception::ObjectSegment::major_axis, "(3,)")
       .def_readonly("minor_axis", &perception::ObjectSegment::minor_axis, "(3,)")
       .def_property_readonly("num_points", [](const perception::ObjectSegment& o) { return o.pixels.size(); })

@@ -37,6 +37,7 @@ def test_results_equal_the_cli(tg, name, tmp_path):
         assert o.num_points == e["num_points"]
         np.testing.assert_array_equal(o.centroid, e["centroid"])
         np.testing.assert_array_equal(o.extent_m, e["extent_m"])
+        assert o.base_m == e["base_m"]
         np.testing.assert_array_equal(o.box_pose[:3, 3], e["box"]["position"])
     assert [(s["reason"], s["num_points"]) for s in r.rejected] == [(e["reason"], e["num_points"])
                                                                      for e in expected["rejected"]]

@@ -155,6 +155,7 @@ void FrameProcessor::fill_objects(const SegmentationResult& r) {
     vector_to_msg(o.extent_m, m.size);
     point_to_msg(o.centroid, m.centroid);
     m.height_m = float(o.height_m);
+    m.base_m = float(o.base_m);
     m.num_points = int(o.pixels.size());
     m.surface = o.surface;
   }

@@ -72,6 +72,7 @@ def check_segmentation(table, objects, expected):
         assert close(xyz(o.size), e["extent_m"])
         assert close(xyz(o.pose.position), e["box"]["position"])
         assert math.isclose(o.height_m, e["height_m"], abs_tol=1e-5)  # float32 in the message
+        assert math.isclose(o.base_m, e["base_m"], abs_tol=1e-5)
         assert o.surface == e["surface"]
     assert [s.num_inliers for s in objects.surfaces] == [e["num_inliers"] for e in expected["planes"]]
     for s, e in zip(objects.surfaces, expected["planes"]):

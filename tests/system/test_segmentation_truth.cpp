@@ -301,6 +301,80 @@ TEST(Pipeline, ABowlsInnerBottomIsNoTop) {
   expect_every_object_found(render_as_synth(sim::Family::kTabletop, 2026, 9, params), 9);
 }
 
+// Each true object found (the segment holding most of its pixels, with IoU >= 0.5), with its true
+// base: its bottom above the table (0 on it; the top under it when stacked).
+struct FoundObject {
+  const sim::ObjectTruth& truth;
+  const perception::ObjectSegment& object;
+  double true_base_m;
+};
+std::vector<FoundObject> objects_found(const test::RenderedScene& f, const SegmentationResult& r) {
+  std::vector<FoundObject> found;
+  for (const sim::ObjectTruth& truth : f.scene.objects) {
+    std::map<int, int> shared;
+    int whole = 0;
+    for (std::size_t i = 0; i < r.labels.size(); ++i)
+      if (f.rendering.labels[i] == truth.label && std::isfinite(f.rendering.depth.depth_m(int(i))))
+        ++whole, ++shared[r.labels[i]];
+    shared.erase(0);
+    if (shared.empty()) continue;
+    const auto [id, common] = *std::max_element(shared.begin(), shared.end(),
+                                                [](const auto& a, const auto& b) { return a.second < b.second; });
+    const perception::ObjectSegment& o = r.objects.at(std::size_t(id - 1));
+    if (2 * common >= int(o.pixels.size()) + whole - common)
+      found.push_back({truth, o, truth.pose.translation().z() - f.scene.support.height_m});
+  }
+  return found;
+}
+
+// An object standing on another one has its own box: from the top under it (base_m) to its own
+// top, centred between them. Objects on the table stand on it (base_m 0). Its box reached down to
+// the table before, so that it looked like the whole stack.
+TEST(Pipeline, AStackedObjectsBoxStandsOnTheTopUnderIt) {
+  int stacked = 0, on_table = 0, on_table_raised = 0;
+  for (int index = 0; index < 8; ++index) {
+    const auto f = render_scene(sim::Family::kStacked, 2026, index, false, 640);
+    Pipeline pipeline;
+    for (const auto& [truth, o, true_base] : objects_found(f, pipeline.segment(f.rendering.depth, f.scene.camera))) {
+      if (true_base < 0.01) {
+        ++on_table;
+        on_table_raised += o.base_m > 0.0;
+        continue;
+      }
+      ++stacked;
+      EXPECT_NEAR(o.base_m, true_base, 0.005) << "scene " << index << ", object " << o.id;
+      EXPECT_NEAR(o.extent_m.z(), o.height_m - o.base_m, 1e-9);
+      EXPECT_NEAR(o.extent_m.z(), truth.dimensions_m.z(), 0.015) << "scene " << index << ", object " << o.id;
+      EXPECT_NEAR(o.box_pose.translation().z(), f.scene.support.height_m + true_base + truth.dimensions_m.z() / 2, 0.01)
+          << "scene " << index << ", object " << o.id;
+    }
+  }
+  EXPECT_GE(stacked, 8);
+  EXPECT_GE(on_table, 20);
+  EXPECT_EQ(on_table_raised, 0);
+}
+
+// At 160 x 120 the crease between an upper object and the top under it is often lost, and the two
+// are clusters of their own from the start (`scripts/evaluate`'s stacked scenes 14, 21, 24 and 38:
+// each upper object stood on the table, base 0, before its lowest points were matched to the top
+// beside them).
+TEST(Pipeline, AnUpperObjectClusteredApartStandsOnTheTopUnderIt) {
+  sim::SceneParams params;
+  params.image_width_px = 160;
+  params.image_height_px = 120;
+  for (const int index : {14, 21, 24, 38}) {
+    const auto f = render_as_synth(sim::Family::kStacked, 2026, index, params);
+    Pipeline pipeline;
+    int stacked = 0;
+    for (const auto& [truth, o, true_base] : objects_found(f, pipeline.segment(f.rendering.depth, f.scene.camera))) {
+      if (true_base < 0.01) continue;
+      ++stacked;
+      EXPECT_NEAR(o.base_m, true_base, 0.01) << "scene " << index << ", object " << o.id;
+    }
+    EXPECT_GE(stacked, 1) << "scene " << index;
+  }
+}
+
 // A real cereal box leaning on another one (OSD learn26): bands of its face, 22-26 degrees from
 // level, pass each point's flatness test within the noise; their fitted planes are not level, and
 // the box stays one object.

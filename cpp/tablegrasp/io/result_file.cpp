@@ -44,6 +44,7 @@ json segmentation_json(const SegmentationResult& r) {
                        {"num_points", o.pixels.size()},
                        {"centroid", vec(o.centroid)},
                        {"height_m", o.height_m},
+                       {"base_m", o.base_m},
                        {"axes", {vec(o.major_axis), vec(o.minor_axis)}},
                        {"extent_m", vec(o.extent_m)},
                        {"box", pose_json(o.box_pose)}});

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <type_traits>
 
@@ -293,12 +294,15 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
 
   num_clusters_ =
       clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_);
+  detail::reserve_with_headroom(cluster_base_m_, std::size_t(num_clusters_));
+  cluster_base_m_.assign(std::size_t(num_clusters_), 0.0f);  // split_stacked raises those standing on another
   separate_tall_structures(cloud, params_.min_points, float(params_.max_height_m));
   merge_fragments(cloud, height, tolerance);
   if (params_.merge_container_pieces) merge_container_pieces(cloud, height, tolerance.focal_px);
   if (params_.min_stack_step_m > 0) {
     split_stacked(cloud, height, tolerance.focal_px);
     merge_bridged_pieces(cloud, height, tolerance.focal_px);
+    stand_on_neighbours(cloud, height);
   }
   // A cluster stays when enough of it is core and it covers enough visible surface: the pixel
   // footprints (z / f)^2 add up to at least min_size_m^2, whatever the resolution.
@@ -325,16 +329,17 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
     }
     ObjectSegment& object = objects[kept++];
     object.id = int(kept);
+    object.base_m = cluster_base_m_[std::size_t(c)];
     detail::reserve_with_headroom(object.pixels, largest);
     object.pixels.assign(cluster.begin(), cluster.end());
     for (int i : object.pixels) labels[i] = std::uint16_t(object.id);
   }
   keep_spare_objects(objects, kept);
   attach_weak_pixels(cloud, tolerance, objects, labels, largest);
-  // Their shapes, each from its own pixels and with its own scratch buffer (sized for the largest,
-  // as the pixel buffers are).
+  // Their shapes, each from its own pixels and with its own scratch buffer (sized for the largest's
+  // highest points, as the pixel buffers are for the largest).
   if (object_heights_.size() < kept) object_heights_.resize(kept);
-  for (std::size_t k = 0; k < kept; ++k) detail::reserve_with_headroom(object_heights_[k], largest);
+  for (std::size_t k = 0; k < kept; ++k) detail::reserve_with_headroom(object_heights_[k], largest / 200 + 1);
   const auto describe_one = [&](int k) {
     describe(cloud, plane, objects[std::size_t(k)], object_heights_[std::size_t(k)]);
   };
@@ -566,13 +571,8 @@ void ObjectExtractor::separate_tall_structures(const OrganizedCloud& cloud, int 
         continue;
       }
       // The first part takes the cluster's place, the others come after all clusters.
-      std::size_t slot = c;
-      if (!first) {
-        if (clusters_.size() <= std::size_t(num_clusters_)) clusters_.emplace_back();
-        slot = std::size_t(num_clusters_++);
-      }
+      std::vector<int>& part = first ? clusters_[c] : add_cluster(cluster_base_m_[c]);
       first = false;
-      std::vector<int>& part = clusters_[slot];
       part.clear();
       detail::reserve_with_headroom(part, queue_.size());
       for (int k : queue_) part.push_back(rest[std::size_t(k)]);
@@ -660,10 +660,7 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const std::ve
   if (params_.fragment_merge_factor <= 0.0 || num_clusters_ < 2) return;
   const int W = cloud.width, H = cloud.height;
   const std::size_t num_clusters = std::size_t(num_clusters_);
-  // -1 everywhere but under the clusters, which are set here and cleared again at the end.
-  if (cluster_of_.size() != std::size_t(W) * H) cluster_of_.assign(std::size_t(W) * H, -1);
-  for (std::size_t c = 0; c < num_clusters; ++c)
-    for (int i : clusters_[c]) cluster_of_[i] = int(c);
+  mark_clusters(cloud, true);  // cleared again at the end
   constexpr double kReach_m = 0.01;
   constexpr int kMinReach = 3, kMaxReach = 12;
   constexpr std::size_t kSizeRatio = 4;      // the larger one has at least this many times the points
@@ -744,9 +741,16 @@ void ObjectExtractor::merge_fragments(const OrganizedCloud& cloud, const std::ve
     image_boxes_[std::size_t(target)].extend(image_boxes_[c]);
     absorb(std::size_t(target), c);
   }
-  for (std::size_t c = 0; c < num_clusters; ++c)
-    for (int i : clusters_[c]) cluster_of_[i] = -1;
+  mark_clusters(cloud, false);
   compact_clusters();
+}
+
+// cluster_of_: each of this frame's clusters' pixels its index (`marked`), or -1 again. It is -1
+// everywhere else at all times.
+void ObjectExtractor::mark_clusters(const OrganizedCloud& cloud, bool marked) {
+  if (cluster_of_.size() != std::size_t(cloud.size())) cluster_of_.assign(std::size_t(cloud.size()), -1);
+  for (int c = 0; c < num_clusters_; ++c)
+    for (int i : clusters_[std::size_t(c)]) cluster_of_[std::size_t(i)] = marked ? c : -1;
 }
 
 // Whether the image shows what lies under fragment `c` (while cluster_of_ marks the clusters):
@@ -785,14 +789,26 @@ void ObjectExtractor::absorb(std::size_t into, std::size_t from) {
   detail::reserve_with_headroom(target, merged_.size());
   target.assign(merged_.begin(), merged_.end());
   source.clear();
+  cluster_base_m_[into] = std::min(cluster_base_m_[into], cluster_base_m_[from]);  // a piece on the table holds it
 }
 
 // The merged (now empty) clusters move behind the others, in order, buffers kept.
 void ObjectExtractor::compact_clusters() {
   std::size_t kept = 0;
   for (std::size_t c = 0; c < std::size_t(num_clusters_); ++c)
-    if (!clusters_[c].empty()) clusters_[kept++].swap(clusters_[c]);
+    if (!clusters_[c].empty()) cluster_base_m_[kept] = cluster_base_m_[c], clusters_[kept++].swap(clusters_[c]);
   num_clusters_ = int(kept);
+  cluster_base_m_.resize(kept);
+}
+
+// A new cluster after this frame's others (a spare's buffers), empty, standing base_m above the plane.
+std::vector<int>& ObjectExtractor::add_cluster(float base_m) {
+  if (clusters_.size() <= std::size_t(num_clusters_)) clusters_.emplace_back();
+  detail::reserve_with_headroom(cluster_base_m_, cluster_base_m_.size() + 1);
+  cluster_base_m_.push_back(base_m);
+  std::vector<int>& cluster = clusters_[std::size_t(num_clusters_++)];
+  cluster.clear();
+  return cluster;
 }
 
 namespace {
@@ -917,9 +933,7 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
     }
     return nearer;
   };
-  if (cluster_of_.size() != std::size_t(W) * H) cluster_of_.assign(std::size_t(W) * H, -1);
-  for (std::size_t c = 0; c < num_clusters; ++c)
-    for (int i : clusters_[c]) cluster_of_[std::size_t(i)] = int(c);
+  mark_clusters(cloud, true);
   bool merged = false;
   detail::reserve_with_headroom(touching_, num_clusters);  // all the others, at most
   for (std::size_t u = 0; u < num_clusters; ++u) {
@@ -980,8 +994,7 @@ void ObjectExtractor::merge_bridged_pieces(const OrganizedCloud& cloud, const st
         merged = true;
       }
   }
-  for (std::size_t c = 0; c < num_clusters; ++c)
-    for (int i : clusters_[c]) cluster_of_[std::size_t(i)] = -1;
+  mark_clusters(cloud, false);
   if (merged) compact_clusters();
 }
 
@@ -1114,6 +1127,92 @@ void ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
   detail::reserve_with_headroom(plateau_rank_, largest / 8);
   const double inv_f2 = 1.0 / (focal_px * focal_px);
   for (std::size_t c = 0; c < std::size_t(num_clusters_); ++c) split_stacked(cloud, height, inv_f2, c);
+}
+
+// An upper object the clustering kept apart from the one it stands on (at a low resolution the
+// crease between them is often lost; split_stacked finds tops inside one cluster only). Its lowest
+// points lie at the height of the other one's top, touch it in the image, and stand within its
+// footprint: it takes that top as its base. (One standing behind the other, its foot hidden by it,
+// shows its lowest points lower: the line of sight falls behind the top's edge. Touching it, the
+// two cannot be told apart from one view.)
+void ObjectExtractor::stand_on_neighbours(const OrganizedCloud& cloud, const std::vector<float>& height) {
+  constexpr float kMinBase_m = 0.02f;     // a base lower than this is the plane's (split_stacked's least top)
+  constexpr double kLowQuantile = 0.02;   // an object's lowest points, past stray ones
+  constexpr double kTopQuantile = 0.9;    // the other one's top, past its front face and its flying pixels
+  constexpr float kFoot_m = 0.015f;       // its foot: its points this far above its lowest
+  constexpr float kSameHeight_m = 0.01f;  // the foot and the top under it differ by less than this...
+  constexpr float kNoiseSigmas = 3.0f;    // ...or this many sigmas of the depth noise there
+  constexpr int kTouch_px = 2;            // a foot pixel this near the other one's pixels touches it
+  constexpr double kMinShare = 0.5;       // of the foot pixels touching it, and of those within its footprint
+  constexpr double kFootprintMargin_m = 0.01;
+  constexpr std::size_t kHullSample = 256;  // points of the other one its footprint's hull is taken from, at most
+  constexpr std::size_t kLowSample = 64;    // points of one looked at first for a foot on the plane
+  const std::size_t n = std::size_t(num_clusters_);
+  const float step = float(params_.min_stack_step_m), min_base = std::max(kMinBase_m, step);
+  const int W = cloud.width, H = cloud.height;
+  // The clusters standing clear of the plane, with their lowest heights (most stand on it: a few
+  // of an even sample of their points tell, before a quantile is taken).
+  raised_.clear();
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::vector<int>& cluster = clusters_[c];
+    if (cluster_base_m_[c] > 0 || cluster.empty()) continue;
+    const std::size_t stride = std::max<std::size_t>(1, cluster.size() / kLowSample);
+    int low_ones = 0;
+    for (std::size_t k = 0; k < cluster.size() && low_ones < 2; k += stride)
+      low_ones += height[std::size_t(cluster[k])] < min_base;
+    const float low = low_ones < 2 ? sampled_height_quantile(cluster, height, kLowQuantile) : 0.0f;
+    if (low >= min_base) raised_.emplace_back(int(c), low);
+  }
+  if (raised_.empty() || n < 2) return;
+  mark_clusters(cloud, true);
+  for (const auto& [a, low] : raised_) {
+    const std::vector<int>& upper = clusters_[std::size_t(a)];
+    // Its foot's pixels: the depth noise there, and which clusters each one touches.
+    float noise = 0;
+    int foot = 0;
+    detail::reserve_with_headroom(touches_, n);
+    touches_.assign(n, 0);
+    for (int i : upper) {
+      if (height[std::size_t(i)] > low + kFoot_m) continue;
+      noise += depth_noise_m(cloud.depth_m[std::size_t(i)]), ++foot;
+      // Along its row and its column: the crease to a top under it runs along one of them.
+      const int v = i / W, u = i - v * W;
+      std::uint64_t seen = 0;  // the clusters already counted for this pixel (by index mod 64)
+      for (int d = -kTouch_px; d <= kTouch_px; ++d)
+        for (const auto& [x, y] : {std::pair{u + d, v}, std::pair{u, v + d}}) {
+          if (d == 0 || x < 0 || y < 0 || x >= W || y >= H) continue;
+          const int b = cluster_of_[std::size_t(y) * W + x];
+          if (b < 0 || b == a || (seen >> (b & 63) & 1)) continue;
+          seen |= std::uint64_t(1) << (b & 63);
+          ++touches_[std::size_t(b)];
+        }
+    }
+    if (foot == 0) continue;  // (its lowest point is one of its points: never)
+    const float same_height = std::max(kSameHeight_m, kNoiseSigmas * noise / float(foot));
+    const float upper_top = sampled_height_quantile(upper, height, kTopQuantile);
+    for (std::size_t b = 0; b < n; ++b) {
+      if (double(touches_[b]) < kMinShare * foot) continue;
+      const float top = sampled_height_quantile(clusters_[b], height, kTopQuantile);
+      if (top < kMinBase_m || upper_top < top + step || std::abs(top - low) > same_height) continue;
+      // Its foot within the other one's footprint: the hull of (an even sample of) its points.
+      const std::vector<int>& lower = clusters_[b];
+      const std::size_t stride = std::max<std::size_t>(1, (lower.size() + kHullSample - 1) / kHullSample);
+      hull_points_.clear();
+      detail::reserve_with_headroom(hull_points_, kHullSample);
+      for (std::size_t k = 0; k < lower.size(); k += stride)
+        hull_points_.push_back(cloud.points[std::size_t(lower[k])].head<2>().cast<double>());
+      convex_hull(hull_points_, hull_);
+      lower_top_region_.assign(hull_, -kFootprintMargin_m);  // grown by the margin
+      int within = 0;
+      for (int i : upper)
+        within += height[std::size_t(i)] <= low + kFoot_m &&
+                  lower_top_region_.contains(cloud.points[std::size_t(i)].head<2>().cast<double>());
+      if (double(within) < kMinShare * foot) continue;
+      cluster_base_m_[std::size_t(a)] = top;
+      break;
+    }
+  }
+  mark_clusters(cloud, false);
 }
 
 // The cheap test before split_stacked's work, one pass over the cluster: a flat top of `min_area`
@@ -1442,10 +1541,9 @@ bool ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
         for (int k : queue_) state_[std::size_t(k)] = 5;  // stays with the lower object
         continue;
       }
-      // Split off (state 6) as a new cluster, examined in turn later; beside, with its walls.
-      if (clusters_.size() <= std::size_t(num_clusters_)) clusters_.emplace_back();
-      std::vector<int>& upper = clusters_[std::size_t(num_clusters_++)];
-      upper.clear();
+      // Split off (state 6) as a new cluster, examined in turn later; beside, with its walls and
+      // on the lower one's ground, stacked on the top.
+      std::vector<int>& upper = add_cluster(beside ? cluster_base_m_[c] : h_top);
       detail::reserve_with_headroom(upper, std::size_t(m));
       for (int k : queue_) state_[std::size_t(k)] = 6, upper.push_back(cluster[std::size_t(k)]);
       if (beside)
@@ -1566,6 +1664,12 @@ Vec2d ObjectExtractor::mean_position(const OrganizedCloud& cloud, int pixel) con
   return sum / double(count);  // the pixel itself is in the cluster
 }
 
+void check_base(const ObjectSegment& object, const std::string& who) {
+  if (!(object.base_m >= 0.0 && object.base_m < 1e3))  // NaN fails too
+    throw InvalidArgument(who + "object " + std::to_string(object.id) + " has base_m = " +
+                          std::to_string(object.base_m) + "; it must be finite and >= 0 (0: on the plane)");
+}
+
 void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object) {
   describe(cloud, plane, object, scratch_);
 }
@@ -1573,6 +1677,7 @@ void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, 
 void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object,
                                std::vector<float>& heights) const {
   if (object.pixels.empty()) throw InvalidArgument("object " + std::to_string(object.id) + " has no pixels");
+  check_base(object, "");
   for (int i : object.pixels)
     if (i < 0 || i >= cloud.size() || !cloud.valid(i))
       throw InvalidArgument("object " + std::to_string(object.id) + ": pixel " + std::to_string(i) +
@@ -1598,21 +1703,33 @@ void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, 
   object.major_axis = std::cos(angle) * e1 + std::sin(angle) * e2;
   object.minor_axis = up.cross(object.major_axis);
 
+  // The top: the highest point after dropping the top 0.5 % (flying pixels at silhouettes), the
+  // least of the n / 200 + 1 highest. They are kept in a min-heap: most points fail one comparison
+  // with its least.
+  const std::size_t highest = object.pixels.size() / 200 + 1;
+  const auto greater = std::greater<float>();
   double lo_a = 1e300, hi_a = -1e300, lo_b = 1e300, hi_b = -1e300;
   heights.clear();
-  detail::reserve_with_headroom(heights, object.pixels.size());
+  detail::reserve_with_headroom(heights, highest);
   for (int i : object.pixels) {
     const Vec3d d = cloud.points[i].cast<double>() - object.centroid;
     const double a = d.dot(object.major_axis), b = d.dot(object.minor_axis);
     lo_a = std::min(lo_a, a), hi_a = std::max(hi_a, a);
     lo_b = std::min(lo_b, b), hi_b = std::max(hi_b, b);
-    heights.push_back(plane.signed_distance(cloud.points[i]));
+    const float h = float(plane.signed_distance(cloud.points[i]));
+    if (heights.size() < highest) {
+      heights.push_back(h);
+      std::push_heap(heights.begin(), heights.end(), greater);
+    } else if (h > heights.front()) {
+      std::pop_heap(heights.begin(), heights.end(), greater);
+      heights.back() = h;
+      std::push_heap(heights.begin(), heights.end(), greater);
+    }
   }
-  // The top: the highest point after dropping the top 0.5 % (flying pixels at silhouettes).
-  const std::size_t top = heights.size() - 1 - heights.size() / 200;
-  std::nth_element(heights.begin(), heights.begin() + std::ptrdiff_t(top), heights.end());
-  object.height_m = heights[top];
-  object.extent_m = Vec3d(hi_a - lo_a, hi_b - lo_b, object.height_m);
+  object.height_m = heights.front();
+  // A stacked object's box stands on the top under it, so that it is the object's own box.
+  object.base_m = std::max(0.0, std::min(object.base_m, object.height_m));
+  object.extent_m = Vec3d(hi_a - lo_a, hi_b - lo_b, object.height_m - object.base_m);
 
   Vec3d centre_2d = object.centroid + object.major_axis * (lo_a + hi_a) / 2 + object.minor_axis * (lo_b + hi_b) / 2;
   // A ball shows its near half only, so the box of its points sits too close to the camera; the
@@ -1626,12 +1743,12 @@ void ObjectExtractor::describe(const OrganizedCloud& cloud, const Plane& plane, 
   object.box_pose.linear().col(0) = object.major_axis;
   object.box_pose.linear().col(1) = object.minor_axis;
   object.box_pose.linear().col(2) = up;
-  object.box_pose.translation() = foot + up * (object.height_m / 2);
+  object.box_pose.translation() = foot + up * ((object.base_m + object.height_m) / 2);
 }
 
 // The sphere through the object's points (algebraic least squares: |p|^2 = 2 c.p + k), when the
 // object is one: about as wide as high, the points within a few millimetres of the sphere, and
-// the sphere resting on the plane. Centre and radius, or nothing.
+// the sphere resting on its base (the plane, or the top it stands on). Centre and radius, or nothing.
 std::optional<Eigen::Vector4d> ObjectExtractor::fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
                                                                    const ObjectSegment& object) {
   const Vec3d& e = object.extent_m;
@@ -1658,7 +1775,7 @@ std::optional<Eigen::Vector4d> ObjectExtractor::fit_resting_sphere(const Organiz
   }
   const double rms = std::sqrt(residual2 / double(object.pixels.size()));
   const Vec3d c = object.centroid + centre;
-  const bool resting = std::abs(plane.signed_distance(c) - radius) < 0.25 * radius;
+  const bool resting = std::abs(plane.signed_distance(c) - object.base_m - radius) < 0.25 * radius;
   if (rms > std::max(0.003, 0.08 * radius) || !resting || radius < 0.35 * width || radius > 0.8 * width)
     return std::nullopt;
   Eigen::Vector4d ball;

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "tablegrasp/core/organized_cloud.hpp"
@@ -50,11 +52,15 @@ struct ObjectSegment {
   std::vector<int> pixels;            // row-major pixel indices
   Vec3d centroid = Vec3d::Zero();     // mean of the points, base frame
   double height_m = 0.0;              // top of the object above the plane
+  double base_m = 0.0;                // its bottom above the plane: 0, or the top it stands on when stacked
   Vec3d major_axis = Vec3d::UnitX();  // principal axes of the points projected on the plane
   Vec3d minor_axis = Vec3d::UnitY();
-  Vec3d extent_m = Vec3d::Zero();    // box size along major, minor, up
+  Vec3d extent_m = Vec3d::Zero();    // box size along major, minor, up (from base_m to height_m)
   Pose box_pose = Pose::Identity();  // box centre; x major, y minor, z the plane normal
 };
+
+// Throws InvalidArgument unless object.base_m is finite and >= 0; `who` begins the message.
+void check_base(const ObjectSegment& object, const std::string& who);
 
 class ObjectExtractor {
  public:
@@ -71,7 +77,8 @@ class ObjectExtractor {
 
   // The shape of an object from its pixels (object.pixels, indices into `cloud`): centroid,
   // principal axes on the plane, extent, height above the plane, box pose (a ball's from its
-  // fitted sphere). For users with their own segmentation (grasping::Frame).
+  // fitted sphere). The box stands on object.base_m (0: the plane). For users with their own
+  // segmentation (grasping::Frame).
   void describe(const OrganizedCloud& cloud, const Plane& plane, ObjectSegment& object);
 
   // The last extract()'s structures that were not objects (walls, cupboards, people: what rises
@@ -92,6 +99,7 @@ class ObjectExtractor {
   void merge_container_pieces(const OrganizedCloud& cloud, const std::vector<float>& height, double focal_px);
   void split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double focal_px);
   bool split_stacked(const OrganizedCloud& cloud, const std::vector<float>& height, double inv_f2, std::size_t c);
+  void stand_on_neighbours(const OrganizedCloud& cloud, const std::vector<float>& height);
   static bool may_hold_a_stack(const OrganizedCloud& cloud, const std::vector<int>& cluster,
                                const std::vector<float>& height, double inv_f2, float min_height, double min_area,
                                float step);
@@ -107,6 +115,8 @@ class ObjectExtractor {
                           std::vector<ObjectSegment>& objects, std::vector<std::uint16_t>& labels, std::size_t largest);
   void absorb(std::size_t into, std::size_t from);
   void compact_clusters();
+  void mark_clusters(const OrganizedCloud& cloud, bool marked);
+  std::vector<int>& add_cluster(float base_m);
   static std::optional<Eigen::Vector4d> fit_resting_sphere(const OrganizedCloud& cloud, const Plane& plane,
                                                            const ObjectSegment& object);
 
@@ -117,15 +127,18 @@ class ObjectExtractor {
   std::vector<std::ptrdiff_t> attached_;                         // per object: the pixels attach_weak_pixels gave it
   ConvexRegion core_region_, outer_region_, seen_edges_region_;  // the hull's regions (see extract)
   std::vector<std::vector<int>> clusters_;  // the first num_clusters_ are this frame's, the rest spare
+  std::vector<float> cluster_base_m_;       // per cluster of this frame: ObjectSegment::base_m
   int num_clusters_ = 0;
-  std::vector<ObjectSegment> spare_objects_;  // objects the last frames had beyond this one's (their buffers)
-  std::vector<int> cluster_of_;               // cluster index per pixel, for merging fragments
-  std::vector<float> scratch_;                // heights, for the public describe and the container merge
-  std::vector<float> rim_tops_, bases_;       // per cluster: top and lowest heights (the merges)
-  std::vector<float> rim_depths_;             // per cluster: its rim's mean depth (the container merge)
-  std::vector<int> touching_;                 // clusters touching one (the bridged merge)
-  std::vector<int> merged_;                   // two clusters' points merged in row order (absorb)
-  struct ImageBox {                           // pixel columns and rows, inclusive
+  std::vector<ObjectSegment> spare_objects_;   // objects the last frames had beyond this one's (their buffers)
+  std::vector<int> cluster_of_;                // cluster index per pixel, for merging fragments
+  std::vector<float> scratch_;                 // heights, for the public describe and the container merge
+  std::vector<float> rim_tops_, bases_;        // per cluster: top and lowest heights (the merges)
+  std::vector<std::pair<int, float>> raised_;  // clusters clear of the plane, lowest heights (stand_on_neighbours)
+  std::vector<int> touches_;                   // per cluster: the raised one's foot pixels touching it
+  std::vector<float> rim_depths_;              // per cluster: its rim's mean depth (the container merge)
+  std::vector<int> touching_;                  // clusters touching one (the bridged merge)
+  std::vector<int> merged_;                    // two clusters' points merged in row order (absorb)
+  struct ImageBox {                            // pixel columns and rows, inclusive
     int u0, v0, u1, v1;
     void extend(int u, int v) {
       u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);

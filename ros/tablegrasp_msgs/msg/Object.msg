@@ -5,5 +5,6 @@ geometry_msgs/Pose pose        # the object's box: centre, x the major axis, z t
 geometry_msgs/Vector3 size     # box size along major axis, minor axis, up (m)
 geometry_msgs/Point centroid   # mean of its points
 float32 height_m               # top of the object above the plane
+float32 base_m                 # its bottom above the plane: 0, or the top of the object it stands on
 int32 num_points
 int32 surface                  # the support surface it stands on: an index into ObjectArray.surfaces (0: ~table)
