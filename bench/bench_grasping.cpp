@@ -102,7 +102,7 @@ void BM_GraspCollisionTests(benchmark::State& state) {
   const auto points = planner.obstacles().points();
   auto scan_free = [&](auto inside) {
     for (const auto& p : points)
-      if (inside(Vec2d(p.x, p.y)) && !exclude.excludes(p.x, p.y, p.label)) return false;
+      if (inside(Vec2d(p.x, p.y)) && !exclude.excludes(p.x, p.y, p.height, p.label)) return false;
     return true;
   };
   int free = 0;

@@ -53,6 +53,23 @@ TEST(RobotParams, ArmsMirrorAndTheTorsoFollowsTheSurface) {
   EXPECT_NEAR(yl.y(), 0.0, 1e-12);
 }
 
+// The target's own points and the unlabelled ones in its box are no obstacles; another object's are,
+// also inside the box (one standing on the target); and none lower than min_height_m (what a stacked
+// target stands on).
+TEST(TargetExclusion, KeepsOtherObjectsAndDropsWhatTheTargetStandsOn) {
+  TargetExclusion ex;
+  ex.label = 3;
+  ex.half_extent = Vec2d(0.05, 0.02);
+  EXPECT_TRUE(ex.excludes(0.01f, 0.0f, 0.1f, 3));
+  EXPECT_TRUE(ex.excludes(0.01f, 0.0f, 0.1f, 0));
+  EXPECT_FALSE(ex.excludes(0.01f, 0.0f, 0.1f, 4));
+  EXPECT_FALSE(ex.excludes(0.2f, 0.0f, 0.1f, 0));
+  EXPECT_TRUE(ex.excludes(0.2f, 0.0f, 0.1f, 3));
+  ex.min_height_m = 0.08f;
+  EXPECT_TRUE(ex.excludes(0.2f, 0.0f, 0.07f, 4));
+  EXPECT_FALSE(ex.excludes(0.2f, 0.0f, 0.09f, 4));
+}
+
 TEST(ObstacleMap, AgreesWithAScanOfEveryPoint) {
   // A random organized "cloud" of obstacle points, heights and labels.
   OrganizedCloud cloud;
@@ -84,6 +101,7 @@ TEST(ObstacleMap, AgreesWithAScanOfEveryPoint) {
     ex.label = std::uint16_t(q % 4);
     ex.centre = Vec2d(centre(rng), centre(rng));
     ex.half_extent = Vec2d(0.05, 0.02);
+    if (q % 3 == 0) ex.min_height_m = 0.05f;
     const Vec2d c(centre(rng), centre(rng));
     const double r = radius(rng);
     // A random convex polygon: a triangle, counter-clockwise.
@@ -92,7 +110,7 @@ TEST(ObstacleMap, AgreesWithAScanOfEveryPoint) {
     for (int i = 0; i < cloud.size(); ++i) {
       if (!is_obstacle(i)) continue;
       const Vec3f& p = cloud.points[i];
-      if (ex.excludes(p.x(), p.y(), labels[i])) continue;
+      if (ex.excludes(p.x(), p.y(), height[i], labels[i])) continue;
       const Vec2d d = Vec2d(p.x(), p.y());
       if ((d - c).squaredNorm() <= r * r) circle_expected = false;
       bool inside = true;
@@ -269,6 +287,16 @@ TEST(GraspPlanner, RefusesAFrameThatDoesNotFitTogether) {
   objects[0].id = 0;
   f.objects = objects;
   EXPECT_NE(error_of([&] { planner.set_frame(f); }).find("object id 0"), std::string::npos);
+  for (const double base : {-0.01, double(NAN), double(INFINITY)}) {
+    objects = h.objects;
+    objects[0].base_m = base;
+    f.objects = objects;
+    EXPECT_NE(error_of([&] { planner.set_frame(f); }).find("base_m"), std::string::npos) << base;
+    EXPECT_NE(
+        error_of([&] { perception::ObjectExtractor({}).describe(h.cloud, h.plane.plane, objects[0]); }).find("base_m"),
+        std::string::npos)
+        << base;
+  }
   EXPECT_NE(error_of([&] { planner.plan(0); }).find("set_frame"), std::string::npos);  // nothing taken
   perception::ObjectSegment empty;
   EXPECT_NE(

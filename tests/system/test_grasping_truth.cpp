@@ -22,6 +22,7 @@ struct Run {
   sim::Scene scene;
   sim::Rendering rendering;
   Pipeline pipeline;
+  const SegmentationResult* segmentation = nullptr;  // the pipeline's
   GraspPlanner planner;
   std::vector<ObjectGrasps> plans;
   std::vector<eval::GraspTrial> trials;
@@ -30,6 +31,7 @@ struct Run {
 void run_scene(Run& run) {
   run.rendering = sim::render(run.scene, sim::SensorParams{}, run.scene.seed * 7919 + std::uint64_t(run.scene.index));
   const SegmentationResult& seg = run.pipeline.segment(run.rendering.depth, run.scene.camera);
+  run.segmentation = &seg;
   run.planner.set_frame(run.pipeline.grasp_frame());
   run.plans = run.planner.plan_all();
   run.trials = eval::grasp_trials(run.scene, run.rendering.labels, seg, run.plans, run.planner.robot());
@@ -111,6 +113,49 @@ TEST(GraspPlanner, RandomTablesChosenGraspsArePlausible) {
     }
   EXPECT_GE(grasps, 20);
   EXPECT_GE(plausible, 0.95 * grasps) << plausible << " of " << grasps;
+}
+
+// An object standing on another one is grasped above the top it stands on: every side grasp's
+// fingers there, every top grasp's tips too. Side grasps were placed over the table, on the lower
+// object, before its base was known.
+TEST(GraspPlanner, AnObjectOnAnotherIsGraspedAboveIt) {
+  int stacked = 0, side = 0;
+  for (int index = 0; index < 10; ++index) {
+    const auto run = run_generated(sim::Family::kStacked, index);
+    const SegmentationResult& r = *run->segmentation;
+    const double half_fingers = run->planner.robot().gripper.gripper_height_m / 2;
+    for (std::size_t k = 0; k < r.objects.size(); ++k) {
+      const perception::ObjectSegment& o = r.objects[k];
+      if (o.base_m < 0.01) continue;
+      ++stacked;
+      const double lower_top = r.plane.plane.height_at(o.box_pose.translation().head<2>()) + o.base_m;
+      for (const GraspCandidate& c : run->plans.at(k).candidates) {
+        const double z = c.pose.translation().z();
+        if (c.type == GraspType::kSide) {
+          ++side;
+          EXPECT_GE(z, lower_top + half_fingers - 1e-6) << "scene " << index << ", object " << o.id;
+        } else {
+          EXPECT_GT(z, lower_top) << "scene " << index << ", object " << o.id;
+        }
+      }
+    }
+  }
+  EXPECT_GE(stacked, 8);
+  EXPECT_GT(side, 0);
+}
+
+// Boxes on boxes and side by side: every chosen grasp plausible. Half were not while a thing
+// standing on the target, inside its footprint, was no obstacle (a lower box's top grasp closed on
+// the strip of its top beside the thing, a finger coming down into it).
+TEST(GraspPlanner, StackedTablesChosenGraspsArePlausible) {
+  int grasps = 0, plausible = 0;
+  for (int index = 0; index < 20; ++index) {
+    const auto run = run_generated(sim::Family::kStacked, index);
+    for (const auto& t : run->trials)
+      if (t.has_grasp) ++grasps, plausible += t.check.plausible;
+  }
+  EXPECT_GE(grasps, 5);
+  EXPECT_EQ(plausible, grasps);
 }
 
 TEST(GraspPlanner, GripperFrameAndWaypointsFollowTheMotionPrimitives) {

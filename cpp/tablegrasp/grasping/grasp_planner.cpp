@@ -374,7 +374,7 @@ struct GraspPlanner::Target {
   const perception::ObjectSegment& object;
   Work& work;                       // the buffers planning for it uses (one set per object planned at the same time)
   Vec2d centre_xy = Vec2d::Zero();  // box centre, base x-y
-  double surface_z = 0.0;           // the plane's height under it
+  double surface_z = 0.0;           // the height of what it stands on: the plane, or the object under it
   float top_z = -HUGE_VALF;         // its highest point
   double extent = 0.0;              // its larger horizontal extent
   double max_width = 0.0;           // widest object the open fingers close around
@@ -415,6 +415,7 @@ void GraspPlanner::set_frame(const Frame& frame) {
     const perception::ObjectSegment& o = frame.objects[k];
     if (o.id < 1 || o.id > 0xFFFF)
       throw InvalidArgument("grasp planner: object id " + std::to_string(o.id) + " must be in [1, 65535]");
+    perception::check_base(o, "grasp planner: ");
     for (int pixel : o.pixels) {
       if (pixel < 0 || std::size_t(pixel) >= size)
         throw InvalidArgument("grasp planner: object " + std::to_string(o.id) + " has pixel " + std::to_string(pixel) +
@@ -426,6 +427,7 @@ void GraspPlanner::set_frame(const Frame& frame) {
     shape.id = o.id;
     shape.centroid = o.centroid;
     shape.height_m = o.height_m;
+    shape.base_m = o.base_m;
     shape.major_axis = o.major_axis;
     shape.minor_axis = o.minor_axis;
     shape.extent_m = o.extent_m;
@@ -468,6 +470,9 @@ TargetExclusion GraspPlanner::target_exclusion(const perception::ObjectSegment& 
   exclude.centre = object.box_pose.translation().head<2>();
   exclude.axis = object.major_axis.head<2>().normalized();
   exclude.half_extent = object.extent_m.head<2>() / 2 + Vec2d::Constant(params_.target_margin_m);
+  // A stacked object's fingers stay above the top it stands on: what is as low as that top is no
+  // obstacle, as the table is none for an object standing on it.
+  if (object.base_m > 0) exclude.min_height_m = float(object.base_m + params_.obstacle_min_height_m);
   return exclude;
 }
 
@@ -549,7 +554,9 @@ GraspPlanner::Target GraspPlanner::make_target(int index, Work& w) {
   Target t(object, w);
   t.centre_xy = object.box_pose.translation().head<2>();
   const perception::Plane& plane = plane_.plane;
-  t.surface_z = std::abs(plane.normal.z()) > kMinNormalZ ? plane.height_at(t.centre_xy) : surface_height_;
+  // What the object stands on: the plane, or the top of the object under it (the fingers stay above that).
+  t.surface_z =
+      (std::abs(plane.normal.z()) > kMinNormalZ ? plane.height_at(t.centre_xy) : surface_height_) + object.base_m;
   for (const Vec3f& p : w.points) t.top_z = std::max(t.top_z, p.z());
   t.extent = std::max(object.extent_m.x(), object.extent_m.y());
   t.exclude = target_exclusion(object);
@@ -564,7 +571,7 @@ void GraspPlanner::sample_side_grasps(Target& t, ObjectGrasps& out) {
   const perception::ObjectSegment& object = t.object;
   const double grasp_above = gripper.gripper_height_m / 2 + params_.side_height_padding_m;
   const double grasp_z = t.surface_z + grasp_above;
-  const bool tall_enough = object.height_m >= grasp_above + params_.side_min_height_above_grasp_m;
+  const bool tall_enough = object.height_m - object.base_m >= grasp_above + params_.side_min_height_above_grasp_m;
   // The object's footprint: all its points from above the fingers' lower edge, projected. The
   // camera sees the lower sides only in part, but the top from above, so this is the safe
   // width (an object wider above the fingers than at them is measured too wide, never too narrow).
@@ -819,7 +826,7 @@ void GraspPlanner::score(const Target& t, GraspCandidate& c) const {
   c.score = 1.0 - (params_.weight_centre * cost_centre + params_.weight_width * cost_width +
                    params_.weight_orientation * cost_orientation + params_.weight_distance * cost_distance) /
                       weights;
-  const double height = t.object.height_m;
+  const double height = t.object.height_m - t.object.base_m;  // its own, on what it stands on
   const double tall = height / std::max(1e-6, height + t.extent);
   c.choice_value = c.type == GraspType::kSide ? c.score * params_.side_bias * tall : c.score * (1.0 - tall);
 }

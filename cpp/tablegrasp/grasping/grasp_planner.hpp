@@ -138,8 +138,9 @@ class GraspPlanner {
   // there for top grasps), grasp, close, lift, retreat to the rest pose.
   std::vector<Waypoint> waypoints(const GraspCandidate& candidate) const;
   void waypoints(const GraspCandidate& candidate, std::vector<Waypoint>& out) const;  // `out` reused
-  // The points that are not obstacles when planning for `object`: its own, and unlabelled ones
-  // within target_margin_m of its box.
+  // The points that are not obstacles when planning for `object`: its own, unlabelled ones within
+  // target_margin_m of its box, and for an object standing on another those below obstacle_min_height_m
+  // above its base.
   TargetExclusion target_exclusion(const perception::ObjectSegment& object) const;
   // The 2D regions the collision test checks for a candidate (base x-y), for pictures.
   struct CollisionRegions {

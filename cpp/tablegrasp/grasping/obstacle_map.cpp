@@ -33,7 +33,7 @@ void ObstacleMap::build(View<Vec3f> cloud, View<float> height, View<std::uint16_
     // Offsets in cells; truncation is the floor for those in the map (NaN fails the test too).
     const double fx = (p.x() - origin_.x()) / cell_, fy = (p.y() - origin_.y()) / cell_;
     if (!(fx >= 0 && fy >= 0 && fx < cols_ && fy < rows_)) return;
-    staged.push_back({p.x(), p.y(), labels[i]});
+    staged.push_back({p.x(), p.y(), height[i], labels[i]});
     cell_of_.push_back(int(fy) * cols_ + int(fx));
   };
   // Obstacles: object points, and points at the heights given. Four pixels at a time: most are
@@ -86,7 +86,7 @@ bool ObstacleMap::row_free(int row, int c0, int c1, const TargetExclusion& exclu
     if (sole == kEmpty || (sole != 0 && sole != kMixed && sole == exclude.label)) continue;
     for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
       const Point& p = points_[k];
-      if (inside(p) && !exclude.excludes(p.x, p.y, p.label)) return false;
+      if (inside(p) && !exclude.excludes(p.x, p.y, p.height, p.label)) return false;
     }
   }
   return true;

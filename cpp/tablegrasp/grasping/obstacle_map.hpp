@@ -3,6 +3,7 @@
 // section 5.2.2), so each collision test visits only the cells under its region: rows whose span
 // holds no point are skipped through per-row prefix counts, and cells that hold only the target's
 // points are skipped whole.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -11,15 +12,18 @@
 
 namespace tablegrasp::grasping {
 
-// Points that never count as obstacles for one query: the target's own (its label) and any
-// unlabelled point inside its footprint box grown by a margin (fringe pixels of the target).
+// Points that never count as obstacles for one query: the target's own (its label), any
+// unlabelled point inside its footprint box grown by a margin (fringe pixels of the target), and
+// those lower than min_height_m (what a stacked target stands on, below the fingers).
 struct TargetExclusion {
   std::uint16_t label = 0;            // 0: exclude no label
   Vec2d centre = Vec2d::Zero();       // footprint box, base x-y
   Vec2d axis = Vec2d::UnitX();        // unit major axis
   Vec2d half_extent = Vec2d::Zero();  // along major, minor; 0: no box
-  bool excludes(float x, float y, std::uint16_t point_label) const {
-    if (label != 0 && point_label == label) return true;
+  float min_height_m = -HUGE_VALF;    // above the plane
+  bool excludes(float x, float y, float height, std::uint16_t point_label) const {
+    if (height < min_height_m || (label != 0 && point_label == label)) return true;
+    if (point_label != 0) return false;  // another object's point, however near
     const Vec2d d(x - centre.x(), y - centre.y());
     return std::abs(d.dot(axis)) <= half_extent.x() && std::abs(axis.x() * d.y() - axis.y() * d.x()) <= half_extent.y();
   }
@@ -29,6 +33,7 @@ class ObstacleMap {
  public:
   struct Point {
     float x, y;
+    float height;         // above the plane
     std::uint16_t label;  // object id, 0 for points that belong to no object
   };
 
