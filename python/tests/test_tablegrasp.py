@@ -3,6 +3,7 @@
 # parameters round-tripping.
 import json
 import subprocess
+import sys
 import threading
 import time
 
@@ -228,30 +229,38 @@ def test_params_round_trip(tg):
 
 
 def test_the_gil_is_released(tg):
+    # With a switch interval far longer than the loop, a thread holding the GIL keeps it through
+    # the loop: the other thread runs only while segment() or plan() has released it in C++.
     camera, depth = sample(tg, "clutter_0003")
-    frames = 16
-    pipelines = [tg.Pipeline(), tg.Pipeline()]
-    planners = [tg.GraspPlanner(), tg.GraspPlanner()]
+    pipeline, planner = tg.Pipeline(), tg.GraspPlanner()
+    planner.plan(pipeline.segment(depth, camera))  # warm
+    ticks, stop = [0], threading.Event()
 
-    def work(k, count):
-        for _ in range(count):
-            planners[k].plan(pipelines[k].segment(depth, camera))
+    def count():
+        while not stop.is_set():
+            ticks[0] += 1
+            time.sleep(0.0002)  # releases the GIL: the main thread gets it back at once
 
-    work(0, 2)
-    work(1, 2)  # warm
-    best_one, best_two = float("inf"), float("inf")
-    for _ in range(3):
-        start = time.perf_counter()
-        work(0, frames)
-        best_one = min(best_one, time.perf_counter() - start)
-        threads = [threading.Thread(target=work, args=(k, frames // 2)) for k in range(2)]
-        start = time.perf_counter()
-        for x in threads:
-            x.start()
-        for x in threads:
-            x.join()
-        best_two = min(best_two, time.perf_counter() - start)
-    assert best_two < 0.85 * best_one, f"two threads {best_two:.3f} s, one {best_one:.3f} s"
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(10.0)
+    counter = threading.Thread(target=count)
+    try:
+        counter.start()
+        while ticks[0] == 0:
+            time.sleep(0.001)
+        seen = {}
+        for name, call in [("segment", lambda: pipeline.segment(depth, camera)),
+                           ("plan", lambda: planner.plan(result))]:
+            result = pipeline.segment(depth, camera)
+            before = ticks[0]
+            for _ in range(20):
+                call()
+            seen[name] = ticks[0] - before
+    finally:
+        stop.set()
+        counter.join()
+        sys.setswitchinterval(interval)
+    assert all(n > 0 for n in seen.values()), f"the other thread ran {seen} times during the calls"
 
 
 def test_docstrings(tg):
