@@ -328,6 +328,59 @@ TEST(Clustering, DoesNotSplitWhatKdTreeEuclideanClusteringKeepsWhole) {
   }
 }
 
+// Horizontal rectangles seen at 160x120 from 0.3 m above the first, about 1 m away: the rays'
+// nearest hits, with the mask and the heights above z = 0.
+struct GrazingTops {
+  struct Top {
+    float x0, x1, y0, y1, z;  // base frame, metres
+  };
+  static constexpr float kTop_m = 0.93f, kCamera_m = 1.23f, kFocal_px = 131.25f;
+  OrganizedCloud cloud;
+  std::vector<std::uint8_t> mask;
+  std::vector<float> height;
+  explicit GrazingTops(const std::vector<Top>& tops) {
+    const int W = 160, H = 120;
+    const Vec3f camera(0.0f, 0.0f, kCamera_m), forward = Vec3f(1.0f, 0.0f, kTop_m - kCamera_m).normalized();
+    const Vec3f right(0.0f, -1.0f, 0.0f), down = forward.cross(right);
+    cloud.width = W, cloud.height = H, cloud.viewpoint = camera.cast<double>();
+    cloud.points.assign(W * H, Vec3f::Constant(NAN));
+    cloud.depth_m.assign(W * H, NAN);
+    mask.assign(W * H, 0);
+    height.assign(W * H, NAN);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const Vec3f ray = right * ((u - 79.5f) / kFocal_px) + down * ((v - 59.5f) / kFocal_px) + forward;
+        const int i = v * W + u;
+        for (const Top& top : tops) {
+          const float depth = (top.z - kCamera_m) / ray.z();  // the ray's optical-axis part is 1
+          const Vec3f p = camera + depth * ray;
+          if (depth > 0 && !(depth >= cloud.depth_m[i]) && p.x() >= top.x0 && p.x() <= top.x1 && p.y() >= top.y0 &&
+              p.y() <= top.y1)
+            cloud.points[i] = p, cloud.depth_m[i] = depth, mask[i] = 1, height[i] = p.z();
+        }
+      }
+  }
+  int clusters(bool with_faces) {
+    const OrganizedClustering::Tolerance tol{0.006, 0.003, 1.5, kFocal_px};  // the defaults
+    const OrganizedClustering::HorizontalFaces faces{height.data(), Vec3f::UnitZ(), cloud.viewpoint.cast<float>(),
+                                                     kCamera_m};
+    std::vector<std::vector<int>> found;
+    OrganizedClustering clustering;
+    return clustering.cluster(cloud, mask, tol, 1, 1, found, with_faces ? &faces : nullptr);
+  }
+};
+
+TEST(Clustering, AHorizontalFaceSeenAtAGrazingAngleStaysOneButEndsWhereItsStepsJump) {
+  // A 20 cm deep top, slant 3.4: its rows lie 26 mm apart, beyond the tolerance (20 mm at 1 m).
+  GrazingTops top({{0.9f, 1.1f, -0.04f, 0.04f, GrazingTops::kTop_m}});
+  EXPECT_GT(top.clusters(false), 1) << "the plain tolerance keeps the rows together: the test shows nothing";
+  EXPECT_EQ(top.clusters(true), 1);
+  // A second top right behind it, 5 mm lower (within the height tolerance): the step across from
+  // the first to it (54 mm) is no step along one face (34 mm there).
+  GrazingTops two({{0.9f, 1.1f, -0.04f, 0.04f, GrazingTops::kTop_m}, {1.1f, 1.3f, -0.04f, 0.04f, 0.925f}});
+  EXPECT_EQ(two.clusters(true), 2);
+}
+
 // ---- plane fit and hull ------------------------------------------------------------------
 
 TEST(Plane, LeastSquaresAndHull) {

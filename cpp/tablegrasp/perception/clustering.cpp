@@ -11,7 +11,7 @@ namespace tablegrasp::perception {
 
 int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
                                  const Tolerance& tolerance, int min_points, int window_px,
-                                 std::vector<std::vector<int>>& clusters) {
+                                 std::vector<std::vector<int>>& clusters, const HorizontalFaces* faces) {
   const int W = cloud.width, H = cloud.height, n = cloud.size();
   parent_.resize(n);
   members_.reserve(std::size_t(n));
@@ -50,11 +50,37 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       const int v = pixel.v(), u = pixel.u();
       const Vec3f& p = cloud.points[i];
       const float z = cloud.depth_m[i];
-      // Pairs join within the tolerance of the nearer point.
+      // Pairs join within the tolerance of the nearer point; on one horizontal face (rare: only
+      // pairs beyond the plain tolerance ask), with the part along i's line of sight shrunk.
+      Vec3f sight = Vec3f::Zero();  // i's horizontal line of sight, unit; zero: not yet known
+      float slant = 1.0f;
       const auto close = [&](int j, float pixel_distance) {
         const float zn = std::min(z, cloud.depth_m[j]);
-        const float limit = base + zn * (quadratic * zn + per_pixel * pixel_distance);
-        return (cloud.points[j] - p).squaredNorm() <= limit * limit;
+        const Vec3f d = cloud.points[j] - p;
+        const float limit = base + zn * (quadratic * zn + per_pixel * pixel_distance), distance2 = d.squaredNorm();
+        if (distance2 <= limit * limit) return true;
+        if (!faces) return false;
+        const float h = faces->height_m[i];
+        if (!(std::abs(faces->height_m[j] - h) <= base)) return false;
+        // The face goes on evenly beyond one of the two.
+        const Vec3f& q = cloud.points[j];
+        const auto goes_on = [&](int from, int to, const Vec3f& a, const Vec3f& b) {  // beyond `to`
+          const int mu = 2 * (to % W) - from % W, mv = 2 * (to / W) - from / W;
+          if (mu < 0 || mu >= W || mv < 0 || mv >= H) return false;
+          const int m = mv * W + mu;
+          return mask[m] && std::abs(faces->height_m[m] - h) <= base &&
+                 ((cloud.points[m] - b) - (b - a)).squaredNorm() <= kUnevenStep * kUnevenStep * distance2;
+        };
+        if (!goes_on(i, j, p, q) && !goes_on(j, i, q, p)) return false;
+        if (sight == Vec3f::Zero()) {
+          const Vec3f ray = p - faces->viewpoint;
+          const Vec3f level = ray - ray.dot(faces->up) * faces->up;
+          const float above = faces->viewpoint_height_m - h;  // <= 0: seen from below, no top
+          slant = above > 0.0f ? std::clamp(ray.norm() / above, 1.0f, kMaxSlant) : 1.0f;
+          sight = level.squaredNorm() > 0.0f ? Vec3f(level.normalized()) : Vec3f(faces->up);
+        }
+        const float along = d.dot(sight), shrunk = along / slant;
+        return distance2 - along * along + shrunk * shrunk <= limit * limit;
       };
       // i's root, kept up to date across its neighbours (join() would look it up for each). Inside
       // an object most neighbours joined i's cluster already (through the rows above): their
