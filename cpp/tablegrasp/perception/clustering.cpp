@@ -62,16 +62,16 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
         if (!faces) return false;
         const float h = faces->height_m[i];
         if (!(std::abs(faces->height_m[j] - h) <= base)) return false;
-        // The face goes on evenly beyond one of the two.
-        const Vec3f& q = cloud.points[j];
-        const auto goes_on = [&](int from, int to, const Vec3f& a, const Vec3f& b) {  // beyond `to`
+        // The face goes on evenly beyond one of the two: one more step out from `from` past `to`.
+        const auto goes_on = [&](int from, int to) {
           const int mu = 2 * (to % W) - from % W, mv = 2 * (to / W) - from / W;
           if (mu < 0 || mu >= W || mv < 0 || mv >= H) return false;
           const int m = mv * W + mu;
+          const Vec3f &a = cloud.points[from], &b = cloud.points[to];
           return mask[m] && std::abs(faces->height_m[m] - h) <= base &&
                  ((cloud.points[m] - b) - (b - a)).squaredNorm() <= kUnevenStep * kUnevenStep * distance2;
         };
-        if (!goes_on(i, j, p, q) && !goes_on(j, i, q, p)) return false;
+        if (!goes_on(i, j) && !goes_on(j, i)) return false;
         if (sight == Vec3f::Zero()) {
           const Vec3f ray = p - faces->viewpoint;
           const Vec3f level = ray - ray.dot(faces->up) * faces->up;
