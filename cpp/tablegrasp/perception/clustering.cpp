@@ -9,6 +9,35 @@
 
 namespace tablegrasp::perception {
 
+// Whether neighbours i and j, beyond `limit` apart, lie on one horizontal face (see HorizontalFaces).
+__attribute__((noinline)) bool OrganizedClustering::on_one_horizontal_face(const OrganizedCloud& cloud,
+                                                                           const std::vector<std::uint8_t>& mask,
+                                                                           const HorizontalFaces& faces, float base,
+                                                                           float limit, int i, int j) {
+  const int W = cloud.width, H = cloud.height;
+  const float h = faces.height_m[i];
+  if (!(std::abs(faces.height_m[j] - h) <= base)) return false;
+  const Vec3f &p = cloud.points[i], d = cloud.points[j] - p;
+  const float distance2 = d.squaredNorm();
+  // The face goes on evenly beyond one of the two: one more step out from `from` past `to`.
+  const auto goes_on = [&](int from, int to) {
+    const int mu = 2 * (to % W) - from % W, mv = 2 * (to / W) - from / W;
+    if (mu < 0 || mu >= W || mv < 0 || mv >= H) return false;
+    const int m = mv * W + mu;
+    const Vec3f &a = cloud.points[from], &b = cloud.points[to];
+    return mask[m] && std::abs(faces.height_m[m] - h) <= base &&
+           ((cloud.points[m] - b) - (b - a)).squaredNorm() <= kUnevenStep * kUnevenStep * distance2;
+  };
+  if (!goes_on(i, j) && !goes_on(j, i)) return false;
+  // The part along i's horizontal line of sight shrunk by its slant.
+  const Vec3f ray = p - faces.viewpoint;
+  const Vec3f level = ray - ray.dot(faces.up) * faces.up;
+  const float above = faces.viewpoint_height_m - h;  // <= 0: seen from below, no top
+  const float slant = above > 0.0f ? std::clamp(ray.norm() / above, 1.0f, kMaxSlant) : 1.0f;
+  const float along = level.squaredNorm() > 0.0f ? d.dot(level.normalized()) : 0.0f, shrunk = along / slant;
+  return distance2 - along * along + shrunk * shrunk <= limit * limit;
+}
+
 int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
                                  const Tolerance& tolerance, int min_points, int window_px,
                                  std::vector<std::vector<int>>& clusters, const HorizontalFaces* faces) {
@@ -50,37 +79,13 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       const int v = pixel.v(), u = pixel.u();
       const Vec3f& p = cloud.points[i];
       const float z = cloud.depth_m[i];
-      // Pairs join within the tolerance of the nearer point; on one horizontal face (rare: only
-      // pairs beyond the plain tolerance ask), with the part along i's line of sight shrunk.
-      Vec3f sight = Vec3f::Zero();  // i's horizontal line of sight, unit; zero: not yet known
-      float slant = 1.0f;
+      // Pairs join within the tolerance of the nearer point, or on one horizontal face (rare:
+      // only pairs beyond the tolerance ask, out of line).
       const auto close = [&](int j, float pixel_distance) {
         const float zn = std::min(z, cloud.depth_m[j]);
-        const Vec3f d = cloud.points[j] - p;
-        const float limit = base + zn * (quadratic * zn + per_pixel * pixel_distance), distance2 = d.squaredNorm();
-        if (distance2 <= limit * limit) return true;
-        if (!faces) return false;
-        const float h = faces->height_m[i];
-        if (!(std::abs(faces->height_m[j] - h) <= base)) return false;
-        // The face goes on evenly beyond one of the two: one more step out from `from` past `to`.
-        const auto goes_on = [&](int from, int to) {
-          const int mu = 2 * (to % W) - from % W, mv = 2 * (to / W) - from / W;
-          if (mu < 0 || mu >= W || mv < 0 || mv >= H) return false;
-          const int m = mv * W + mu;
-          const Vec3f &a = cloud.points[from], &b = cloud.points[to];
-          return mask[m] && std::abs(faces->height_m[m] - h) <= base &&
-                 ((cloud.points[m] - b) - (b - a)).squaredNorm() <= kUnevenStep * kUnevenStep * distance2;
-        };
-        if (!goes_on(i, j) && !goes_on(j, i)) return false;
-        if (sight == Vec3f::Zero()) {
-          const Vec3f ray = p - faces->viewpoint;
-          const Vec3f level = ray - ray.dot(faces->up) * faces->up;
-          const float above = faces->viewpoint_height_m - h;  // <= 0: seen from below, no top
-          slant = above > 0.0f ? std::clamp(ray.norm() / above, 1.0f, kMaxSlant) : 1.0f;
-          sight = level.squaredNorm() > 0.0f ? Vec3f(level.normalized()) : Vec3f(faces->up);
-        }
-        const float along = d.dot(sight), shrunk = along / slant;
-        return distance2 - along * along + shrunk * shrunk <= limit * limit;
+        const float limit = base + zn * (quadratic * zn + per_pixel * pixel_distance);
+        return (cloud.points[j] - p).squaredNorm() <= limit * limit ||
+               (faces && on_one_horizontal_face(cloud, mask, *faces, base, limit, i, j));
       };
       // i's root, kept up to date across its neighbours (join() would look it up for each). Inside
       // an object most neighbours joined i's cluster already (through the rows above): their

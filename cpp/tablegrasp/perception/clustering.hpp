@@ -57,6 +57,8 @@ class OrganizedClustering {
   static constexpr int kMaxBorderWindowPx = 8;  // the border pass looks at most this far
   static_assert(kBlock >= kMaxBorderWindowPx, "a border window reaches no further than one block around");
   static constexpr int kNoCluster = -1, kSeveralClusters = -2;
+  static bool on_one_horizontal_face(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
+                                     const HorizontalFaces& faces, float base, float limit, int i, int j);
   std::vector<int> parent_, first_root_, slot_, members_, roots_;
   std::vector<int> block_label_;  // per block: kNoCluster, the one cluster its candidates are in, or kSeveralClusters
   std::vector<std::uint8_t> block_quiet_;  // per block: 1 when it and the 8 around it hold one cluster at most
