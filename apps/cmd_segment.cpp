@@ -133,27 +133,16 @@ struct Tally {
   }
 };
 
-// Each object found (the true object holding most of its pixels, IoU >= 0.5) against that object's
-// true base: its bottom above its surface, 0 unless it stands on another object. Prints those
-// taken for stacked wrongly, or for not stacked.
+// Each object found (matched as score_segmentation matches them) against that object's true base:
+// its bottom above its surface, 0 unless it stands on another object. Prints those taken for
+// stacked wrongly, or for not stacked.
 void check_bases(const std::string& name, const Truth& truth, const SegmentationResult& r,
                  const std::vector<std::uint8_t>& valid, Tally& tally) {
   constexpr double kStacked_m = 0.01;
-  constexpr int kMinValidPixels = 30;  // as score_segmentation counts them
-  std::map<std::uint32_t, int> true_pixels;
-  for (std::size_t i = 0; i < valid.size(); ++i)
-    if (valid[i] && truth.objects[i]) ++true_pixels[truth.objects[i]];
-  for (const perception::ObjectSegment& o : r.objects) {
-    std::map<std::uint32_t, int> shared;
-    for (int i : o.pixels) ++shared[truth.objects[std::size_t(i)]];
-    shared.erase(0);
-    if (shared.empty()) continue;
-    const auto [id, common] = *std::max_element(shared.begin(), shared.end(),
-                                                [](const auto& a, const auto& b) { return a.second < b.second; });
-    const auto base = truth.base_m.find(id);
-    const int whole = true_pixels[id];
-    if (base == truth.base_m.end() || whole < kMinValidPixels || 2 * common < int(o.pixels.size()) + whole - common)
-      continue;
+  for (const eval::ObjectMatch& m : eval::match_objects(truth.objects, r.labels, valid)) {
+    const auto base = truth.base_m.find(m.truth_id);
+    if (base == truth.base_m.end()) continue;
+    const perception::ObjectSegment& o = r.objects.at(std::size_t(m.predicted_id - 1));  // ids 1, 2, ...
     ++tally.bases_checked;
     if (base->second > kStacked_m) tally.base_errors_mm.push_back(1000.0 * std::abs(o.base_m - base->second));
     if ((o.base_m > kStacked_m) == (base->second > kStacked_m)) continue;

@@ -301,28 +301,22 @@ TEST(Pipeline, ABowlsInnerBottomIsNoTop) {
   expect_every_object_found(render_as_synth(sim::Family::kTabletop, 2026, 9, params), 9);
 }
 
-// Each true object found (the segment holding most of its pixels, with IoU >= 0.5), with its true
-// base: its bottom above the table (0 on it; the top under it when stacked).
+// Each true object found (as score_segmentation matches them, small ones too), with its true base:
+// its bottom above the table (0 on it; the top under it when stacked).
 struct FoundObject {
   const sim::ObjectTruth& truth;
   const perception::ObjectSegment& object;
   double true_base_m;
 };
 std::vector<FoundObject> objects_found(const test::RenderedScene& f, const SegmentationResult& r) {
+  const auto [truth, valid] = truth_and_valid(f);
   std::vector<FoundObject> found;
-  for (const sim::ObjectTruth& truth : f.scene.objects) {
-    std::map<int, int> shared;
-    int whole = 0;
-    for (std::size_t i = 0; i < r.labels.size(); ++i)
-      if (f.rendering.labels[i] == truth.label && std::isfinite(f.rendering.depth.depth_m(int(i))))
-        ++whole, ++shared[r.labels[i]];
-    shared.erase(0);
-    if (shared.empty()) continue;
-    const auto [id, common] = *std::max_element(shared.begin(), shared.end(),
-                                                [](const auto& a, const auto& b) { return a.second < b.second; });
-    const perception::ObjectSegment& o = r.objects.at(std::size_t(id - 1));
-    if (2 * common >= int(o.pixels.size()) + whole - common)
-      found.push_back({truth, o, truth.pose.translation().z() - f.scene.support.height_m});
+  for (const eval::ObjectMatch& m : eval::match_objects(truth, r.labels, valid, 1)) {
+    const auto t = std::find_if(f.scene.objects.begin(), f.scene.objects.end(),
+                                [&](const sim::ObjectTruth& o) { return o.label == m.truth_id; });
+    if (t != f.scene.objects.end())
+      found.push_back(
+          {*t, r.objects.at(std::size_t(m.predicted_id - 1)), t->pose.translation().z() - f.scene.support.height_m});
   }
   return found;
 }

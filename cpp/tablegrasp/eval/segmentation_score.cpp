@@ -11,42 +11,70 @@
 
 namespace tablegrasp::eval {
 
+namespace {
+
+// Valid pixels per true object, per predicted segment, and per pair of them.
+struct Overlaps {
+  std::map<std::uint32_t, int> truth_size;
+  std::map<std::uint16_t, int> predicted_size;
+  std::map<std::pair<std::uint32_t, std::uint16_t>, int> shared;
+};
+
+Overlaps count_overlaps(const std::vector<std::uint32_t>& truth, const std::vector<std::uint16_t>& predicted,
+                        const std::vector<std::uint8_t>& valid) {
+  Overlaps o;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (!valid[i]) continue;
+    if (truth[i]) ++o.truth_size[truth[i]];
+    if (predicted[i]) ++o.predicted_size[predicted[i]];
+    if (truth[i] && predicted[i]) ++o.shared[{truth[i], predicted[i]}];
+  }
+  return o;
+}
+
+// IoU > 0.5 pairs are unique on both sides, since segments are disjoint.
+std::vector<ObjectMatch> matches_of(Overlaps& o, int min_valid_pixels) {
+  std::vector<ObjectMatch> matches;
+  for (const auto& [key, count] : o.shared) {
+    const int t = o.truth_size[key.first];
+    if (t < min_valid_pixels) continue;
+    const double iou = double(count) / double(t + o.predicted_size[key.second] - count);
+    if (iou >= 0.5) matches.push_back({key.first, key.second, iou});
+  }
+  return matches;
+}
+
+}  // namespace
+
+std::vector<ObjectMatch> match_objects(const std::vector<std::uint32_t>& truth,
+                                       const std::vector<std::uint16_t>& predicted,
+                                       const std::vector<std::uint8_t>& valid, int min_valid_pixels) {
+  Overlaps o = count_overlaps(truth, predicted, valid);
+  return matches_of(o, min_valid_pixels);
+}
+
 SegmentationScore score_segmentation(const std::vector<std::uint32_t>& truth,
                                      const std::vector<std::uint16_t>& predicted,
                                      const std::vector<std::uint8_t>& valid, int min_valid_pixels) {
-  std::map<std::uint32_t, int> truth_size;
-  std::map<std::uint16_t, int> predicted_size;
-  std::map<std::pair<std::uint32_t, std::uint16_t>, int> overlap;
-  for (std::size_t i = 0; i < truth.size(); ++i) {
-    if (!valid[i]) continue;
-    if (truth[i]) ++truth_size[truth[i]];
-    if (predicted[i]) ++predicted_size[predicted[i]];
-    if (truth[i] && predicted[i]) ++overlap[{truth[i], predicted[i]}];
-  }
+  Overlaps o = count_overlaps(truth, predicted, valid);
   SegmentationScore score;
-  for (const auto& [id, size] : truth_size) score.true_objects += size >= min_valid_pixels;
+  for (const auto& [id, size] : o.truth_size) score.true_objects += size >= min_valid_pixels;
 
   // A prediction lying mostly on a true object too small to count is neither right nor wrong.
   std::map<std::uint16_t, std::pair<std::uint32_t, int>> best_truth;  // prediction -> (truth, overlap)
-  for (const auto& [key, count] : overlap) {
+  for (const auto& [key, count] : o.shared) {
     auto& best = best_truth[key.second];
     if (count > best.second) best = {key.first, count};
   }
-  for (const auto& [id, size] : predicted_size) {
+  for (const auto& [id, size] : o.predicted_size) {
     const auto it = best_truth.find(id);
     const bool on_small_object =
-        it != best_truth.end() && 2 * it->second.second > size && truth_size[it->second.first] < min_valid_pixels;
+        it != best_truth.end() && 2 * it->second.second > size && o.truth_size[it->second.first] < min_valid_pixels;
     score.predicted_objects += !on_small_object;
   }
-  // IoU > 0.5 pairs are unique on both sides, since segments are disjoint.
-  for (const auto& [key, count] : overlap) {
-    const int t = truth_size[key.first];
-    if (t < min_valid_pixels) continue;
-    const double iou = double(count) / double(t + predicted_size[key.second] - count);
-    if (iou >= 0.5) {
-      ++score.found_objects;
-      score.iou_sum += iou;
-    }
+  for (const ObjectMatch& m : matches_of(o, min_valid_pixels)) {
+    ++score.found_objects;
+    score.iou_sum += m.iou;
   }
   return score;
 }

@@ -30,6 +30,18 @@ SegmentationScore score_segmentation(const std::vector<std::uint32_t>& truth,
                                      const std::vector<std::uint16_t>& predicted,
                                      const std::vector<std::uint8_t>& valid, int min_valid_pixels = 30);
 
+// The true objects found, as score_segmentation counts them: each true object of at least
+// min_valid_pixels valid pixels with the predicted segment it overlaps at IoU >= 0.5 (one at most:
+// segments are disjoint), in ascending true id.
+struct ObjectMatch {
+  std::uint32_t truth_id = 0;
+  std::uint16_t predicted_id = 0;
+  double iou = 0.0;
+};
+std::vector<ObjectMatch> match_objects(const std::vector<std::uint32_t>& truth,
+                                       const std::vector<std::uint16_t>& predicted,
+                                       const std::vector<std::uint8_t>& valid, int min_valid_pixels = 30);
+
 // One frame's overlap and boundary measures, each in [0, 1]. Frames without true or without
 // predicted objects score as the literature's evaluation does (nothing and nothing: 1 everywhere;
 // no prediction: precision 1, recall 0, F 0; no true object: precision 0, recall 1, F 0).
