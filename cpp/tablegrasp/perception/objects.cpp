@@ -1668,7 +1668,7 @@ Vec2d ObjectExtractor::mean_position(const OrganizedCloud& cloud, int pixel) con
 }
 
 void check_base(const ObjectSegment& object, const std::string& who) {
-  if (!(object.base_m >= 0.0 && object.base_m < 1e3))  // NaN fails too
+  if (!(std::isfinite(object.base_m) && object.base_m >= 0.0))
     throw InvalidArgument(who + "object " + std::to_string(object.id) + " has base_m = " +
                           std::to_string(object.base_m) + "; it must be finite and >= 0 (0: on the plane)");
 }
