@@ -9,6 +9,7 @@
 
 #include "median.hpp"
 #include "tablegrasp/grasping/grasp_planner.hpp"
+#include "tablegrasp/perception/clustering.hpp"
 #include "tablegrasp/pipeline/pipeline.hpp"
 #include "tablegrasp/sim/generator.hpp"
 #include "tablegrasp/sim/render.hpp"
@@ -82,6 +83,28 @@ void BM_Loop(benchmark::State& state) {
 }
 // Arguments: width (640), threads.
 BENCHMARK(BM_Loop)->Args({640, 1})->Args({640, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The clustering alone on the loop's frame, the ten objects' pixels its candidates (the objects
+// stage's largest step), on range(0) threads.
+void BM_LoopClustering(benchmark::State& state) {
+  const LoopScene& s = ten_object_scene();
+  Pipeline pipeline;
+  const SegmentationResult& r = pipeline.segment(s.frames[0], s.scene.camera);
+  std::vector<std::uint8_t> mask(r.labels.size());
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = r.labels[i] != 0;
+  const perception::ObjectParams& p = pipeline.params().objects;
+  const perception::OrganizedClustering::Tolerance tolerance{p.cluster_tolerance_m, p.cluster_tolerance_per_m2,
+                                                             p.cluster_tolerance_per_px, s.scene.camera.intrinsics.fx};
+  ThreadPool pool(int(state.range(0)));
+  perception::OrganizedClustering clustering;
+  std::vector<std::vector<int>> clusters;
+  int found = 0;
+  for (auto _ : state)
+    found = clustering.cluster(pipeline.cloud(), mask, tolerance, p.min_points, p.cluster_window_px, clusters, nullptr,
+                               &pool);
+  state.counters["clusters"] = found;
+}
+BENCHMARK(BM_LoopClustering)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace tablegrasp

@@ -328,6 +328,39 @@ TEST(Clustering, DoesNotSplitWhatKdTreeEuclideanClusteringKeepsWhole) {
   }
 }
 
+// On a pool the members are split into bands whose pairs across the bands are joined afterwards:
+// the clusters are the very same, on crowded and stacked tables (objects touching across bands).
+TEST(Clustering, SameClustersWhateverTheThreadCount) {
+  int clusters_seen = 0;
+  for (const auto family : {sim::Family::kCrowded, sim::Family::kStacked}) {
+    const auto f = render_scene(family, 3, 1);
+    OrganizedCloud cloud;
+    back_project(f.rendering.depth, f.scene.camera.intrinsics, *f.scene.camera.T_base_camera, cloud);
+    std::vector<std::uint8_t> mask(cloud.size(), 0);
+    std::vector<float> height(cloud.size(), NAN);
+    for (int i = 0; i < cloud.size(); ++i) {
+      mask[i] = cloud.valid(i) && f.rendering.labels[i] >= sim::kFirstObjectLabel;
+      height[i] = cloud.points[i].z();
+    }
+    const OrganizedClustering::Tolerance tol{0.006, 0.003, 1.5, 525.0};
+    const OrganizedClustering::HorizontalFaces faces{height.data(), Vec3f::UnitZ(), cloud.viewpoint.cast<float>(),
+                                                     float(cloud.viewpoint.z())};
+    for (const int window : {1, 2}) {
+      std::vector<std::vector<int>> one, many;
+      OrganizedClustering clustering;
+      const int found = clustering.cluster(cloud, mask, tol, 10, window, one, &faces);
+      ASSERT_GT(found, 1);
+      clusters_seen += found;
+      for (const int threads : {2, 3, 7}) {
+        ThreadPool pool(threads);
+        ASSERT_EQ(clustering.cluster(cloud, mask, tol, 10, window, many, &faces, &pool), found) << threads;
+        for (int c = 0; c < found; ++c) EXPECT_EQ(many[std::size_t(c)], one[std::size_t(c)]) << threads << " threads";
+      }
+    }
+  }
+  EXPECT_GT(clusters_seen, 10);
+}
+
 // Horizontal rectangles seen at 160x120 from 0.3 m above the first, about 1 m away: the rays'
 // nearest hits, with the mask and the heights above z = 0.
 struct GrazingTops {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "tablegrasp/core/detail/buffers.hpp"
 #include "tablegrasp/core/detail/pixels.hpp"
@@ -40,7 +41,8 @@ __attribute__((noinline)) bool OrganizedClustering::on_one_horizontal_face(const
 
 int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
                                  const Tolerance& tolerance, int min_points, int window_px,
-                                 std::vector<std::vector<int>>& clusters, const HorizontalFaces* faces) {
+                                 std::vector<std::vector<int>>& clusters, const HorizontalFaces* faces,
+                                 ThreadPool* pool) {
   const int W = cloud.width, H = cloud.height, n = cloud.size();
   parent_.resize(n);
   members_.reserve(std::size_t(n));
@@ -50,6 +52,13 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   const auto root = [this](int i) {
     while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];  // path halving
     return i;
+  };
+  // Every member's root into first_root_, without walking: a parent comes before its child in row
+  // order (see join), so its root is known by then.
+  const auto flatten_roots = [this] {
+    const int* parent = parent_.data();
+    int* flat = first_root_.data();
+    for (int i : members_) flat[i] = parent[i] == i ? i : flat[parent[i]];
   };
   // Union by smaller index: a cluster's root is its first pixel in row order.
   const auto join = [&](int a, int b) {
@@ -63,7 +72,6 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   // pixel's entry checks its mask first.
   members_.clear();
   detail::append_marked(mask.data(), n, members_);
-  for (int m : members_) parent_[m] = m;
 
   const int k = window_px;
   pixel_distance_.resize(std::size_t((k + 1) * (2 * k + 1)));  // rows dv = 0..k, columns du = -k..k
@@ -72,16 +80,35 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)] = std::sqrt(float(du * du + dv * dv));
   const auto window_distance = [&](int dv, int du) { return pixel_distance_[std::size_t(dv * (2 * k + 1) + du + k)]; };
   const float diagonal_distance = window_distance(1, 1);
-  {
+  // On a pool the members are split into bands of equal counts (in row order). A band joins the
+  // pairs inside it itself, its pixels' parents pointing into it only, and hands the pairs that
+  // reach into a later band (its last rows' forward windows) to the caller, joined after all bands.
+  // The clusters are the connected pieces of the pairs either way, so the result is the same
+  // whatever the thread count.
+  const int bands = pool && members_.size() >= std::size_t(2 * kMinMembersPerBand)
+                        ? std::min(pool->size(), int(members_.size() / kMinMembersPerBand))
+                        : 1;
+  if (int(pairs_.size()) < bands) pairs_.resize(std::size_t(bands));
+  const auto band_members = [&](int b) {
+    return std::pair{members_.size() * std::size_t(b) / std::size_t(bands),
+                     members_.size() * std::size_t(b + 1) / std::size_t(bands)};
+  };
+  // Members [m0, m1) of a band whose later bands start at pixel `later_band`. Only its last rows'
+  // windows reach there (kCheck): the others are visited without asking. The sizes and limits by
+  // value: captured by reference, GCC reloads them after every store into parent_.
+  const auto first_pass_over = [&, W, H, k, base, quadratic, per_pixel, diagonal_distance ](
+      const int* first_member, const int* end_member, int later_band, auto kCheck,
+      std::vector<std::pair<int, int>>& pairs) __attribute__((always_inline)) {
     detail::RowCursor pixel(W);
-    for (int i : members_) {
+    for (const int* member = first_member; member != end_member; ++member) {
+      const int i = *member;
       pixel.move_to(i);
       const int v = pixel.v(), u = pixel.u();
       const Vec3f& p = cloud.points[i];
       const float z = cloud.depth_m[i];
       // Pairs join within the tolerance of the nearer point, or on one horizontal face (rare:
       // only pairs beyond the tolerance ask, out of line).
-      const auto close = [&](int j, float pixel_distance) {
+      const auto close = [&](int j, float pixel_distance) __attribute__((always_inline)) {
         const float zn = std::min(z, cloud.depth_m[j]);
         const float limit = base + zn * (quadratic * zn + per_pixel * pixel_distance);
         return (cloud.points[j] - p).squaredNorm() <= limit * limit ||
@@ -91,8 +118,13 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       // an object most neighbours joined i's cluster already (through the rows above): their
       // roots are compared first, and only the others pay for the distance test.
       int ri = root(i);
-      const auto meet = [&](int j, float pixel_distance) {
-        if (!mask[j] || parent_[j] == ri) return;  // the second: joined to i's root already
+      const auto meet = [&](int j, float pixel_distance) __attribute__((always_inline)) {
+        if (!mask[j]) return;
+        if (kCheck && j >= later_band) {
+          if (close(j, pixel_distance)) pairs.emplace_back(i, j);
+          return;
+        }
+        if (parent_[j] == ri) return;  // joined to i's root already
         const int rj = root(j);
         if (rj == ri || !close(j, pixel_distance)) return;
         if (rj < ri)
@@ -113,7 +145,30 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       for (int dv = 1; dv <= k && v + dv < H; ++dv)
         for (int du = std::max(-k, -u); du <= k && u + du < W; ++du) meet(i + dv * W + du, window_distance(dv, du));
     }
-  }
+  };
+  const auto first_pass = [&](int b) {
+    const auto [m0, m1] = band_members(b);
+    std::vector<std::pair<int, int>>& pairs = pairs_[std::size_t(b)];
+    pairs.clear();
+    detail::reserve_with_headroom(pairs, m1 - m0);  // a pair per member at most, in practice
+    for (std::size_t m = m0; m < m1; ++m) parent_[members_[m]] = members_[m];
+    const int *first = members_.data() + m0, *end = members_.data() + m1;
+    if (m1 == members_.size()) {
+      first_pass_over(first, end, n, std::false_type{}, pairs);
+      return;
+    }
+    const int later_band = *end;
+    // The members whose windows (k rows down, k columns across) stay before the later bands.
+    const int* unchecked = std::lower_bound(first, end, later_band - k * W - k);
+    first_pass_over(first, unchecked, later_band, std::false_type{}, pairs);
+    first_pass_over(unchecked, end, later_band, std::true_type{}, pairs);
+  };
+  const auto join_pairs = [&] {
+    for (int b = 0; b < bands; ++b)
+      for (const auto& [i, j] : pairs_[std::size_t(b)]) join(i, j);
+  };
+  run_tasks(bands > 1 ? pool : nullptr, bands, first_pass);
+  join_pairs();
 
   // Border pass: a pixel with a 4-neighbour outside its cluster also meets every candidate of
   // another cluster within the image radius its tolerance can reach at its depth. This joins
@@ -126,13 +181,15 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   const float inv_focal = float(1.0 / tolerance.focal_px);
   const int blocks_wide = (W + kBlock - 1) / kBlock;
   block_label_.assign(std::size_t(blocks_wide) * ((H + kBlock - 1) / kBlock), kNoCluster);
-  detail::RowCursor pixel(W);
-  for (int i : members_) {
-    const int label = first_root_[i] = root(i);  // labels after the first pass, flat
-    pixel.move_to(i);
-    const int v = pixel.v(), u = pixel.u();
-    int& block = block_label_[std::size_t(v / kBlock) * blocks_wide + u / kBlock];
-    block = block == kNoCluster || block == label ? label : kSeveralClusters;
+  flatten_roots();  // the labels after the first pass
+  {
+    detail::RowCursor pixel(W);
+    for (int i : members_) {
+      const int label = first_root_[i];
+      pixel.move_to(i);
+      int& block = block_label_[std::size_t(pixel.v() / kBlock) * blocks_wide + pixel.u() / kBlock];
+      block = block == kNoCluster || block == label ? label : kSeveralClusters;
+    }
   }
   // A block whose candidates are of one cluster, with none of another in the eight blocks around
   // it: no window of its pixels (kMaxBorderWindowPx <= kBlock out) reaches another cluster.
@@ -152,45 +209,59 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
       block_quiet_[std::size_t(by) * blocks_wide + bx] = quiet;
     }
   const auto first = [&](int j) { return mask[j] ? first_root_[j] : -1; };
-  pixel = detail::RowCursor(W);
-  for (int i : members_) {
-    pixel.move_to(i);
-    const int v = pixel.v(), u = pixel.u();
-    if (block_quiet_[std::size_t(v / kBlock) * blocks_wide + u / kBlock]) continue;
-    const int li = first_root_[i];
-    const bool border = u == 0 || v == 0 || u + 1 == W || v + 1 == H || first(i - 1) != li || first(i + 1) != li ||
-                        first(i - W) != li || first(i + W) != li;
-    if (!border) continue;
-    const float z = cloud.depth_m[i];
-    const float reach = base + quadratic * z * z;
-    const int K = std::min(kMaxBorderWindowPx, int(std::ceil(reach / (z * inv_focal))));
-    if (K <= k) continue;  // the first pass saw all of it
-    const Vec3f& p = cloud.points[i];
-    const int u0 = std::max(0, u - K), u1 = std::min(W - 1, u + K), v0 = std::max(0, v - K),
-              v1 = std::min(H - 1, v + K);
-    for (int bv = v0 / kBlock; bv <= v1 / kBlock; ++bv)
-      for (int bu = u0 / kBlock; bu <= u1 / kBlock; ++bu) {
-        const int block = block_label_[std::size_t(bv) * blocks_wide + bu];
-        if (block == kNoCluster || block == li) continue;
-        for (int y = std::max(v0, bv * kBlock); y <= std::min(v1, bv * kBlock + kBlock - 1); ++y)
-          for (int x = std::max(u0, bu * kBlock); x <= std::min(u1, bu * kBlock + kBlock - 1); ++x) {
-            const int j = y * W + x;
-            const int lj = first(j);
-            if (lj < 0 || lj == li) continue;
-            const float zn = std::min(z, cloud.depth_m[j]);
-            const float limit = base + quadratic * zn * zn;
-            if ((cloud.points[j] - p).squaredNorm() <= limit * limit) join(i, j);
-          }
-      }
-  }
+  // Read-only on the flat labels: each band gathers its pairs, joined afterwards.
+  const auto border_pass = [&](int b) {
+    const auto [m0, m1] = band_members(b);
+    std::vector<std::pair<int, int>>& pairs = pairs_[std::size_t(b)];
+    pairs.clear();
+    detail::reserve_with_headroom(pairs, m1 - m0);  // a pair per member at most, in practice
+    detail::RowCursor pixel(W);
+    for (std::size_t m = m0; m < m1; ++m) {
+      const int i = members_[m];
+      pixel.move_to(i);
+      const int v = pixel.v(), u = pixel.u();
+      if (block_quiet_[std::size_t(v / kBlock) * blocks_wide + u / kBlock]) continue;
+      const int li = first_root_[i];
+      const bool border = u == 0 || v == 0 || u + 1 == W || v + 1 == H || first(i - 1) != li || first(i + 1) != li ||
+                          first(i - W) != li || first(i + W) != li;
+      if (!border) continue;
+      const float z = cloud.depth_m[i];
+      const float reach = base + quadratic * z * z;
+      const int K = std::min(kMaxBorderWindowPx, int(std::ceil(reach / (z * inv_focal))));
+      if (K <= k) continue;  // the first pass saw all of it
+      const Vec3f& p = cloud.points[i];
+      const int u0 = std::max(0, u - K), u1 = std::min(W - 1, u + K), v0 = std::max(0, v - K),
+                v1 = std::min(H - 1, v + K);
+      for (int bv = v0 / kBlock; bv <= v1 / kBlock; ++bv)
+        for (int bu = u0 / kBlock; bu <= u1 / kBlock; ++bu) {
+          const int block = block_label_[std::size_t(bv) * blocks_wide + bu];
+          if (block == kNoCluster || block == li) continue;
+          for (int y = std::max(v0, bv * kBlock); y <= std::min(v1, bv * kBlock + kBlock - 1); ++y)
+            for (int x = std::max(u0, bu * kBlock); x <= std::min(u1, bu * kBlock + kBlock - 1); ++x) {
+              const int j = y * W + x;
+              const int lj = first(j);
+              if (lj < 0 || lj == li) continue;
+              const float zn = std::min(z, cloud.depth_m[j]);
+              const float limit = base + quadratic * zn * zn;
+              // Joined by their first-pass labels: one pair per two clusters met in a row.
+              if ((cloud.points[j] - p).squaredNorm() <= limit * limit &&
+                  (pairs.empty() || pairs.back() != std::pair{li, lj}))
+                pairs.emplace_back(li, lj);
+            }
+        }
+    }
+  };
+  run_tasks(bands > 1 ? pool : nullptr, bands, border_pass);
+  join_pairs();
 
   // Gather: count per root, keep the large ones, fill in row order. A root is its cluster's first
   // member in row order: it is met before the others, and its count starts there.
   slot_.resize(std::size_t(n));  // only the roots' entries are used: cleared here, not the whole image
   roots_.clear();
   detail::reserve_with_headroom(roots_, members_.size());
+  flatten_roots();  // the final labels
   for (int i : members_) {
-    const int r = first_root_[i] = root(i);  // the final labels, flat
+    const int r = first_root_[i];
     if (r == i) slot_[i] = 0, roots_.push_back(i);
     ++slot_[r];
   }

@@ -4,9 +4,11 @@
 // tolerance. On an organized cloud this finds what a kd-tree Euclidean clustering finds (points
 // within the tolerance are image neighbours) at a fraction of the cost.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "tablegrasp/core/organized_cloud.hpp"
+#include "tablegrasp/core/thread_pool.hpp"
 
 namespace tablegrasp::perception {
 
@@ -47,19 +49,22 @@ class OrganizedClustering {
   // to `clusters` (pixel indices in row order), ordered by their first pixel in row order, and
   // their number is returned: the entries after them are spare buffers, kept for the next frame.
   // `window_px`: neighbours up to this many pixels away are compared (>= 1). With `faces`, also
-  // the horizontal-face rule above.
+  // the horizontal-face rule above. With a pool, the pair tests run in bands on its threads; the
+  // clusters are the same.
   int cluster(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const Tolerance& tolerance,
               int min_points, int window_px, std::vector<std::vector<int>>& clusters,
-              const HorizontalFaces* faces = nullptr);
+              const HorizontalFaces* faces = nullptr, ThreadPool* pool = nullptr);
 
  private:
   static constexpr int kBlock = 8;              // pixels per side of the border pass's blocks
   static constexpr int kMaxBorderWindowPx = 8;  // the border pass looks at most this far
   static_assert(kBlock >= kMaxBorderWindowPx, "a border window reaches no further than one block around");
   static constexpr int kNoCluster = -1, kSeveralClusters = -2;
+  static constexpr int kMinMembersPerBand = 2000;  // fewer candidates are not worth a second thread
   static bool on_one_horizontal_face(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
                                      const HorizontalFaces& faces, float base, float limit, int i, int j);
   std::vector<int> parent_, first_root_, slot_, members_, roots_;
+  std::vector<std::vector<std::pair<int, int>>> pairs_;  // per band: pairs to join after the bands
   std::vector<int> block_label_;  // per block: kNoCluster, the one cluster its candidates are in, or kSeveralClusters
   std::vector<std::uint8_t> block_quiet_;  // per block: 1 when it and the 8 around it hold one cluster at most
   std::vector<float> pixel_distance_;      // sqrt(du^2 + dv^2) over the forward window

@@ -295,8 +295,8 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   const OrganizedClustering::HorizontalFaces faces{height.data(), plane.normal.cast<float>(),
                                                    cloud.viewpoint.cast<float>(),
                                                    float(plane.signed_distance(cloud.viewpoint))};
-  num_clusters_ =
-      clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_, &faces);
+  num_clusters_ = clustering_.cluster(cloud, mask_, tolerance, params_.min_points, params_.cluster_window_px, clusters_,
+                                      &faces, pool);
   detail::reserve_with_headroom(cluster_base_m_, std::size_t(num_clusters_));
   cluster_base_m_.assign(std::size_t(num_clusters_), 0.0f);  // split_stacked raises those standing on another
   separate_tall_structures(cloud, params_.min_points, float(params_.max_height_m));
