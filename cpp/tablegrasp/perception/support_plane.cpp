@@ -454,7 +454,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
       },
       kCell);
   for (int n : inliers_per_band) out.num_inliers += n;
-  hull_of_largest_region(cloud, inlier_mask, height, true, out);
+  hull_of_largest_region(cloud, inlier_mask, height, true, out, pool);
   if (out.hull.size() < 3) {
     out.reason = "the plane's inliers span no area";
     return;
@@ -483,7 +483,7 @@ void SupportPlaneFinder::hull_without_bridges(const OrganizedCloud& cloud, const
 
 void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
                                                 const std::vector<float>& height, bool surface_behind,
-                                                SupportPlane& out) {
+                                                SupportPlane& out, ThreadPool* pool) {
   const int cw = (cloud.width + kCell - 1) / kCell, ch = (cloud.height + kCell - 1) / kCell;
   const int region = largest_inlier_region(cw, ch);
   if (region < 0) return;
@@ -507,8 +507,8 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
         if (left_cell_[cy] < 0) left_cell_[cy] = cx;
         right_cell_[cy] = cx;
       }
-  collect_row_ends(cloud, boundary);
-  collect_column_ends(cloud, boundary);
+  collect_row_ends(cloud, boundary, pool);
+  collect_column_ends(cloud, boundary, pool);
   hull_input_ = hull_points_;  // sorted by the hull; hull_sides_ follows hull_points_' order
   convex_hull(hull_input_, out.hull);
   simplify_convex_polygon(out.hull, kHullTolerance_m);
@@ -552,45 +552,76 @@ int SupportPlaneFinder::largest_inlier_region(int cw, int ch) {
 // Homographies keep convexity, so the hull's vertices are among each row's outermost horizontal
 // inliers of the region: they become hull points, with the image borders they are at; those where
 // the surface visibly ends support the hull's edges.
-void SupportPlaneFinder::collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary) {
+void SupportPlaneFinder::collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary,
+                                          ThreadPool* pool) {
   const int W = cloud.width, H = cloud.height;
-  for (int v = 0; v < H; ++v) {
-    const int cy = v / kCell;
-    if (left_cell_[cy] < 0) continue;
-    int first = -1, last = -1;
-    for (int u = left_cell_[cy] * kCell, end = std::min(W, (right_cell_[cy] + 1) * kCell); u < end && first < 0; ++u)
-      if (boundary.in_region(u, v)) first = u;
-    if (first < 0) continue;
-    for (int u = std::min(W, (right_cell_[cy] + 1) * kCell) - 1; u >= first && last < 0; --u)
-      if (boundary.in_region(u, v)) last = u;
-    for (int u : {first, last}) {
-      hull_points_.push_back(boundary.on_plane(u, v));
-      hull_sides_.push_back(boundary.borders(u, v));
-      if (!hull_sides_.back() && boundary.ends_beyond(u, v, u == first ? -1 : 1, 0))
-        edge_support_.push_back(hull_points_.back());
+  for_each_band_of_ends(pool, H, [&](int v0, int v1, BandEnds& ends) {
+    for (int v = v0; v < v1; ++v) {
+      const int cy = v / kCell;
+      if (left_cell_[cy] < 0) continue;
+      int first = -1, last = -1;
+      for (int u = left_cell_[cy] * kCell, end = std::min(W, (right_cell_[cy] + 1) * kCell); u < end && first < 0; ++u)
+        if (boundary.in_region(u, v)) first = u;
+      if (first < 0) continue;
+      for (int u = std::min(W, (right_cell_[cy] + 1) * kCell) - 1; u >= first && last < 0; --u)
+        if (boundary.in_region(u, v)) last = u;
+      for (int u : {first, last}) {
+        ends.points.push_back(boundary.on_plane(u, v));
+        ends.sides.push_back(boundary.borders(u, v));
+        if (!ends.sides.back() && boundary.ends_beyond(u, v, u == first ? -1 : 1, 0))
+          ends.support.push_back(ends.points.back());
+      }
     }
-  }
+  });
 }
 
 // Each column's outermost horizontal inliers, too, support the edges the surface was seen to end
 // along (a table's far and near edges run across the image rows).
-void SupportPlaneFinder::collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary) {
+void SupportPlaneFinder::collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary,
+                                             ThreadPool* pool) {
   const int W = cloud.width, H = cloud.height;
-  for (int u = 0; u < W; ++u) {
-    const int cx = u / kCell;
-    if (top_cell_[cx] < 0) continue;
-    for (int v = top_cell_[cx] * kCell; v < H; ++v)
-      if (boundary.in_region(u, v)) {
-        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, -1))
-          edge_support_.push_back(boundary.on_plane(u, v));
-        break;
-      }
-    for (int v = std::min(H, (bottom_cell_[cx] + 1) * kCell) - 1; v >= 0; --v)
-      if (boundary.in_region(u, v)) {
-        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, 1))
-          edge_support_.push_back(boundary.on_plane(u, v));
-        break;
-      }
+  for_each_band_of_ends(pool, W, [&](int u0, int u1, BandEnds& ends) {
+    for (int u = u0; u < u1; ++u) {
+      const int cx = u / kCell;
+      if (top_cell_[cx] < 0) continue;
+      for (int v = top_cell_[cx] * kCell; v < H; ++v)
+        if (boundary.in_region(u, v)) {
+          if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, -1))
+            ends.support.push_back(boundary.on_plane(u, v));
+          break;
+        }
+      for (int v = std::min(H, (bottom_cell_[cx] + 1) * kCell) - 1; v >= 0; --v)
+        if (boundary.in_region(u, v)) {
+          if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, 1))
+            ends.support.push_back(boundary.on_plane(u, v));
+          break;
+        }
+    }
+  });
+}
+
+// Calls scan(first, end, ends) for bands of whole cell rows (or columns) of `lines` on the pool,
+// then appends their ends in band order: the same as one scan over all lines. A band asks only
+// its own cells' RegionBoundary cache, and in the same order as one scan.
+template <class Scan>
+void SupportPlaneFinder::for_each_band_of_ends(ThreadPool* pool, int lines, Scan&& scan) {
+  const int bands = band_count(pool, lines);
+  if (int(band_ends_.size()) < bands) band_ends_.resize(std::size_t(bands));
+  for_each_row_band(
+      pool, lines,
+      [&](int first, int end, int band) {
+        BandEnds& ends = band_ends_[std::size_t(band)];
+        ends.points.clear(), ends.sides.clear(), ends.support.clear();
+        const std::size_t most = 2 * std::size_t(end - first);  // both ends of every line
+        ends.points.reserve(most), ends.sides.reserve(most), ends.support.reserve(most);
+        scan(first, end, ends);
+      },
+      kCell);
+  for (int band = 0; band < bands; ++band) {
+    const BandEnds& ends = band_ends_[std::size_t(band)];
+    hull_points_.insert(hull_points_.end(), ends.points.begin(), ends.points.end());
+    hull_sides_.insert(hull_sides_.end(), ends.sides.begin(), ends.sides.end());
+    edge_support_.insert(edge_support_.end(), ends.support.begin(), ends.support.end());
   }
 }
 

@@ -105,10 +105,18 @@ class SupportPlaneFinder {
   // The hull and its open edges: the largest connected inlier region, its rows' and columns' ends.
   // With `surface_behind`, inliers without a normal behind things standing nearer shape it too.
   void hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
-                              const std::vector<float>& height, bool surface_behind, SupportPlane& out);
+                              const std::vector<float>& height, bool surface_behind, SupportPlane& out,
+                              ThreadPool* pool = nullptr);
   int largest_inlier_region(int cells_wide, int cells_high);
-  void collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary);
-  void collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary);
+  void collect_row_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary, ThreadPool* pool);
+  void collect_column_ends(const OrganizedCloud& cloud, const RegionBoundary& boundary, ThreadPool* pool);
+  // What one band of the row or column scans finds (the hull's points and sides, the edges' support).
+  struct BandEnds {
+    std::vector<Vec2d> points, support;
+    std::vector<std::uint8_t> sides;
+  };
+  template <class Scan>
+  void for_each_band_of_ends(ThreadPool* pool, int lines, Scan&& scan);
   void classify_hull_edges(SupportPlane& out);
 
   SupportPlaneParams params_;
@@ -123,6 +131,7 @@ class SupportPlaneFinder {
   std::vector<int> top_cell_, bottom_cell_;              // per cell column: first and last cell row of the region
   std::vector<int> left_cell_, right_cell_;              // per cell row: its first and last cell column
   std::vector<std::uint8_t> behind_cells_;               // RegionBoundary's per-cell cache
+  std::vector<BandEnds> band_ends_;                      // per band of the row and column scans
 };
 
 // Camera pose estimated from a plane seen in the camera frame: base z along the plane normal,
