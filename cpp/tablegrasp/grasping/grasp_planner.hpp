@@ -185,6 +185,7 @@ class GraspPlanner {
   std::vector<float> heights_;                      // heights computed when the frame has none
   double surface_height_ = 0.0;
   std::vector<std::unique_ptr<Work>> works_;  // per-object buffers (samples, grids), reused; plan() uses the first
+  std::vector<int> plan_order_;               // plan_all's objects, the larger first
 };
 
 }  // namespace tablegrasp::grasping
