@@ -270,7 +270,7 @@ void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const s
 }
 
 bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& best,
-                                int& best_support) {
+                                int& best_support, ThreadPool* pool) {
   best_support = 0;
   const int n = num_candidates_;
   if (n < 3) return false;
@@ -322,17 +322,38 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   // (k a power of two, at most kMaxRefinementPoints of them) are fitted: more would add nothing to
   // the plane but time, and a lattice (unlike every k-th candidate) does not shift when one
   // candidate more or less comes in. Returns how many points are near the plane it starts from.
+  // On a pool the distances are taken in bands of the points; the points fitted are then added in
+  // their order, so the fit is the same whatever the thread count.
   PlaneAccumulator accumulator;
   const auto fit_near = [&](std::span<const int> points, int lattice) {
-    accumulator.reset(cloud.points[points[0]].cast<double>());
     const PlaneF plane(best);
     const int W = cloud.width, mask = lattice - 1;
-    int near = 0, v = 0, row_start = 0;  // the row of the current candidate (they come in row order)
-    for (int i : points) {
-      while (i >= row_start + W) row_start += W, ++v;
-      if (!(std::abs(plane.signed_distance(cloud.points[i])) <= threshold)) continue;
-      ++near;
-      if (!(((i - row_start) | v) & mask)) accumulator.add(cloud.points[i]);
+    const int bands = pool && points.size() >= 2 * std::size_t(kMinPointsPerBand)
+                          ? std::min(pool->size(), int(points.size() / kMinPointsPerBand))
+                          : 1;
+    if (int(fitted_.size()) < bands) fitted_.resize(std::size_t(bands));
+    int near_per_band[ThreadPool::kMaxThreads] = {};
+    run_tasks(bands > 1 ? pool : nullptr, bands, [&](int band) {
+      const std::size_t first = points.size() * std::size_t(band) / std::size_t(bands),
+                        end = points.size() * std::size_t(band + 1) / std::size_t(bands);
+      std::vector<int>& fitted = fitted_[std::size_t(band)];
+      fitted.clear();
+      detail::reserve_with_headroom(fitted, end - first);
+      int near = 0, v = points[first] / W, row_start = v * W;  // the row of the current point (in row order)
+      for (std::size_t k = first; k < end; ++k) {
+        const int i = points[k];
+        while (i >= row_start + W) row_start += W, ++v;
+        if (!(std::abs(plane.signed_distance(cloud.points[i])) <= threshold)) continue;
+        ++near;
+        if (!(((i - row_start) | v) & mask)) fitted.push_back(i);
+      }
+      near_per_band[band] = near;
+    });
+    accumulator.reset(cloud.points[points[0]].cast<double>());
+    int near = 0;
+    for (int band = 0; band < bands; ++band) {
+      for (int i : fitted_[std::size_t(band)]) accumulator.add(cloud.points[i]);
+      near += near_per_band[band];
     }
     if (accumulator.count() >= 3) best = accumulator.fit(up);
     return accumulator.count() >= 3 ? near : 0;
@@ -370,7 +391,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
   }
   Plane plane;
   int support = 0;
-  if (!ransac(cloud, Vec3d::UnitZ(), cos_tilt, plane, support) || support < min_inliers) {
+  if (!ransac(cloud, Vec3d::UnitZ(), cos_tilt, plane, support, pool) || support < min_inliers) {
     no_plane();
     out.reason = "no horizontal plane with enough inliers (" + std::to_string(support) + " < " +
                  std::to_string(min_inliers) + ")";
@@ -680,7 +701,7 @@ bool SupportPlaneFinder::dominant_plane(const OrganizedCloud& cloud, const std::
   support = 0;
   const int min_inliers = params_.min_inliers_for(cloud.size());
   if (num_candidates_ < min_inliers) return false;
-  return ransac(cloud, up, min_cos, plane, support) && support >= min_inliers;
+  return ransac(cloud, up, min_cos, plane, support, pool) && support >= min_inliers;
 }
 
 Pose base_from_plane(const Plane& plane) {

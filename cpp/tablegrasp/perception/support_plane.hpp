@@ -101,7 +101,11 @@ class SupportPlaneFinder {
   // entries of candidates_.
   void collect_candidates(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask, const SearchSpace& space,
                           ThreadPool* pool);
-  bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support);
+  // The best of the hypotheses, refined by least squares on the points near it (their distances in
+  // bands on the pool).
+  bool ransac(const OrganizedCloud& cloud, const Vec3d& up, double min_cos_tilt, Plane& plane, int& support,
+              ThreadPool* pool);
+  static constexpr int kMinPointsPerBand = 20000;  // fewer points are not worth a second thread
   // The hull and its open edges: the largest connected inlier region, its rows' and columns' ends.
   // With `surface_behind`, inliers without a normal behind things standing nearer shape it too.
   void hull_of_largest_region(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& inlier_mask,
@@ -123,7 +127,8 @@ class SupportPlaneFinder {
   double max_object_height_m_;
   std::vector<int> candidates_, sample_;  // reused per frame; candidates_ stays image-sized
   int num_candidates_ = 0;
-  std::vector<float> sample_xyz_;  // the sample's x, then y, then z coordinates
+  std::vector<float> sample_xyz_;         // the sample's x, then y, then z coordinates
+  std::vector<std::vector<int>> fitted_;  // per band of the refinement: the points it fits, in order
   std::vector<int> cell_parent_, cell_count_, bridge_count_, region_count_;  // union-find over the coarse inlier grid
   std::vector<Vec2d> hull_points_, hull_input_;
   std::vector<std::uint8_t> hull_sides_, vertex_sides_;  // image borders a hull point's pixel is at
