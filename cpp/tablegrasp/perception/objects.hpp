@@ -177,6 +177,7 @@ class ObjectExtractor {
   std::vector<Vec2d> hull_points_, hull_;           // an upper part's or a top's footprint...
   ConvexRegion beside_region_, lower_top_region_;   // ...for the inside tests
   std::vector<std::vector<float>> object_heights_;  // the same per object, for extract's parallel describe
+  std::vector<int> describe_order_;                 // the objects by size, the larger first
 };
 
 }  // namespace tablegrasp::perception
