@@ -91,6 +91,17 @@ TEST(BackProjection, RejectsMismatchedSizeAndNonRigidPose) {
   EXPECT_THROW(check_rigid(mirrored, "pose"), InvalidArgument);
 }
 
+TEST(ThreadPool, LargestFirstOrdersBySizeThenIndex) {
+  const std::vector<int> sizes = {3, 9, 3, 0, 9, 5};
+  std::vector<int> order = {42};  // whatever it held is replaced
+  largest_first(
+      int(sizes.size()), [&](int k) { return sizes[std::size_t(k)]; }, order);
+  EXPECT_EQ(order, (std::vector<int>{1, 4, 5, 0, 2, 3}));
+  largest_first(
+      0, [&](int k) { return sizes[std::size_t(k)]; }, order);
+  EXPECT_TRUE(order.empty());
+}
+
 TEST(ThreadPool, RunsEveryTaskOnceAndPassesErrorsOn) {
   for (int threads : {1, 2, 4}) {
     ThreadPool pool(threads);

@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <exception>
 #include <memory>
+#include <numeric>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 namespace tablegrasp {
 
@@ -76,6 +78,16 @@ void run_tasks(ThreadPool* pool, int count, Task&& task) {
     return;
   }
   for (int k = 0; k < count; ++k) task(k);
+}
+
+// [0, count) into `order` by decreasing size(k), ties by k: tasks handed to the threads in that
+// order (the threads take the next as they finish one) end together, the large ones not left last.
+template <class Size>
+void largest_first(int count, Size&& size, std::vector<int>& order) {
+  if (order.capacity() < std::size_t(count)) order.reserve(std::size_t(count) + std::size_t(count) / 4 + 16);
+  order.resize(std::size_t(count));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return size(a) != size(b) ? size(a) > size(b) : a < b; });
 }
 
 // How many row bands a stage splits its rows into on `pool` (one without a pool).

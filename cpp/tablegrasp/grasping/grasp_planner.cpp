@@ -3,7 +3,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <type_traits>
 
 #include "tablegrasp/core/detail/buffers.hpp"
@@ -904,14 +903,8 @@ void GraspPlanner::plan_all(std::vector<ObjectGrasps>& out, ThreadPool* pool) {
   for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, object_start_[i + 1] - object_start_[i]);
   while (works_.size() < n) works_.push_back(std::make_unique<Work>());
   for (std::size_t i = 0; i < n; ++i) works_[i]->reserve(largest);
-  // The larger objects first: the threads take the next object as they finish one, and a large
-  // one taken last would keep one thread busy while the others wait. Each object's result is its own.
-  detail::reserve_with_headroom(plan_order_, n);
-  plan_order_.resize(n);
-  std::iota(plan_order_.begin(), plan_order_.end(), 0);
-  const auto points_of = [&](int i) { return object_start_[std::size_t(i) + 1] - object_start_[std::size_t(i)]; };
-  std::sort(plan_order_.begin(), plan_order_.end(),
-            [&](int a, int b) { return points_of(a) != points_of(b) ? points_of(a) > points_of(b) : a < b; });
+  largest_first(
+      int(n), [&](int i) { return object_start_[std::size_t(i) + 1] - object_start_[std::size_t(i)]; }, plan_order_);
   const auto plan_one = [&](int k) {
     const int i = plan_order_[std::size_t(k)];
     plan(i, out[std::size_t(i)], *works_[std::size_t(i)]);

@@ -344,14 +344,8 @@ void ObjectExtractor::extract(const OrganizedCloud& cloud, const SupportPlane& s
   // highest points, as the pixel buffers are for the largest).
   if (object_heights_.size() < kept) object_heights_.resize(kept);
   for (std::size_t k = 0; k < kept; ++k) detail::reserve_with_headroom(object_heights_[k], largest / 200 + 1);
-  // The larger objects first: the threads take the next as they finish one (see plan_all).
-  detail::reserve_with_headroom(describe_order_, kept);
-  describe_order_.resize(kept);
-  std::iota(describe_order_.begin(), describe_order_.end(), 0);
-  std::sort(describe_order_.begin(), describe_order_.end(), [&](int a, int b) {
-    const std::size_t na = objects[std::size_t(a)].pixels.size(), nb = objects[std::size_t(b)].pixels.size();
-    return na != nb ? na > nb : a < b;
-  });
+  largest_first(
+      int(kept), [&](int k) { return objects[std::size_t(k)].pixels.size(); }, describe_order_);
   const auto describe_one = [&](int k) {
     const std::size_t object = std::size_t(describe_order_[std::size_t(k)]);
     describe(cloud, plane, objects[object], object_heights_[object]);
