@@ -94,12 +94,13 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
                      members_.size() * std::size_t(b + 1) / std::size_t(bands)};
   };
   // Members [m0, m1) of a band whose later bands start at pixel `later_band`. Only its last rows'
-  // windows reach there (kCheck): the others are visited without asking. The sizes and limits by
-  // value: captured by reference, GCC reloads them after every store into parent_.
-  const auto first_pass_over = [&, W, H, k, base, quadratic, per_pixel, diagonal_distance ](
+  // windows reach there (kCheck): the others are visited without asking. The sizes and limits as
+  // locals and copies: captured by reference, GCC reloads them after every store into parent_.
+  const auto first_pass_over = [&, base, quadratic, per_pixel, diagonal_distance ](
       const int* first_member, const int* end_member, int later_band, auto kCheck,
       std::vector<std::pair<int, int>>& pairs) __attribute__((always_inline)) {
-    detail::RowCursor pixel(W);
+    const int width = W, rows = H, window = k;
+    detail::RowCursor pixel(width);
     for (const int* member = first_member; member != end_member; ++member) {
       const int i = *member;
       pixel.move_to(i);
@@ -132,18 +133,19 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
         else
           parent_[rj] = ri;
       };
-      // The forward half of the (2k+1)^2 window: the rest of this row, then k rows below. The
-      // default window (k = 1) inside the image written out: four neighbours.
-      if (k == 1 && u > 0 && u + 1 < W && v + 1 < H) {
+      // The forward half of the (2k+1)^2 window: the rest of this row, then window rows below. The
+      // default window (window = 1) inside the image written out: four neighbours.
+      if (window == 1 && u > 0 && u + 1 < width && v + 1 < rows) {
         meet(i + 1, 1.0f);
-        meet(i + W - 1, diagonal_distance);
-        meet(i + W, 1.0f);
-        meet(i + W + 1, diagonal_distance);
+        meet(i + width - 1, diagonal_distance);
+        meet(i + width, 1.0f);
+        meet(i + width + 1, diagonal_distance);
         continue;
       }
-      for (int du = 1; du <= k && u + du < W; ++du) meet(i + du, float(du));
-      for (int dv = 1; dv <= k && v + dv < H; ++dv)
-        for (int du = std::max(-k, -u); du <= k && u + du < W; ++du) meet(i + dv * W + du, window_distance(dv, du));
+      for (int du = 1; du <= window && u + du < width; ++du) meet(i + du, float(du));
+      for (int dv = 1; dv <= window && v + dv < rows; ++dv)
+        for (int du = std::max(-window, -u); du <= window && u + du < width; ++du)
+          meet(i + dv * width + du, window_distance(dv, du));
     }
   };
   const auto first_pass = [&](int b) {
