@@ -328,32 +328,41 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
   const auto fit_near = [&](std::span<const int> points, int lattice) {
     const PlaneF plane(best);
     const int W = cloud.width, mask = lattice - 1;
-    const int bands = pool && points.size() >= 2 * std::size_t(kMinPointsPerBand)
-                          ? std::min(pool->size(), int(points.size() / kMinPointsPerBand))
-                          : 1;
-    if (int(fitted_.size()) < bands) fitted_.resize(std::size_t(bands));
-    int near_per_band[ThreadPool::kMaxThreads] = {};
-    run_tasks(bands > 1 ? pool : nullptr, bands, [&](int band) {
-      const std::size_t first = points.size() * std::size_t(band) / std::size_t(bands),
-                        end = points.size() * std::size_t(band + 1) / std::size_t(bands);
-      std::vector<int>& fitted = fitted_[std::size_t(band)];
-      fitted.clear();
-      detail::reserve_with_headroom(fitted, end - first);
+    // Points [first, end): fit(i) for those near the plane on the lattice; returns how many are near.
+    const auto visit = [&, W, mask](std::size_t first, std::size_t end, auto&& fit) {
       int near = 0, v = points[first] / W, row_start = v * W;  // the row of the current point (in row order)
       for (std::size_t k = first; k < end; ++k) {
         const int i = points[k];
         while (i >= row_start + W) row_start += W, ++v;
         if (!(std::abs(plane.signed_distance(cloud.points[i])) <= threshold)) continue;
         ++near;
-        if (!(((i - row_start) | v) & mask)) fitted.push_back(i);
+        if (!(((i - row_start) | v) & mask)) fit(i);
       }
-      near_per_band[band] = near;
-    });
+      return near;
+    };
     accumulator.reset(cloud.points[points[0]].cast<double>());
+    const auto add = [&](int i) { accumulator.add(cloud.points[i]); };
+    const int bands = pool && points.size() >= 2 * std::size_t(kMinPointsPerBand)
+                          ? std::min(pool->size(), int(points.size() / kMinPointsPerBand))
+                          : 1;
     int near = 0;
-    for (int band = 0; band < bands; ++band) {
-      for (int i : fitted_[std::size_t(band)]) accumulator.add(cloud.points[i]);
-      near += near_per_band[band];
+    if (bands == 1) {
+      near = visit(0, points.size(), add);
+    } else {
+      if (int(fitted_.size()) < bands) fitted_.resize(std::size_t(bands));
+      int near_per_band[ThreadPool::kMaxThreads] = {};
+      pool->run(bands, [&](int band) {
+        const std::size_t first = points.size() * std::size_t(band) / std::size_t(bands),
+                          end = points.size() * std::size_t(band + 1) / std::size_t(bands);
+        std::vector<int>& fitted = fitted_[std::size_t(band)];
+        fitted.clear();
+        detail::reserve_with_headroom(fitted, end - first);
+        near_per_band[band] = visit(first, end, [&](int i) { fitted.push_back(i); });
+      });
+      for (int band = 0; band < bands; ++band) {
+        for (int i : fitted_[std::size_t(band)]) add(i);
+        near += near_per_band[band];
+      }
     }
     if (accumulator.count() >= 3) best = accumulator.fit(up);
     return accumulator.count() >= 3 ? near : 0;
