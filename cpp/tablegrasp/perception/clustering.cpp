@@ -93,9 +93,10 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     return std::pair{members_.size() * std::size_t(b) / std::size_t(bands),
                      members_.size() * std::size_t(b + 1) / std::size_t(bands)};
   };
-  // Members [m0, m1) of a band whose later bands start at pixel `later_band`. Only its last rows'
-  // windows reach there (kCheck): the others are visited without asking. The sizes and limits as
-  // locals and copies: captured by reference, GCC reloads them after every store into parent_.
+  // The members [first_member, end_member) of a band whose later bands start at pixel
+  // `later_band`. Only its last rows' windows reach there (kCheck): the others are visited without
+  // asking. The sizes and limits as locals and copies: captured by reference, GCC reloads them
+  // after every store into parent_.
   const auto first_pass_over = [&, base, quadratic, per_pixel, diagonal_distance ](
       const int* first_member, const int* end_member, int later_band, auto kCheck,
       std::vector<std::pair<int, int>>& pairs) __attribute__((always_inline)) {
