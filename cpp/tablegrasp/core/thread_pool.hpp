@@ -90,8 +90,11 @@ void largest_first(int count, Size&& size, std::vector<int>& order) {
   std::sort(order.begin(), order.end(), [&](int a, int b) { return size(a) != size(b) ? size(a) > size(b) : a < b; });
 }
 
-// How many row bands a stage splits its rows into on `pool` (one without a pool).
-inline int band_count(const ThreadPool* pool, int rows) { return pool ? std::max(1, std::min(pool->size(), rows)) : 1; }
+// How many bands a stage splits `items` (rows, points) into on `pool`: one without a pool, and
+// at least `min_per_band` items each (fewer are not worth waking a thread for).
+inline int band_count(const ThreadPool* pool, int items, int min_per_band = 1) {
+  return pool ? std::max(1, std::min(pool->size(), items / min_per_band)) : 1;
+}
 
 // Calls body(begin_row, end_row, band) for each of band_count(pool, rows) row bands, on the pool's
 // threads when there is one.

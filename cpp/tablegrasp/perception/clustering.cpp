@@ -85,13 +85,11 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   // reach into a later band (its last rows' forward windows) to the caller, joined after all bands.
   // The clusters are the connected pieces of the pairs either way, so the result is the same
   // whatever the thread count.
-  const int bands = pool && members_.size() >= std::size_t(2 * kMinMembersPerBand)
-                        ? std::min(pool->size(), int(members_.size() / kMinMembersPerBand))
-                        : 1;
+  const int bands = band_count(pool, int(members_.size()), kMinMembersPerBand);
   if (int(pairs_.size()) < bands) pairs_.resize(std::size_t(bands));
   const auto band_members = [&](int b) {
-    return std::pair{members_.size() * std::size_t(b) / std::size_t(bands),
-                     members_.size() * std::size_t(b + 1) / std::size_t(bands)};
+    const RowBand band = row_band(int(members_.size()), bands, b);
+    return std::pair{std::size_t(band.begin), std::size_t(band.end)};
   };
   // The members [first_member, end_member) of a band whose later bands start at pixel
   // `later_band`. Only its last rows' windows reach there (kCheck): the others are visited without

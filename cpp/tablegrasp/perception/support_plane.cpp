@@ -342,9 +342,7 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
     };
     accumulator.reset(cloud.points[points[0]].cast<double>());
     const auto add = [&](int i) { accumulator.add(cloud.points[i]); };
-    const int bands = pool && points.size() >= 2 * std::size_t(kMinPointsPerBand)
-                          ? std::min(pool->size(), int(points.size() / kMinPointsPerBand))
-                          : 1;
+    const int bands = band_count(pool, int(points.size()), kMinPointsPerBand);
     int near = 0;
     if (bands == 1) {
       near = visit(0, points.size(), add);
@@ -352,12 +350,12 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
       if (int(fitted_.size()) < bands) fitted_.resize(std::size_t(bands));
       int near_per_band[ThreadPool::kMaxThreads] = {};
       pool->run(bands, [&](int band) {
-        const std::size_t first = points.size() * std::size_t(band) / std::size_t(bands),
-                          end = points.size() * std::size_t(band + 1) / std::size_t(bands);
+        const RowBand range = row_band(int(points.size()), bands, band);
         std::vector<int>& fitted = fitted_[std::size_t(band)];
         fitted.clear();
-        detail::reserve_with_headroom(fitted, end - first);
-        near_per_band[band] = visit(first, end, [&](int i) { fitted.push_back(i); });
+        detail::reserve_with_headroom(fitted, std::size_t(range.end - range.begin));
+        near_per_band[band] =
+            visit(std::size_t(range.begin), std::size_t(range.end), [&](int i) { fitted.push_back(i); });
       });
       for (int band = 0; band < bands; ++band) {
         for (int i : fitted_[std::size_t(band)]) add(i);
