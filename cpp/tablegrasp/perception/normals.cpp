@@ -91,6 +91,31 @@ void write_block_row(const float* depth, const Vec3f* grid_normals, const std::u
     if (facing) facing[x] = has_depth ? grid_facing[x / s] : std::uint8_t(0);
   }
 }
+
+// The nearest depth of the grid pixels (every s-th of every s-th row, `grid_width` a row) in grid
+// rows [first, end), NaN skipped; infinity without any. Four lanes of minima: one running minimum
+// is a chain of dependent instructions over the whole band.
+float nearest_on_grid(const float* depth, int W, int s, int grid_width, int first, int end) {
+  const FloatLanes none = FloatLanes{} + std::numeric_limits<float>::infinity();
+  FloatLanes lanes = none;
+  float nearest = none[0];
+  for (int gv = first; gv < end; ++gv) {
+    const float* row = depth + std::size_t(gv) * s * W;
+    int gu = 0;
+    // minps keeps its second operand where the first is NaN.
+    if (s == 1)
+      for (; gu + 4 <= grid_width; gu += 4) lanes = detail::minimum(detail::load_lanes<FloatLanes>(row + gu), lanes);
+    else if (s == 2)
+      for (; (gu + 4) * 2 <= W; gu += 4) {
+        const FloatLanes a = detail::load_lanes<FloatLanes>(row + 2 * gu),
+                         b = detail::load_lanes<FloatLanes>(row + 2 * gu + 4);
+        lanes = detail::minimum(FloatLanes(__builtin_shufflevector(a, b, 0, 2, 4, 6)), lanes);
+      }
+    for (; gu < grid_width; ++gu) nearest = std::min(nearest, row[std::size_t(gu) * s]);
+  }
+  for (int k = 0; k < 4; ++k) nearest = std::min(nearest, lanes[k]);
+  return nearest;
+}
 }  // namespace
 
 // The frame's constants, shared by every band.
@@ -158,18 +183,18 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
   // the tangents' clamp follows the frame's largest radius, the same for every band.
   const int bands = pool ? pool->size() : 1;
   if (int(bands_.size()) < bands) bands_.resize(std::size_t(bands));
+  const auto band_radius = [&](int k) {
+    const RowBand rows = row_band(frame.GH, bands, k);
+    const float nearest = nearest_on_grid(cloud.depth_m.data(), W, s, frame.GW, rows.begin, rows.end);
+    bands_[std::size_t(k)].largest_radius =
+        !adaptive ? fixed_r : (nearest < std::numeric_limits<float>::infinity() ? frame.radius(nearest) : 1);
+  };
+  if (adaptive) run_tasks(pool, bands, band_radius);
   int largest_r = fixed_r;
   for (int k = 0; k < bands; ++k) {
-    const RowBand rows = row_band(frame.GH, bands, k);
-    int& r = bands_[std::size_t(k)].largest_radius;
-    r = fixed_r;
-    if (!adaptive) continue;
-    float nearest = std::numeric_limits<float>::infinity();
-    for (int gv = rows.begin; gv < rows.end; ++gv)
-      for (int gu = 0; gu < frame.GW; ++gu)
-        nearest = std::min(nearest, cloud.depth_m[frame.pixel(gu, gv)]);  // NaN is skipped
-    r = nearest < std::numeric_limits<float>::infinity() ? frame.radius(nearest) : 1;
-    largest_r = k == 0 ? r : std::max(largest_r, r);
+    if (!adaptive) bands_[std::size_t(k)].largest_radius = fixed_r;
+    largest_r =
+        k == 0 ? bands_[std::size_t(k)].largest_radius : std::max(largest_r, bands_[std::size_t(k)].largest_radius);
   }
   frame.max_units = std::min(4194304.0f, std::floor(2147483647.0f / float(4 * largest_r * largest_r)));
   const auto run_band = [&](int k) {

@@ -77,7 +77,7 @@ inline void store_bytes(std::uint8_t* p, IntLanes v) {
 #endif
 }
 
-// The smaller and the larger of each lane pair (SSE's minps and maxps; neither lane NaN).
+// The smaller and the larger of each lane pair (SSE's minps and maxps: b's lane where a's is NaN).
 inline FloatLanes minimum(FloatLanes a, FloatLanes b) {
 #if defined(__SSE2__)
   return FloatLanes(_mm_min_ps(__m128(a), __m128(b)));
