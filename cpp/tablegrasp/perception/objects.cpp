@@ -61,10 +61,18 @@ constexpr float kLineSigmas = 2.0f * 1.7320508f;
     }
     return count > 0 ? sum * 3.0f / float(count) : std::numeric_limits<float>::quiet_NaN();
   };
-  for (int k = 0; k < kLines; ++k) {
+  // The eight lines' sums first, four at a time (the same adds in the same order): most pixels
+  // have none high enough, and their tests would wait on each other's loads one by one.
+  using detail::FloatLanes;
+  const auto lines = [h](const std::ptrdiff_t* d) {
+    return (FloatLanes{h[-d[0]], h[-d[1]], h[-d[2]], h[-d[3]]} + h[0]) + FloatLanes{h[d[0]], h[d[1]], h[d[2]], h[d[3]]};
+  };
+  const FloatLanes first = lines(along), second = lines(along + 4);
+  int high = detail::lane_bits(first >= min_sum) | detail::lane_bits(second >= min_sum) << 4;
+  for (; high; high &= high - 1) {
+    const int k = __builtin_ctz(unsigned(high));
     const std::ptrdiff_t d = along[k];
-    const float line = h[-d] + h[0] + h[d];
-    if (!(line >= min_sum)) continue;  // most lines: no side is looked at
+    const float line = k < 4 ? first[k] : second[k - 4];
     const float a = side(2 * across[k], d), b = side(-2 * across[k], d);
     if (line - a >= min_sum && line - b >= min_sum && a >= -table_sum && b >= -table_sum) return true;
   }
