@@ -273,5 +273,35 @@ TEST(Pipeline, EmptyAndDegenerateFrames) {
   }
 }
 
+// The depth-scale check takes the median of every 61st pixel's depth (index n / 2 of the sorted
+// sample): a frame is refused exactly when that median is below 0.1 m or beyond 20 m.
+TEST(Pipeline, DepthScaleCheckedByTheMedianOfTheSample) {
+  constexpr int kW = 64, kH = 48, kStride = 61;
+  const int samples = (kW * kH + kStride - 1) / kStride;  // 51: the median is the 26th smallest
+  const auto cloud_with = [&](int odd, float odd_depth) {
+    OrganizedCloud cloud;
+    cloud.width = kW, cloud.height = kH;
+    cloud.depth_m.assign(kW * kH, 1.0f);
+    for (int k = 0; k < odd; ++k) cloud.depth_m[std::size_t(k) * kStride] = odd_depth;
+    cloud.depth_m[1] = NAN;  // not sampled: changes nothing
+    cloud.points.resize(cloud.depth_m.size());
+    for (std::size_t i = 0; i < cloud.points.size(); ++i) cloud.points[i] = Vec3f(0, 0, cloud.depth_m[i]);
+    return cloud;
+  };
+  Pipeline pipeline;
+  const auto refused = [&](int odd, float odd_depth) {
+    try {
+      pipeline.segment_cloud(cloud_with(odd, odd_depth), std::nullopt, 525.0);
+      return std::string();
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(refused(samples / 2, 0.05f), "");  // 25 near ones: the median is 1 m
+  EXPECT_NE(refused(samples / 2 + 1, 0.05f).find("implausible for a depth camera (median 0.05"), std::string::npos);
+  EXPECT_EQ(refused(samples - samples / 2 - 1, 30.0f), "");  // 25 far ones
+  EXPECT_NE(refused(samples - samples / 2, 30.0f).find("(median 30.0"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace tablegrasp

@@ -70,17 +70,29 @@ Vec2d vertex_mean(const std::vector<Vec2d>& polygon) {
   return mean;
 }
 
-// The depth scale is wrong when typical depths are absurd for an RGB-D camera.
+// The depth scale is wrong when typical depths are absurd for an RGB-D camera: the median of every
+// 61st pixel's depth is below kNearest_m or beyond kFarthest_m. Counted, not sorted: the sorted
+// sample's middle (index n / 2) is below the limit when more than n / 2 values are, beyond it when
+// n - n / 2 values are. The median itself is taken for the message only.
 void check_plausible_depth(const OrganizedCloud& cloud, std::vector<float>& sample) {
+  constexpr float kNearest_m = 0.1f, kFarthest_m = 20.0f;
+  constexpr int kStride = 61;
+  const float* depth = cloud.depth_m.data();
+  int valid = 0, nearer = 0, farther = 0;
+  for (int i = 0; i < cloud.size(); i += kStride) {
+    const float z = depth[i];
+    valid += z == z;  // NaN: no depth
+    nearer += z < kNearest_m;
+    farther += z > kFarthest_m;
+  }
+  if (valid < 10 || (nearer <= valid / 2 && farther < valid - valid / 2)) return;
   sample.clear();
-  for (int i = 0; i < cloud.size(); i += 61)
-    if (cloud.valid(i)) sample.push_back(cloud.depth_m[i]);
-  if (sample.size() < 10) return;
+  for (int i = 0; i < cloud.size(); i += kStride)
+    if (cloud.valid(i)) sample.push_back(depth[i]);
   std::nth_element(sample.begin(), sample.begin() + std::ptrdiff_t(sample.size() / 2), sample.end());
-  const float median = sample[sample.size() / 2];
-  if (median < 0.1f || median > 20.0f)
-    throw InvalidArgument("depth values are implausible for a depth camera (median " + std::to_string(median) +
-                          " m); is depth_scale_m right (0.001 for millimetres, 0.0002 for TUM RGB-D)?");
+  throw InvalidArgument("depth values are implausible for a depth camera (median " +
+                        std::to_string(sample[sample.size() / 2]) +
+                        " m); is depth_scale_m right (0.001 for millimetres, 0.0002 for TUM RGB-D)?");
 }
 
 void transform_cloud(const Pose& T, OrganizedCloud& cloud, ThreadPool& pool) {
