@@ -53,13 +53,6 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
     while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];  // path halving
     return i;
   };
-  // Every member's root into first_root_, without walking: a parent comes before its child in row
-  // order (see join), so its root is known by then.
-  const auto flatten_roots = [this] {
-    const int* parent = parent_.data();
-    int* flat = first_root_.data();
-    for (int i : members_) flat[i] = parent[i] == i ? i : flat[parent[i]];
-  };
   // Union by smaller index: a cluster's root is its first pixel in row order.
   const auto join = [&](int a, int b) {
     a = root(a), b = root(b);
@@ -90,6 +83,28 @@ int OrganizedClustering::cluster(const OrganizedCloud& cloud, const std::vector<
   const auto band_members = [&](int b) {
     const RowBand band = row_band(int(members_.size()), bands, b);
     return std::pair{std::size_t(band.begin), std::size_t(band.end)};
+  };
+  // Every member's root into first_root_, band by band on the pool. A parent comes before its child
+  // in row order (see join): a parent in the band has its root by then, without walking. Only one in
+  // an earlier band (joined across bands) is walked to its root; parent_ is only read here.
+  const auto flatten_roots = [&] {
+    const int* parent = parent_.data();
+    int* flat = first_root_.data();
+    run_tasks(bands > 1 ? pool : nullptr, bands, [&](int b) {
+      const auto [m0, m1] = band_members(b);
+      if (m0 == m1) return;
+      const int band_start = members_[m0];
+      for (std::size_t m = m0; m < m1; ++m) {
+        const int i = members_[m];
+        int p = parent[i];
+        if (p >= band_start) {
+          flat[i] = p == i ? i : flat[p];
+          continue;
+        }
+        while (parent[p] != p) p = parent[p];
+        flat[i] = p;
+      }
+    });
   };
   // The members [first_member, end_member) of a band whose later bands start at pixel
   // `later_band`. Only its last rows' windows reach there (kCheck): the others are visited without
