@@ -34,7 +34,7 @@ void run_plan(const PlanOptions& options) {
                   : pipeline.segment_cloud(*frame.cloud, frame.camera.T_base_camera, frame.camera.intrinsics.fx);
   grasping::GraspPlanner planner(params.robot, params.grasping);
   // Every object of the primary surface, or the one asked for on its own surface.
-  planner.set_frame(pipeline.grasp_frame(seg.surface_of(options.object_id)));
+  planner.set_frame(pipeline.grasp_frame(seg.surface_of(options.object_id)), &pipeline.thread_pool());
   std::vector<grasping::ObjectGrasps> plans;
   if (options.object_id == 0) {
     plans = planner.plan_all(&pipeline.thread_pool());

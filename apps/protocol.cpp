@@ -29,7 +29,7 @@ PerceivedScene perceive_and_plan(sim::Family family, int index, std::uint64_t se
   out.scene = sim::generate_scene(family, seed, index, synth.scene);
   out.rendering = sim::render(out.scene, synth.sensor, seed * 7919 + std::uint64_t(index));
   out.segmentation = &pipeline.segment(out.rendering.depth, out.scene.camera);
-  planner.set_frame(pipeline.grasp_frame());
+  planner.set_frame(pipeline.grasp_frame(), &pipeline.thread_pool());
   out.plans = planner.plan_all(&pipeline.thread_pool());
   return out;
 }

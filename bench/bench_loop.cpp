@@ -66,7 +66,7 @@ void BM_Loop(benchmark::State& state) {
     track_ms.push_back(clock.elapsed_ms());
     clock.restart();
     pipeline.grasp_frame(frame);
-    planner.set_frame(frame);
+    planner.set_frame(frame, &pipeline.thread_pool());
     planner.plan_all(plans, &pipeline.thread_pool());
     plan_ms.push_back(clock.elapsed_ms());
     objects.push_back(double(r.objects.size()));

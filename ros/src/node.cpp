@@ -106,7 +106,7 @@ void FrameProcessor::after_segmentation(const SegmentationResult& r, const ros::
   result_ = &r;
   std::vector<grasping::ObjectGrasps> plans;
   if (plan_every_frame_) {
-    planner_.set_frame(pipeline_.grasp_frame());
+    planner_.set_frame(pipeline_.grasp_frame(), &pipeline_.thread_pool());
     planner_has_frame_ = true;
     planner_surface_ = 0;
     plans = planner_.plan_all(&pipeline_.thread_pool());
@@ -247,7 +247,7 @@ bool FrameProcessor::plan_grasps(int track_id, tablegrasp_msgs::GraspArray& out,
   // Every object of the primary surface, or the one asked for on its own surface.
   const int surface = object_id > 0 ? result_->surface_of(object_id) : 0;
   if (!planner_has_frame_ || planner_surface_ != surface) {
-    planner_.set_frame(pipeline_.grasp_frame(surface));
+    planner_.set_frame(pipeline_.grasp_frame(surface), &pipeline_.thread_pool());
     planner_has_frame_ = true;
     planner_surface_ = surface;
   }

@@ -202,15 +202,56 @@ TEST(GraspPlanner, PlansFromAFrameBuiltByHand) {
   EXPECT_EQ(near_truth, chosen);
 }
 
-// Objects planned in parallel on a pool get the very plans they get one after the other.
+// Built on a pool (bands of pixels staged on its threads), the map holds the same points in the
+// same order as built on one thread, whatever the thread count.
+TEST(ObstacleMap, SameMapWhateverTheThreadCount) {
+  OrganizedCloud cloud;
+  cloud.width = 400, cloud.height = 300;  // enough pixels for several bands
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> xy(-1.2f, 1.2f), h(-0.05f, 0.8f);
+  std::vector<float> height;
+  std::vector<std::uint16_t> labels;
+  for (int i = 0; i < cloud.size(); ++i) {
+    cloud.points.emplace_back(xy(rng), xy(rng), 0.0f);
+    height.push_back(i % 50 == 0 ? NAN : h(rng));
+    labels.push_back(std::uint16_t(i % 7 == 0 ? 1 + i % 3 : 0));
+  }
+  ObstacleMap one;
+  one.build(cloud.points, height, labels, 0.02, 0.6, Vec2d(0.1, -0.1), 0.9, 0.01);
+  ASSERT_GT(one.num_points(), 10000);
+  for (int threads : {2, 3, 7}) {
+    ThreadPool pool(threads);
+    ObstacleMap many;
+    for (int round = 0; round < 2; ++round) {  // the second round reuses the buffers
+      many.build(cloud.points, height, labels, 0.02, 0.6, Vec2d(0.1, -0.1), 0.9, 0.01, &pool);
+      ASSERT_EQ(many.num_points(), one.num_points()) << threads << " threads";
+      int differing = 0;
+      for (int k = 0; k < one.num_points(); ++k) {
+        const ObstacleMap::Point &a = one.points()[std::size_t(k)], &b = many.points()[std::size_t(k)];
+        const bool same_height = a.height == b.height || (std::isnan(a.height) && std::isnan(b.height));
+        differing += a.x != b.x || a.y != b.y || !same_height || a.label != b.label;
+      }
+      EXPECT_EQ(differing, 0) << threads << " threads";
+      for (int q = 0; q < 50; ++q) {
+        const Vec2d c(xy(rng), xy(rng));
+        TargetExclusion ex;
+        ex.label = std::uint16_t(q % 4);
+        EXPECT_EQ(many.circle_free(c, 0.01, ex), one.circle_free(c, 0.01, ex));
+      }
+    }
+  }
+}
+
+// Objects planned in parallel on a pool, on obstacles projected on it, get the very plans they get
+// one after the other.
 TEST(GraspPlanner, SamePlansWhenObjectsArePlannedInParallel) {
   HandFrame h;
   for (int index = 0; h.objects.size() < 4; ++index) h = hand_frame(sim::Family::kClutter, index);
   GraspPlanner serial, parallel;
   serial.set_frame(h.frame());
-  parallel.set_frame(h.frame());
-  const std::vector<ObjectGrasps> one = serial.plan_all();
   ThreadPool pool(3);
+  parallel.set_frame(h.frame(), &pool);  // its obstacles projected on the pool too
+  const std::vector<ObjectGrasps> one = serial.plan_all();
   std::vector<ObjectGrasps> many;
   for (int round = 0; round < 2; ++round) {  // the second round reuses the buffers
     parallel.plan_all(many, &pool);

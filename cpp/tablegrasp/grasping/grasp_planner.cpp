@@ -391,7 +391,7 @@ GraspPlanner::~GraspPlanner() = default;
 GraspPlanner::GraspPlanner(GraspPlanner&&) noexcept = default;
 GraspPlanner& GraspPlanner::operator=(GraspPlanner&&) noexcept = default;
 
-void GraspPlanner::set_frame(const Frame& frame) {
+void GraspPlanner::set_frame(const Frame& frame, ThreadPool* pool) {
   const Stopwatch clock;
   has_frame_ = false;  // a frame that fails its checks leaves none
   const std::size_t size = std::size_t(std::max(0, frame.width)) * std::size_t(std::max(0, frame.height));
@@ -437,7 +437,8 @@ void GraspPlanner::set_frame(const Frame& frame) {
   surface_height_ = plane_.found ? plane_.height_m : 0.0;
   if (plane_.found)
     obstacles_.build(frame.points, frame_heights(frame), frame.labels, params_.obstacle_min_height_m,
-                     params_.obstacle_max_height_m, workspace_centre(), workspace_radius(), params_.collision_cell_m);
+                     params_.obstacle_max_height_m, workspace_centre(), workspace_radius(), params_.collision_cell_m,
+                     pool);
   else
     obstacles_ = ObstacleMap{};
   has_frame_ = true;

@@ -115,8 +115,9 @@ class GraspPlanner {
   // Takes one segmented frame (Pipeline::grasp_frame(), or one filled by hand) and projects its
   // obstacles once. Copies what plan() needs (plane, objects, their points), so the frame's buffers
   // may change afterwards. Throws InvalidArgument for views that do not fill the image, an object
-  // id outside [1, 65535] or an object pixel outside the image.
-  void set_frame(const Frame& frame);
+  // id outside [1, 65535] or an object pixel outside the image. With a pool
+  // (Pipeline::thread_pool()), the obstacles are projected on its threads; the same either way.
+  void set_frame(const Frame& frame, ThreadPool* pool = nullptr);
   // Plans for the object at `index` in the frame's objects.
   ObjectGrasps plan(int index);
   // The same into `out`, reusing its buffers: a stream of frames allocates nothing once warm.

@@ -11,10 +11,11 @@ namespace tablegrasp::grasping {
 namespace {
 constexpr std::uint16_t kMixed = 0xFFFF;
 constexpr std::uint16_t kEmpty = 0xFFFE;
+constexpr int kMinPixelsPerBand = 20000;  // fewer are not worth waking a thread for
 }  // namespace
 
 void ObstacleMap::build(View<Vec3f> cloud, View<float> height, View<std::uint16_t> labels, double min_height_m,
-                        double max_height_m, const Vec2d& centre, double radius_m, double cell_m) {
+                        double max_height_m, const Vec2d& centre, double radius_m, double cell_m, ThreadPool* pool) {
   if (height.size() != cloud.size() || labels.size() != cloud.size())
     throw InvalidArgument("obstacle map: heights and labels must have one entry per cloud point");
   if (!(cell_m > 0) || !(radius_m > 0)) throw InvalidArgument("obstacle map: cell size and radius must be > 0");
@@ -22,54 +23,80 @@ void ObstacleMap::build(View<Vec3f> cloud, View<float> height, View<std::uint16_
   cols_ = rows_ = int(std::ceil(2 * radius_m / cell_m));
   origin_ = centre - Vec2d::Constant(radius_m);
   const int num_cells = cols_ * rows_;
-  cell_of_.clear();
-  points_.clear();
-  // At most every point: the staging buffer and the sorted one swap, both keep that capacity.
-  cell_of_.reserve(cloud.size()), points_.reserve(cloud.size()), sorted_.reserve(cloud.size());
-  std::vector<Point>& staged = points_;  // first in cloud order, then sorted by cell below
+  // The obstacles are staged in bands of the pixels (on the pool), each in cloud order, then
+  // sorted by cell band after band: within a cell in cloud order, whatever the band count.
+  const int n = int(cloud.size());
+  const int bands = band_count(pool, n, kMinPixelsPerBand);
+  if (int(staged_.size()) < bands) staged_.resize(std::size_t(bands));
   const float lo = float(min_height_m), hi = float(max_height_m);
-  const auto stage = [&](std::size_t i) {
-    const Vec3f& p = cloud[i];
-    // Offsets in cells; truncation is the floor for those in the map (NaN fails the test too).
-    const double fx = (p.x() - origin_.x()) / cell_, fy = (p.y() - origin_.y()) / cell_;
-    if (!(fx >= 0 && fy >= 0 && fx < cols_ && fy < rows_)) return;
-    staged.push_back({p.x(), p.y(), height[i], labels[i]});
-    cell_of_.push_back(int(fy) * cols_ + int(fx));
+  const auto stage_band = [&](int b) {
+    const RowBand pixels = row_band(n, bands, b);
+    Staged& out = staged_[std::size_t(b)];
+    out.points.clear(), out.cells.clear();
+    // At most every pixel of the band: no frame reallocates (pages are only touched as used).
+    out.points.reserve(std::size_t(pixels.end - pixels.begin)),
+        out.cells.reserve(std::size_t(pixels.end - pixels.begin));
+    // Locals: through references (captured, or this's members) every store would force reloads.
+    const Vec3f* const points = cloud.data();
+    const float* const heights = height.data();
+    const std::uint16_t* const point_labels = labels.data();
+    const double x0 = origin_.x(), y0 = origin_.y(), cell = cell_;
+    const int cols = cols_, rows = rows_;
+    const detail::FloatLanes low = detail::FloatLanes{} + lo, high = detail::FloatLanes{} + hi;
+    const auto stage = [&](std::size_t i) {
+      const Vec3f& p = points[i];
+      // Offsets in cells; truncation is the floor for those in the map (NaN fails the test too).
+      const double fx = (p.x() - x0) / cell, fy = (p.y() - y0) / cell;
+      if (!(fx >= 0 && fy >= 0 && fx < cols && fy < rows)) return;
+      out.points.push_back({p.x(), p.y(), heights[i], point_labels[i]});
+      out.cells.push_back(int(fy) * cols + int(fx));
+    };
+    // Obstacles: object points, and points at the heights given. Four pixels at a time: most are
+    // neither (the table, the floor, no depth), and a block of four that holds none costs no branch
+    // per pixel. NaN heights fail the test.
+    std::size_t i = std::size_t(pixels.begin);
+    const std::size_t end = std::size_t(pixels.end);
+    for (; i + 4 <= end; i += 4) {
+      const auto h = detail::load_lanes<detail::FloatLanes>(heights + i);
+      const auto label =
+          __builtin_convertvector(detail::load_lanes<detail::Uint16Lanes>(point_labels + i), detail::IntLanes);
+      for (int bits = detail::lane_bits((label > 0) | ((h >= low) & (h <= high))); bits; bits &= bits - 1)
+        stage(i + std::size_t(__builtin_ctz(unsigned(bits))));
+    }
+    for (; i < end; ++i)
+      if (point_labels[i] > 0 || (heights[i] >= low[0] && heights[i] <= high[0])) stage(i);
   };
-  // Obstacles: object points, and points at the heights given. Four pixels at a time: most are
-  // neither (the table, the floor, no depth), and a block of four that holds none costs no branch
-  // per pixel. NaN heights fail the test.
-  std::size_t i = 0;
-  for (; i + 4 <= cloud.size(); i += 4) {
-    const auto h = detail::load_lanes<detail::FloatLanes>(height.data() + i);
-    const auto label =
-        __builtin_convertvector(detail::load_lanes<detail::Uint16Lanes>(labels.data() + i), detail::IntLanes);
-    for (int bits = detail::lane_bits((label > 0) | ((h >= lo) & (h <= hi))); bits; bits &= bits - 1)
-      stage(i + std::size_t(__builtin_ctz(unsigned(bits))));
-  }
-  for (; i < cloud.size(); ++i)
-    if (labels[i] > 0 || (height[i] >= lo && height[i] <= hi)) stage(i);
+  run_tasks(bands > 1 ? pool : nullptr, bands, stage_band);
   // Counting sort by cell.
   cell_start_.assign(num_cells + 1, 0);
-  for (int c : cell_of_) ++cell_start_[c + 1];
+  std::size_t total = 0;
+  for (int b = 0; b < bands; ++b) {
+    for (int c : staged_[std::size_t(b)].cells) ++cell_start_[c + 1];
+    total += staged_[std::size_t(b)].cells.size();
+  }
   for (int c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  std::vector<Point>& sorted = sorted_;
-  sorted.resize(staged.size());
+  points_.reserve(cloud.size());  // at most every point: no frame reallocates
+  points_.resize(total);
   std::vector<int>& fill = fill_;
   fill.assign(cell_start_.begin(), cell_start_.end() - 1);
   sole_label_.assign(num_cells, kEmpty);
-  for (std::size_t k = 0; k < staged.size(); ++k) {
-    const int c = cell_of_[k];
-    sorted[fill[c]++] = staged[k];
-    std::uint16_t& sole = sole_label_[c];
-    sole = sole == kEmpty || sole == staged[k].label ? staged[k].label : kMixed;
+  for (int b = 0; b < bands; ++b) {
+    const Staged& in = staged_[std::size_t(b)];
+    for (std::size_t k = 0; k < in.points.size(); ++k) {
+      const int c = in.cells[k];
+      points_[std::size_t(fill[c]++)] = in.points[k];
+      std::uint16_t& sole = sole_label_[c];
+      sole = sole == kEmpty || sole == in.points[k].label ? in.points[k].label : kMixed;
+    }
   }
-  points_.swap(sorted);
-  row_prefix_.assign(std::size_t(rows_) * (cols_ + 1), 0);
-  for (int r = 0; r < rows_; ++r) {
-    int* prefix = &row_prefix_[std::size_t(r) * (cols_ + 1)];
-    for (int c = 0; c < cols_; ++c)
-      prefix[c + 1] = prefix[c] + cell_start_[r * cols_ + c + 1] - cell_start_[r * cols_ + c];
+  // Per row of cells, running counts (the sizes as locals: each store would reload the members).
+  const int cols = cols_, rows = rows_;
+  const int* const start = cell_start_.data();
+  row_prefix_.assign(std::size_t(rows) * (cols + 1), 0);
+  for (int r = 0; r < rows; ++r) {
+    int* prefix = &row_prefix_[std::size_t(r) * (cols + 1)];
+    const int* row_start = start + std::size_t(r) * cols;
+    for (int c = 0; c < cols; ++c) prefix[c + 1] = prefix[c] + row_start[c + 1] - row_start[c];
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "tablegrasp/core/thread_pool.hpp"
 #include "tablegrasp/core/types.hpp"
 #include "tablegrasp/core/view.hpp"
 
@@ -39,9 +40,10 @@ class ObstacleMap {
 
   // Keeps every valid point that is an object (labels[i] > 0) or lies between min_height_m and
   // max_height_m above the plane (height[i]), within `radius_m` of `centre` (the workspace).
-  // `points`, `height` and `labels` are per pixel of one organized frame (base frame).
+  // `points`, `height` and `labels` are per pixel of one organized frame (base frame). With a
+  // pool, bands of the pixels are staged on its threads; the map is the same either way.
   void build(View<Vec3f> points, View<float> height, View<std::uint16_t> labels, double min_height_m,
-             double max_height_m, const Vec2d& centre, double radius_m, double cell_m);
+             double max_height_m, const Vec2d& centre, double radius_m, double cell_m, ThreadPool* pool = nullptr);
 
   // True when no obstacle point (other than the excluded ones) lies inside the circle.
   bool circle_free(const Vec2d& centre, double radius, const TargetExclusion& exclude) const;
@@ -65,8 +67,13 @@ class ObstacleMap {
   std::vector<int> row_prefix_;  // per row, cols_ + 1 running counts of points
   std::vector<std::uint16_t> sole_label_;  // the one label all of a cell's points share, or kMixed
   std::vector<Point> points_;
-  std::vector<int> cell_of_, fill_;  // scratch while building (kept: no allocation per frame)
-  std::vector<Point> sorted_;
+  // Scratch while building (kept: no allocation per frame): each band's obstacles and their cells.
+  struct Staged {
+    std::vector<Point> points;
+    std::vector<int> cells;
+  };
+  std::vector<Staged> staged_;
+  std::vector<int> fill_;
 };
 
 }  // namespace tablegrasp::grasping
