@@ -131,7 +131,7 @@ void bind_grasping(py::module_& m) {
                throw InvalidArgument("labels must be an HxW uint16 array of the points' height and width");
              const int h = int(points.shape(0)), w = int(points.shape(1));
              std::vector<Vec3f> p(std::size_t(w) * h);
-             std::memcpy(p.data(), points.data(), p.size() * sizeof(Vec3f));
+             std::memcpy(static_cast<void*>(p.data()), points.data(), p.size() * sizeof(Vec3f));  // three floats each
              std::vector<std::uint16_t> l(labels.data(), labels.data() + labels.size());
              return grasping::LabelledFrame(w, h, std::move(p), std::move(l),
                                             perception::Plane{plane_normal, plane_offset}, plane_height_m);

@@ -434,7 +434,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
         // PlaneF::signed_distance's arithmetic, on one value or on four lanes (NaN for invalid points).
         const auto height_of = [=](auto x, auto y, auto z) { return nx * x + (ny * y + nz * z) + d; };
         // Locals, in lanes: through the captures GCC reloads and broadcasts them for every cell.
-        const std::uint8_t* const taken = is_taken;
+        const std::uint8_t* const taken_pixels = is_taken;
         const FloatLanes threshold_lanes = FloatLanes{} + threshold, bridge_lanes = FloatLanes{} + bridge_height,
                          max_r2_lanes = FloatLanes{} + max_r2;
         int inliers = 0;
@@ -453,7 +453,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
             load_interleaved(points + 3 * std::size_t(i), x, y, z);
             const FloatLanes h = height_of(x, y, z);
             store_lanes(heights + i, h);
-            const IntLanes free = taken ? load_bytes(taken + i) == 0 : IntLanes{} - 1;
+            const IntLanes free = taken_pixels ? load_bytes(taken_pixels + i) == 0 : IntLanes{} - 1;
             const IntLanes bridge = (h > threshold_lanes) & (h <= bridge_lanes) & free;
             const IntLanes inlier = (absolute(h) <= threshold_lanes) & (x * x + y * y <= max_r2_lanes) & free;
             store_bytes(mask + i, inlier & (1 + load_bytes(is_horizontal + i)));
@@ -467,7 +467,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
             const float* p = points + 3 * std::size_t(i);
             const float h = heights[i] = height_of(p[0], p[1], p[2]);
             mask[i] = 0;
-            if (taken && taken[i]) continue;
+            if (taken_pixels && taken_pixels[i]) continue;
             if (h > threshold && h <= bridge_height) {
               ++bridges[u / kCell];
               continue;
