@@ -70,20 +70,32 @@ TEST(TargetExclusion, KeepsOtherObjectsAndDropsWhatTheTargetStandsOn) {
   EXPECT_FALSE(ex.excludes(0.2f, 0.0f, 0.09f, 4));
 }
 
-TEST(ObstacleMap, AgreesWithAScanOfEveryPoint) {
-  // A random organized "cloud" of obstacle points, heights and labels.
+// A random organized "cloud" of obstacle points within `half` of the origin in x and y, their
+// heights above the plane (every 50th NaN) and labels (every 7th pixel one of three objects').
+struct RandomObstacles {
   OrganizedCloud cloud;
-  cloud.width = 200, cloud.height = 100;
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<float> xy(-1.0f, 1.0f), h(-0.05f, 0.8f);
   std::vector<float> height;
   std::vector<std::uint16_t> labels;
-  for (int i = 0; i < cloud.size(); ++i) {
-    cloud.points.emplace_back(xy(rng), xy(rng), 0.0f);
-    cloud.depth_m.push_back(1.0f);
-    height.push_back(i % 50 == 0 ? NAN : h(rng));
-    labels.push_back(std::uint16_t(i % 7 == 0 ? 1 + i % 3 : 0));
+};
+RandomObstacles random_obstacles(int width, int height, float half, std::mt19937_64& rng) {
+  RandomObstacles r;
+  r.cloud.width = width, r.cloud.height = height;
+  std::uniform_real_distribution<float> xy(-half, half), h(-0.05f, 0.8f);
+  for (int i = 0; i < r.cloud.size(); ++i) {
+    r.cloud.points.emplace_back(xy(rng), xy(rng), 0.0f);
+    r.cloud.depth_m.push_back(1.0f);
+    r.height.push_back(i % 50 == 0 ? NAN : h(rng));
+    r.labels.push_back(std::uint16_t(i % 7 == 0 ? 1 + i % 3 : 0));
   }
+  return r;
+}
+
+TEST(ObstacleMap, AgreesWithAScanOfEveryPoint) {
+  std::mt19937_64 rng(5);
+  const RandomObstacles obstacles = random_obstacles(200, 100, 1.0f, rng);
+  const OrganizedCloud& cloud = obstacles.cloud;
+  const std::vector<float>& height = obstacles.height;
+  const std::vector<std::uint16_t>& labels = obstacles.labels;
   ObstacleMap map;
   map.build(cloud.points, height, labels, 0.02, 0.6, Vec2d::Zero(), 0.9, 0.01);
   auto is_obstacle = [&](int i) {
@@ -127,6 +139,41 @@ TEST(ObstacleMap, AgreesWithAScanOfEveryPoint) {
   }
   EXPECT_GT(blocked, 50);  // the queries exercise both outcomes
   EXPECT_LT(blocked, 550);
+}
+
+// Built on a pool (bands of pixels staged on its threads), the map holds the same points in the
+// same order as built on one thread, whatever the thread count.
+TEST(ObstacleMap, SameMapWhateverTheThreadCount) {
+  std::mt19937_64 rng(11);
+  const RandomObstacles obstacles = random_obstacles(400, 300, 1.2f, rng);  // enough pixels for several bands
+  const OrganizedCloud& cloud = obstacles.cloud;
+  const std::vector<float>& height = obstacles.height;
+  const std::vector<std::uint16_t>& labels = obstacles.labels;
+  std::uniform_real_distribution<float> xy(-1.2f, 1.2f);
+  ObstacleMap one;
+  one.build(cloud.points, height, labels, 0.02, 0.6, Vec2d(0.1, -0.1), 0.9, 0.01);
+  ASSERT_GT(one.num_points(), 10000);
+  for (int threads : {2, 3, 7}) {
+    ThreadPool pool(threads);
+    ObstacleMap many;
+    for (int round = 0; round < 2; ++round) {  // the second round reuses the buffers
+      many.build(cloud.points, height, labels, 0.02, 0.6, Vec2d(0.1, -0.1), 0.9, 0.01, &pool);
+      ASSERT_EQ(many.num_points(), one.num_points()) << threads << " threads";
+      int differing = 0;
+      for (int k = 0; k < one.num_points(); ++k) {
+        const ObstacleMap::Point &a = one.points()[std::size_t(k)], &b = many.points()[std::size_t(k)];
+        const bool same_height = a.height == b.height || (std::isnan(a.height) && std::isnan(b.height));
+        differing += a.x != b.x || a.y != b.y || !same_height || a.label != b.label;
+      }
+      EXPECT_EQ(differing, 0) << threads << " threads";
+      for (int q = 0; q < 50; ++q) {
+        const Vec2d c(xy(rng), xy(rng));
+        TargetExclusion ex;
+        ex.label = std::uint16_t(q % 4);
+        EXPECT_EQ(many.circle_free(c, 0.01, ex), one.circle_free(c, 0.01, ex));
+      }
+    }
+  }
 }
 
 // ---- a frame from the user's own segmentation ---------------------------------------------------
@@ -200,46 +247,6 @@ TEST(GraspPlanner, PlansFromAFrameBuiltByHand) {
   }
   EXPECT_EQ(chosen, 4);
   EXPECT_EQ(near_truth, chosen);
-}
-
-// Built on a pool (bands of pixels staged on its threads), the map holds the same points in the
-// same order as built on one thread, whatever the thread count.
-TEST(ObstacleMap, SameMapWhateverTheThreadCount) {
-  OrganizedCloud cloud;
-  cloud.width = 400, cloud.height = 300;  // enough pixels for several bands
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<float> xy(-1.2f, 1.2f), h(-0.05f, 0.8f);
-  std::vector<float> height;
-  std::vector<std::uint16_t> labels;
-  for (int i = 0; i < cloud.size(); ++i) {
-    cloud.points.emplace_back(xy(rng), xy(rng), 0.0f);
-    height.push_back(i % 50 == 0 ? NAN : h(rng));
-    labels.push_back(std::uint16_t(i % 7 == 0 ? 1 + i % 3 : 0));
-  }
-  ObstacleMap one;
-  one.build(cloud.points, height, labels, 0.02, 0.6, Vec2d(0.1, -0.1), 0.9, 0.01);
-  ASSERT_GT(one.num_points(), 10000);
-  for (int threads : {2, 3, 7}) {
-    ThreadPool pool(threads);
-    ObstacleMap many;
-    for (int round = 0; round < 2; ++round) {  // the second round reuses the buffers
-      many.build(cloud.points, height, labels, 0.02, 0.6, Vec2d(0.1, -0.1), 0.9, 0.01, &pool);
-      ASSERT_EQ(many.num_points(), one.num_points()) << threads << " threads";
-      int differing = 0;
-      for (int k = 0; k < one.num_points(); ++k) {
-        const ObstacleMap::Point &a = one.points()[std::size_t(k)], &b = many.points()[std::size_t(k)];
-        const bool same_height = a.height == b.height || (std::isnan(a.height) && std::isnan(b.height));
-        differing += a.x != b.x || a.y != b.y || !same_height || a.label != b.label;
-      }
-      EXPECT_EQ(differing, 0) << threads << " threads";
-      for (int q = 0; q < 50; ++q) {
-        const Vec2d c(xy(rng), xy(rng));
-        TargetExclusion ex;
-        ex.label = std::uint16_t(q % 4);
-        EXPECT_EQ(many.circle_free(c, 0.01, ex), one.circle_free(c, 0.01, ex));
-      }
-    }
-  }
 }
 
 // Objects planned in parallel on a pool, on obstacles projected on it, get the very plans they get
