@@ -187,15 +187,14 @@ void NormalEstimator::compute(const OrganizedCloud& cloud, const Vec3f& up, floa
     const RowBand rows = row_band(frame.GH, bands, k);
     const float nearest = nearest_on_grid(cloud.depth_m.data(), W, s, frame.GW, rows.begin, rows.end);
     bands_[std::size_t(k)].largest_radius =
-        !adaptive ? fixed_r : (nearest < std::numeric_limits<float>::infinity() ? frame.radius(nearest) : 1);
+        nearest < std::numeric_limits<float>::infinity() ? frame.radius(nearest) : 1;
   };
-  if (adaptive) run_tasks(pool, bands, band_radius);
-  int largest_r = fixed_r;
-  for (int k = 0; k < bands; ++k) {
-    if (!adaptive) bands_[std::size_t(k)].largest_radius = fixed_r;
-    largest_r =
-        k == 0 ? bands_[std::size_t(k)].largest_radius : std::max(largest_r, bands_[std::size_t(k)].largest_radius);
-  }
+  if (adaptive)
+    run_tasks(pool, bands, band_radius);
+  else
+    for (int k = 0; k < bands; ++k) bands_[std::size_t(k)].largest_radius = fixed_r;
+  int largest_r = bands_[0].largest_radius;
+  for (int k = 1; k < bands; ++k) largest_r = std::max(largest_r, bands_[std::size_t(k)].largest_radius);
   frame.max_units = std::min(4194304.0f, std::floor(2147483647.0f / float(4 * largest_r * largest_r)));
   const auto run_band = [&](int k) {
     const RowBand rows = row_band(frame.GH, bands, k);
