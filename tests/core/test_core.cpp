@@ -291,5 +291,17 @@ TEST(Lanes, MinimumMaximumAndMasked) {
   }
 }
 
+TEST(Lanes, KeptIndicesArePackedInOrderForEveryPattern) {
+  for (int bits = 0; bits < 16; ++bits) {
+    std::int32_t out[4] = {-1, -1, -1, -1};
+    const int kept = detail::store_kept_indices(out, 1000, bits);
+    std::vector<std::int32_t> expected;
+    for (int k = 0; k < 4; ++k)
+      if (bits >> k & 1) expected.push_back(1000 + k);
+    ASSERT_EQ(kept, int(expected.size())) << "bits " << bits;
+    EXPECT_EQ(std::vector<std::int32_t>(out, out + kept), expected) << "bits " << bits;
+  }
+}
+
 }  // namespace
 }  // namespace tablegrasp

@@ -17,6 +17,7 @@ using detail::absolute, detail::FloatLanes, detail::IntLanes, detail::count_true
 
 constexpr int kMinBridgePixels = 8;  // a cell at least half covered by things standing on the plane joins regions
 constexpr int kMaxRefinementPoints = 10000;  // the plane's final least-squares fit takes at most this many
+constexpr std::size_t kScoreChunk = 256;     // RANSAC samples scored between the checks for an early stop
 constexpr int kCell = 4;                     // pixels per side of the cells of the hull's region search
 static_assert(kCell == sizeof(FloatLanes) / sizeof(float), "the height pass takes one cell row as one vector");
 constexpr double kHullTolerance_m = 0.004;  // hull vertices this close to their neighbours' line go
@@ -226,8 +227,8 @@ SupportPlaneFinder::SupportPlaneFinder(const SupportPlaneParams& params, double 
 void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const std::vector<std::uint8_t>& mask,
                                             const SearchSpace& space, ThreadPool* pool) {
   // Each band writes from its first pixel's index on; the bands' lists then close up in order.
-  // Four pixels at a time, without branches but one that skips those with no candidate: each
-  // pixel's index is stored, and the end moves past it where it is kept.
+  // Four pixels at a time, without branches but one that skips those with no candidate; the four
+  // are stored at the band's end, the kept ones packed first (the end moves past those only).
   const int W = cloud.width;
   candidates_.resize(std::size_t(cloud.size()));
   int found_per_band[ThreadPool::kMaxThreads] = {};
@@ -246,11 +247,7 @@ void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const s
       load_interleaved(points + 3 * std::size_t(i), x, y, z);
       keep &= (z <= max_z) & (z >= min_z) & (x * x + y * y <= max_r2);
       if (taken) keep &= load_bytes(taken + i) == 0;
-      const int bits = detail::lane_bits(keep);
-      for (int k = 0; k < 4; ++k) {
-        out[found] = i + k;
-        found += (bits >> k) & 1;
-      }
+      found += detail::store_kept_indices(out + found, i, detail::lane_bits(keep));
     }
     for (; i < end; ++i) {  // a band's last pixels when its size is no multiple of four
       const float* p = points + 3 * std::size_t(i);
@@ -309,8 +306,13 @@ bool SupportPlaneFinder::ransac(const OrganizedCloud& cloud, const Vec3d& up, do
     if (normal.dot(viewpoint - a) <= 0) continue;
     const PlaneF h(Plane{normal, -normal.dot(a)});
     const float nx = h.normal.x(), ny = h.normal.y(), nz = h.normal.z(), d = h.offset;
+    // In chunks, each vectorized; a hypothesis stops once even the samples left cannot lift it above
+    // the best one (which it would not replace), so the result is that of scoring them all.
     int support = 0;
-    for (std::size_t k = 0; k < m; ++k) support += std::abs(nx * xs[k] + ny * ys[k] + nz * zs[k] + d) <= threshold;
+    for (std::size_t k = 0; k < m && support + int(m - k) > best_support;) {
+      for (const std::size_t end = std::min(m, k + kScoreChunk); k < end; ++k)
+        support += std::abs(nx * xs[k] + ny * ys[k] + nz * zs[k] + d) <= threshold;
+    }
     if (support > best_support) {
       best_support = support;
       best = Plane{normal, -normal.dot(a)};

@@ -132,11 +132,22 @@ inline int lane_bits(IntLanes v) {
 #endif
 }
 
-// How many lanes of a comparison's mask are true: a table of lane_bits (summing the lanes moves
-// each one to a general register).
-inline int count_true(IntLanes mask) {
-  static constexpr std::uint8_t kTrue[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
-  return kTrue[lane_bits(mask)];
+// How many bits of lane_bits are set, by a table (summing the lanes moves each one to a general
+// register).
+inline constexpr std::uint8_t kBitsSet[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+
+// How many lanes of a comparison's mask are true.
+inline int count_true(IntLanes mask) { return kBitsSet[lane_bits(mask)]; }
+
+// The indices first + k of the lanes k set in `bits` (lane_bits), stored packed from out[0] on;
+// returns how many. Four ints are always written (past the kept ones, any value), so out needs
+// room for four. One table add and one store: no chain of dependent stores and counts per lane.
+inline int store_kept_indices(std::int32_t* out, std::int32_t first, int bits) {
+  static constexpr IntLanes kKeptLanes[16] = {
+      {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
+      {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+  store_lanes(out, kKeptLanes[bits] + first);
+  return kBitsSet[bits];
 }
 
 }  // namespace tablegrasp::detail
