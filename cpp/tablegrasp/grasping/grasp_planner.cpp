@@ -208,7 +208,9 @@ class SpreadGrid {
   // The principal horizontal direction of the points closer than the radius to `q`: the ridge a
   // top grasp closes across. One pass of sums about q (in double; the offsets are small).
   Vec2d principal_direction(const Vec3f& q) const {
-    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+    // Two sums a lane: (sx, sy), (sxx, syy), (n, sxy). Each lane takes the scalar sum's operations
+    // in its order, so the sums are those of one sum at a time, in half the adds.
+    detail::DoubleLanes sums = {}, squares = {}, count_cross = {};
     if (!cell_start_.empty()) {
       const Eigen::Array3f offset = ((q - origin_).array() * inv_cell_).floor();
       if (!(offset < -1.0f).any() && !(offset > dims_.cast<float>()).any()) {  // else beyond every cell's reach
@@ -220,12 +222,14 @@ class SpreadGrid {
             for (std::uint32_t k = cell_start_[row + lo.x()]; k < cell_start_[row + hi.x() + 1]; ++k) {
               const float dx = x_[k] - q.x(), dy = y_[k] - q.y(), dz = z_[k] - q.z();
               const double in = dx * dx + dy * dy + dz * dz < radius2_ ? 1.0 : 0.0;
-              const double ux = in * dx, uy = in * dy;
-              n += in, sx += ux, sy += uy, sxx += ux * dx, sxy += ux * dy, syy += uy * dy;
+              const detail::DoubleLanes d = {dx, dy}, u = in * d;  // (ux, uy)
+              sums += u, squares += u * d, count_cross += detail::DoubleLanes{in, u[0] * dy};
             }
           }
       }
     }
+    const double n = count_cross[0], sx = sums[0], sy = sums[1], sxx = squares[0], sxy = count_cross[1],
+                 syy = squares[1];
     const double inv_n = 1.0 / std::max(1.0, n);
     Eigen::Matrix2d cov;
     cov << sxx - sx * sx * inv_n, sxy - sx * sy * inv_n, sxy - sx * sy * inv_n, syy - sy * sy * inv_n;

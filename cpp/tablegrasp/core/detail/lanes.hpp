@@ -16,6 +16,7 @@ using IntLanes = std::int32_t __attribute__((vector_size(16)));
 using UintLanes = std::uint32_t __attribute__((vector_size(16)));
 using Uint16Lanes = std::uint16_t __attribute__((vector_size(8)));
 using ByteLanes = std::uint8_t __attribute__((vector_size(4)));
+using DoubleLanes = double __attribute__((vector_size(16)));  // two 64-bit lanes
 
 template <class Lanes, class T>
 inline Lanes load_lanes(const T* p) {
