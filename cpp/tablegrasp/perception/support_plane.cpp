@@ -552,9 +552,9 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
 // cell's region root in cell_parent_ (-1: no inlier) and returns the root holding the most
 // inliers, or -1 when there is none.
 int SupportPlaneFinder::largest_inlier_region(int cw, int ch) {
-  cell_parent_.assign(std::size_t(cw) * ch, -1);
-  for (std::size_t c = 0; c < cell_count_.size(); ++c)
-    if (cell_count_[c] || bridge_count_[c] >= kMinBridgePixels) cell_parent_[c] = int(c);
+  cell_parent_.resize(std::size_t(cw) * ch);
+  for (std::size_t c = 0; c < cell_count_.size(); ++c)  // without a branch: cells in and out alternate at edges
+    cell_parent_[c] = (cell_count_[c] > 0) | (bridge_count_[c] >= kMinBridgePixels) ? int(c) : -1;
   const auto root = [this](int c) {
     while (cell_parent_[c] != c) c = cell_parent_[c] = cell_parent_[cell_parent_[c]];
     return c;
@@ -570,11 +570,13 @@ int SupportPlaneFinder::largest_inlier_region(int cw, int ch) {
       if (cx + 1 < cw && cell_parent_[c + 1] >= 0) join(c, c + 1);
       if (cy + 1 < ch && cell_parent_[c + cw] >= 0) join(c, c + cw);
     }
-  // Flatten every cell to its region's root and add the cells' counts up at the roots.
+  // Flatten every cell to its region's root and add the cells' counts up at the roots. A root is
+  // its region's first cell, and a parent comes before its child: in cell order the parent is
+  // flattened already, so its parent is the root.
   std::vector<int>& count = region_count_;
   count.assign(cell_parent_.size(), 0);
   for (std::size_t c = 0; c < cell_parent_.size(); ++c)
-    if (cell_parent_[c] >= 0) count[cell_parent_[c] = root(int(c))] += cell_count_[c];
+    if (cell_parent_[c] >= 0) count[cell_parent_[c] = cell_parent_[std::size_t(cell_parent_[c])]] += cell_count_[c];
   const int best = int(std::max_element(count.begin(), count.end()) - count.begin());
   return count[best] > 0 ? best : -1;
 }
