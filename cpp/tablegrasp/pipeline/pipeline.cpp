@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "tablegrasp/core/detail/lanes.hpp"
 #include "tablegrasp/core/errors.hpp"
 #include "tablegrasp/core/math.hpp"
 
@@ -96,13 +97,34 @@ void check_plausible_depth(const OrganizedCloud& cloud, std::vector<float>& samp
 }
 
 void transform_cloud(const Pose& T, OrganizedCloud& cloud, ThreadPool& pool) {
+  using detail::FloatLanes;
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Vec3f t = T.translation().cast<float>();
   Vec3f* const points = cloud.points.data();
   const int width = cloud.width;
-  for_each_row_band(&pool, cloud.height, [R, t, points, width](int first_row, int end_row, int) {
-    for (int i = first_row * width; i < end_row * width; ++i)
-      if (points[i].x() == points[i].x()) points[i] = R * points[i] + t;  // NaN: no point
+  for_each_row_band(&pool, cloud.height, [&R, &t, points, width](int first_row, int end_row, int) {
+    // Four points at a time, by Eigen's arithmetic for R * p + t (r0 x + (r1 y + r2 z) + t per
+    // row); points with NaN (none) stay as they are. The coefficients as locals: captured, they
+    // would be reloaded after every store.
+    FloatLanes r[3][3], shift[3];
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 3; ++col) r[row][col] = FloatLanes{} + R(row, col);
+      shift[row] = FloatLanes{} + t(row);
+    }
+    float* const xyz = points->data();
+    int i = first_row * width;
+    const int end = end_row * width;
+    for (; i + 4 <= end; i += 4) {
+      FloatLanes x, y, z;
+      detail::load_interleaved(xyz + 3 * std::size_t(i), x, y, z);
+      const detail::IntLanes valid = x == x;
+      FloatLanes turned[3];
+      for (int row = 0; row < 3; ++row) turned[row] = r[row][0] * x + (r[row][1] * y + r[row][2] * z) + shift[row];
+      detail::store_interleaved(xyz + 3 * std::size_t(i), detail::select(valid, turned[0], x),
+                                detail::select(valid, turned[1], y), detail::select(valid, turned[2], z));
+    }
+    for (; i < end; ++i)
+      if (points[i].x() == points[i].x()) points[i] = R * points[i] + t;
   });
   cloud.viewpoint = T * cloud.viewpoint;
 }
