@@ -238,6 +238,9 @@ void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const s
     int* out = candidates_.data() + std::size_t(first_row) * W;
     const std::uint8_t* marked = mask.data();
     const float* points = cloud.points.data()->data();
+    // Locals, in lanes: captured by reference, the bounds are reloaded and broadcast every block.
+    const FloatLanes low = FloatLanes{} + min_z, high = FloatLanes{} + max_z, reach2 = FloatLanes{} + max_r2;
+    const std::uint8_t* const taken_pixels = taken;
     int found = 0, i = first_row * W;
     const int end = end_row * W;
     for (; i + 4 <= end; i += 4) {
@@ -245,8 +248,8 @@ void SupportPlaneFinder::collect_candidates(const OrganizedCloud& cloud, const s
       if (!detail::lane_bits(keep)) continue;
       FloatLanes x, y, z;
       load_interleaved(points + 3 * std::size_t(i), x, y, z);
-      keep &= (z <= max_z) & (z >= min_z) & (x * x + y * y <= max_r2);
-      if (taken) keep &= load_bytes(taken + i) == 0;
+      keep &= (z <= high) & (z >= low) & (x * x + y * y <= reach2);
+      if (taken_pixels) keep &= load_bytes(taken_pixels + i) == 0;
       found += detail::store_kept_indices(out + found, i, detail::lane_bits(keep));
     }
     for (; i < end; ++i) {  // a band's last pixels when its size is no multiple of four
