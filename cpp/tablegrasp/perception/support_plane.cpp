@@ -80,6 +80,19 @@ class RegionBoundary {
     return behind == kBehind && flat_around(u, v, 1, 0) && flat_around(u, v, 0, 1);
   }
 
+  // Walking from (u, v) along (du, dv) for `steps` pixels at most: the step of the first pixel in the
+  // region, or -1. The pixels are asked in walking order, as one by one. Most fail on their mask
+  // byte, read here through a local pointer: through in_region's members it would be re-read from
+  // them for every pixel (the cache of cells behind things, bytes too, may alias them all).
+  int first_along(int u, int v, int du, int dv, int steps) const {
+    const std::ptrdiff_t stride = std::ptrdiff_t(dv) * cloud_.width + du;
+    const std::uint8_t* m = mask_.data() + std::size_t(v) * cloud_.width + u;
+    const bool no_normal_too = surface_behind_;
+    for (int k = 0; k < steps; ++k, m += stride)
+      if ((*m == 2 || (*m == 3 && no_normal_too)) && in_region(u + k * du, v + k * dv)) return k;
+    return -1;
+  }
+
   // Which image borders pixel (u, v) is at (bits: left, right, top, bottom).
   std::uint8_t borders(int u, int v) const {
     const int W = cloud_.width, H = cloud_.height;
@@ -594,12 +607,10 @@ void SupportPlaneFinder::collect_row_ends(const OrganizedCloud& cloud, const Reg
     for (int v = v0; v < v1; ++v) {
       const int cy = v / kCell;
       if (left_cell_[cy] < 0) continue;
-      int first = -1, last = -1;
-      for (int u = left_cell_[cy] * kCell, end = std::min(W, (right_cell_[cy] + 1) * kCell); u < end && first < 0; ++u)
-        if (boundary.in_region(u, v)) first = u;
-      if (first < 0) continue;
-      for (int u = std::min(W, (right_cell_[cy] + 1) * kCell) - 1; u >= first && last < 0; --u)
-        if (boundary.in_region(u, v)) last = u;
+      const int start = left_cell_[cy] * kCell, end = std::min(W, (right_cell_[cy] + 1) * kCell);
+      const int from_left = boundary.first_along(start, v, 1, 0, end - start);
+      if (from_left < 0) continue;
+      const int first = start + from_left, last = end - 1 - boundary.first_along(end - 1, v, -1, 0, end - first);
       for (int u : {first, last}) {
         ends.points.push_back(boundary.on_plane(u, v));
         ends.sides.push_back(boundary.borders(u, v));
@@ -619,18 +630,20 @@ void SupportPlaneFinder::collect_column_ends(const OrganizedCloud& cloud, const 
     for (int u = u0; u < u1; ++u) {
       const int cx = u / kCell;
       if (top_cell_[cx] < 0) continue;
-      for (int v = top_cell_[cx] * kCell; v < H; ++v)
-        if (boundary.in_region(u, v)) {
-          if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, -1))
-            ends.support.push_back(boundary.on_plane(u, v));
-          break;
-        }
-      for (int v = std::min(H, (bottom_cell_[cx] + 1) * kCell) - 1; v >= 0; --v)
-        if (boundary.in_region(u, v)) {
-          if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, 1))
-            ends.support.push_back(boundary.on_plane(u, v));
-          break;
-        }
+      const int top = top_cell_[cx] * kCell, bottom = std::min(H, (bottom_cell_[cx] + 1) * kCell) - 1;
+      // Below the region's last cell (and above its first) no pixel is in it.
+      const int from_top = boundary.first_along(u, top, 0, 1, bottom - top + 1);
+      if (from_top >= 0) {
+        const int v = top + from_top;
+        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, -1))
+          ends.support.push_back(boundary.on_plane(u, v));
+      }
+      const int from_bottom = boundary.first_along(u, bottom, 0, -1, bottom - top + 1);
+      if (from_bottom >= 0) {
+        const int v = bottom - from_bottom;
+        if (!boundary.borders(u, v) && boundary.ends_beyond(u, v, 0, 1))
+          ends.support.push_back(boundary.on_plane(u, v));
+      }
     }
   });
 }
