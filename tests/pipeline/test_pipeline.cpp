@@ -216,9 +216,10 @@ TEST(Pipeline, ThreadCountIsChecked) {
 
 TEST(Pipeline, EstimatesAnUnknownCameraPose) {
   const auto f = render_scene(sim::Family::kTabletop, 9, 0);
-  Camera camera = f.scene.camera;
-  const Pose truth = *camera.T_base_camera;
-  camera.T_base_camera.reset();
+  const Pose truth = *f.scene.camera.T_base_camera;
+  Camera camera;  // the same without a pose (GCC 12 warns falsely about a copy whose pose is reset)
+  camera.intrinsics = f.scene.camera.intrinsics;
+  camera.depth_scale_m = f.scene.camera.depth_scale_m;
   Pipeline pipeline;
   const SegmentationResult& r = pipeline.segment(f.rendering.depth, camera);
   ASSERT_TRUE(r.pose_estimated);
@@ -275,6 +276,42 @@ TEST(Pipeline, EmptyAndDegenerateFrames) {
 
 // The depth-scale check takes the median of every 61st pixel's depth (index n / 2 of the sorted
 // sample): a frame is refused exactly when that median is below 0.1 m or beyond 20 m.
+// A cloud given with its pose is turned into the base frame point by point: four at a time and the
+// row's last ones (an odd width) alike; points without depth stay NaN.
+TEST(Pipeline, CloudWithAPoseIsTurnedIntoTheBaseFrame) {
+  constexpr int kW = 37, kH = 9;
+  OrganizedCloud cloud;
+  cloud.width = kW, cloud.height = kH;
+  cloud.points.resize(kW * kH);
+  cloud.depth_m.resize(kW * kH);
+  for (int i = 0; i < kW * kH; ++i) {
+    const float z = 0.8f + 0.01f * float(i % 13);
+    cloud.points[std::size_t(i)] = Vec3f(0.01f * float(i % kW - kW / 2), 0.02f * float(i / kW), z);
+    cloud.depth_m[std::size_t(i)] = z;
+  }
+  for (const int i : {0, 5, 36, 37, 200, kW * kH - 1}) {  // lanes of a block and the rows' tails
+    cloud.points[std::size_t(i)] = Vec3f::Constant(NAN);
+    cloud.depth_m[std::size_t(i)] = NAN;
+  }
+  Pose T = Pose::Identity();
+  T.linear() = Eigen::AngleAxisd(2.1, Vec3d(0.2, -0.9, 0.4).normalized()).toRotationMatrix();
+  T.translation() = Vec3d(0.3, -0.2, 1.1);
+  Pipeline pipeline;
+  pipeline.segment_cloud(cloud, T, 525.0);
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Vec3f t = T.translation().cast<float>();
+  ASSERT_EQ(pipeline.cloud().points.size(), cloud.points.size());
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Vec3f& p = cloud.points[i];
+    const Vec3f& turned = pipeline.cloud().points[i];
+    if (std::isnan(p.x())) {
+      EXPECT_TRUE(turned.array().isNaN().all()) << "pixel " << i;
+      continue;
+    }
+    EXPECT_LT((turned - (R * p + t)).norm(), 1e-6f) << "pixel " << i;
+  }
+}
+
 TEST(Pipeline, DepthScaleCheckedByTheMedianOfTheSample) {
   constexpr int kW = 64, kH = 48, kStride = 61;
   const int samples = (kW * kH + kStride - 1) / kStride;  // 51: the median is the 26th smallest

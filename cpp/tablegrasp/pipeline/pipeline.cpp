@@ -104,7 +104,7 @@ void transform_cloud(const Pose& T, OrganizedCloud& cloud, ThreadPool& pool) {
   const int width = cloud.width;
   for_each_row_band(&pool, cloud.height, [&R, &t, points, width](int first_row, int end_row, int) {
     // Four points at a time, by Eigen's arithmetic for R * p + t (r0 x + (r1 y + r2 z) + t per
-    // row); points with NaN (none) stay as they are. The coefficients as locals: captured, they
+    // row); points without depth (NaN) stay as they are. The coefficients as locals: captured, they
     // would be reloaded after every store.
     FloatLanes r[3][3], shift[3];
     for (int row = 0; row < 3; ++row) {
