@@ -58,38 +58,21 @@ class RegionBoundary {
         occluder_search_px_(std::max(kMinOccluderSearch_px, kOccluderSearch_px * cloud.width / 640)),
         flat_step_px_(std::max(kMinFlatStep_px, kFlatStep_px * cloud.width / 640)) {}
 
-  // A point of the region that shapes its hull: a horizontal inlier (mask 2), or (with
-  // surface_behind) an inlier without a normal (mask 3) on the flat surface just behind a thing
+  // Walking from (u, v) along (du, dv) for `steps` pixels at most: the step of the first pixel of
+  // the region that shapes its hull, or -1. Those are horizontal inliers (mask 2) and, with
+  // surface_behind, inliers without a normal (mask 3) on the flat surface just behind a thing
   // standing nearer. Between objects on a crowded table the surface is seen in strips whose
   // normals' windows all reach an object's edge; without them the hull stops short of the objects
   // at its far edge. The feet of walls and objects, near the plane but facing sideways (mask 1),
-  // stay out: they would stretch it.
-  bool in_region(int u, int v) const {
-    const std::size_t i = std::size_t(v) * cloud_.width + u;
-    const std::uint8_t m = mask_[i];
-    if (m != 2 && !(m == 3 && surface_behind_)) return false;
-    const std::size_t cell = std::size_t(v / kCell) * cells_wide_ + u / kCell;
-    if (cell_region_[cell] != region_) return false;
-    if (m == 2) return true;
-    // Whether the cell lies behind a thing is found once, by its first pixel without a normal that
-    // is asked: the walks cost tens of steps, and the row and column scans ask most pixels of the
-    // bands around objects.
-    std::uint8_t& behind = behind_cells_[cell];
-    if (behind == kNotBehind) return false;
-    if (behind == kUnknown) behind = behind_object(u, v) ? kBehind : kNotBehind;
-    return behind == kBehind && flat_around(u, v, 1, 0) && flat_around(u, v, 0, 1);
-  }
-
-  // Walking from (u, v) along (du, dv) for `steps` pixels at most: the step of the first pixel in the
-  // region, or -1. The pixels are asked in walking order, as one by one. Most fail on their mask
-  // byte, read here through a local pointer: through in_region's members it would be re-read from
-  // them for every pixel (the cache of cells behind things, bytes too, may alias them all).
+  // stay out: they would stretch it. Most pixels fail on their mask byte, read through a local
+  // pointer: through the members it would be re-read from them for every pixel (the cache of cells
+  // behind things, bytes too, may alias them all).
   int first_along(int u, int v, int du, int dv, int steps) const {
     const std::ptrdiff_t stride = std::ptrdiff_t(dv) * cloud_.width + du;
     const std::uint8_t* m = mask_.data() + std::size_t(v) * cloud_.width + u;
     const bool no_normal_too = surface_behind_;
     for (int k = 0; k < steps; ++k, m += stride)
-      if ((*m == 2 || (*m == 3 && no_normal_too)) && in_region(u + k * du, v + k * dv)) return k;
+      if ((*m == 2 || (*m == 3 && no_normal_too)) && in_region(u + k * du, v + k * dv, *m == 2)) return k;
     return -1;
   }
 
@@ -124,6 +107,21 @@ class RegionBoundary {
   static constexpr std::uint8_t kUnknown = 0, kBehind = 1, kNotBehind = 2;  // behind_cells_
 
   bool in_image(int x, int y) const { return x >= 0 && y >= 0 && x < cloud_.width && y < cloud_.height; }
+
+  // Whether a pixel that may shape the hull (first_along's mask test passed; `horizontal`: mask 2)
+  // is in the region: in one of its cells, and one without a normal behind a thing.
+  bool in_region(int u, int v, bool horizontal) const {
+    const std::size_t cell = std::size_t(v / kCell) * cells_wide_ + u / kCell;
+    if (cell_region_[cell] != region_) return false;
+    if (horizontal) return true;
+    // Whether the cell lies behind a thing is found once, by its first pixel without a normal that
+    // is asked: the walks cost tens of steps, and the row and column scans ask most pixels of the
+    // bands around objects.
+    std::uint8_t& behind = behind_cells_[cell];
+    if (behind == kNotBehind) return false;
+    if (behind == kUnknown) behind = behind_object(u, v) ? kBehind : kNotBehind;
+    return behind == kBehind && flat_around(u, v, 1, 0) && flat_around(u, v, 0, 1);
+  }
 
   // Whether flat_step_px_ along (du, dv) on either side of inlier (u, v) lies another inlier that
   // is farther from it along the plane than across: the surface around it is flat. On a wall's
@@ -464,7 +462,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
           // One cell's four pixels at a time, without branches: lanes are -1 where a test holds.
           // Mask 1 + the facing flag: 2 horizontal too, 3 without a normal. The horizontal ones
           // shape the hull, and those without a normal behind things standing on the plane
-          // (RegionBoundary::in_region).
+          // (RegionBoundary::first_along).
           for (; u + kCell <= W; u += kCell) {
             const int i = row + u;
             FloatLanes x, y, z;
