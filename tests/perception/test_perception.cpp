@@ -442,6 +442,50 @@ TEST(Plane, LeastSquaresAndHull) {
   EXPECT_LT(perception::ConvexRegion().depth({0.0, 0.0}), -1e300);
 }
 
+// contains() answers from its inscribed box first; that must never change the answer of the
+// edges' tests, least of all just inside and just outside an edge. Tables far from the base, thin
+// slivers, open edges and regions shrunk to nothing included.
+TEST(Plane, ConvexRegionAgreesWithItsEdgesEverywhere) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int inside = 0, asked = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec2d centre(50.0 * (unit(rng) - 0.5) * (trial % 4 == 0 ? 100.0 : 1.0), 50.0 * (unit(rng) - 0.5));
+    const Vec2d size(0.01 + 2.0 * unit(rng), trial % 5 == 0 ? 1e-3 : 0.01 + 2.0 * unit(rng));
+    std::vector<Vec2d> points;
+    for (int k = 0; k < 3 + trial % 20; ++k)
+      points.emplace_back(centre + Vec2d(size.x() * unit(rng), size.y() * unit(rng)));
+    const std::vector<Vec2d> hull = perception::convex_hull(points);
+    if (hull.size() < 3) continue;
+    std::vector<std::uint8_t> open(hull.size(), 0);
+    if (trial % 3 == 0) open[std::size_t(trial) % hull.size()] = 1;
+    const double margin = (unit(rng) - 0.3) * 0.5 * size.minCoeff();
+    const perception::ConvexRegion region(hull, margin, open);
+    // Random points round the hull, and points a hair inside and outside each edge's line.
+    std::vector<Vec2d> probes;
+    for (int k = 0; k < 300; ++k)
+      probes.emplace_back(centre + Vec2d((1.4 * unit(rng) - 0.2) * size.x(), (1.4 * unit(rng) - 0.2) * size.y()));
+    for (std::size_t e = 0; e < hull.size(); ++e) {
+      const Vec2d a = hull[e], b = hull[(e + 1) % hull.size()], along = b - a;
+      const Vec2d inward = Vec2d(-along.y(), along.x()).normalized();
+      for (const double t : {0.25, 0.5, 0.75})
+        for (const double off : {-1e-12, 0.0, 1e-12}) probes.emplace_back(a + t * along + (margin + off) * inward);
+    }
+    for (const Vec2d& p : probes) {
+      const bool by_edges = region.depth(p) >= 0.0;
+      ASSERT_EQ(region.contains(p), by_edges) << "trial " << trial << " at " << p.transpose();
+      inside += by_edges, ++asked;
+    }
+  }
+  EXPECT_GT(inside, asked / 10);  // both answers asked often
+  EXPECT_LT(inside, asked * 9 / 10);
+  // Assigned again from too few points, a region contains nothing: no box is left over.
+  perception::ConvexRegion reused(perception::convex_hull({{0, 0}, {1, 0}, {1, 1}, {0, 1}}), 0.1);
+  ASSERT_TRUE(reused.contains({0.5, 0.5}));
+  reused.assign({{0, 0}, {1, 1}}, 0.1);
+  EXPECT_FALSE(reused.contains({0.5, 0.5}));
+}
+
 // min_inliers counts at 640 x 480: a surface covers a sixteenth of those pixels at 160 x 120.
 TEST(SupportPlane, MinimumInliersScaleWithTheImage) {
   perception::SupportPlaneParams p;

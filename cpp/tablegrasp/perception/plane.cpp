@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "tablegrasp/core/detail/buffers.hpp"
+#include "tablegrasp/core/math.hpp"
 
 namespace tablegrasp::perception {
 
@@ -77,6 +78,7 @@ ConvexRegion::ConvexRegion(const std::vector<Vec2d>& hull, double margin, const 
 
 void ConvexRegion::assign(const std::vector<Vec2d>& hull, double margin, const std::vector<std::uint8_t>& skip_edge) {
   edges_.clear();
+  box_half_ = Vec2d::Constant(-1.0);  // no box until one is inscribed
   valid_ = hull.size() >= 3;
   if (!valid_) return;
   detail::reserve_with_headroom(edges_, hull.size());
@@ -90,6 +92,34 @@ void ConvexRegion::assign(const std::vector<Vec2d>& hull, double margin, const s
     const Vec2d inward(-along.y() / length, along.x() / length);  // left of a counter-clockwise edge
     edges_.push_back({inward, inward.dot(a) + margin});
   }
+  inscribe_box(hull);
+}
+
+// Centred on the hull's vertex mean, the box of half sizes t (cos a, sin a) passes edge e's test
+// while |n_x| t cos a + |n_y| t sin a <= n . centre - limit: the largest t per aspect angle a is the
+// least of those over the edges. Of a few angles the box of largest area is kept. Each edge keeps
+// a margin of 1e-9 of the coordinates' size, far above the rounding of n . p, so that a point in
+// the box passes every edge's test as computed.
+void ConvexRegion::inscribe_box(const std::vector<Vec2d>& hull) {
+  if (!valid_ || edges_.empty()) return;
+  Vec2d centre = Vec2d::Zero();
+  for (const Vec2d& p : hull) centre += p;
+  centre /= double(hull.size());
+  double scale = 1.0 + centre.cwiseAbs().maxCoeff();
+  for (const Edge& e : edges_) scale = std::max(scale, std::abs(e.limit));
+  const double room = 1e-9 * scale;
+  constexpr int kAngles = 16;
+  double best_area = 0.0;
+  for (int k = 1; k < kAngles; ++k) {
+    const double angle = 0.5 * kPi * k / kAngles, c = std::cos(angle), s = std::sin(angle);
+    double t = std::numeric_limits<double>::infinity();
+    for (const Edge& e : edges_)
+      t = std::min(t,
+                   (e.normal.dot(centre) - e.limit - room) / (std::abs(e.normal.x()) * c + std::abs(e.normal.y()) * s));
+    if (!(t > 0.0) || !std::isfinite(t)) continue;
+    if (t * t * c * s > best_area) best_area = t * t * c * s, box_half_ = Vec2d(t * c, t * s);
+  }
+  box_centre_ = centre;
 }
 
 }  // namespace tablegrasp::perception

@@ -2,6 +2,7 @@
 // Planes, the least-squares plane fit and the 2D convex hull used by the support-plane stage.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -80,6 +81,10 @@ class ConvexRegion {
   // The same in place (its storage reused).
   void assign(const std::vector<Vec2d>& hull_ccw, double margin, const std::vector<std::uint8_t>& skip_edge = {});
   bool contains(const Vec2d& p) const {
+    // Inside the box every edge's test holds with room to spare: most points asked (an object's
+    // feet on a table) need no edge.
+    if (std::abs(p.x() - box_centre_.x()) <= box_half_.x() && std::abs(p.y() - box_centre_.y()) <= box_half_.y())
+      return true;
     for (const Edge& e : edges_)
       if (e.normal.dot(p) < e.limit) return false;
     return valid_;
@@ -97,8 +102,13 @@ class ConvexRegion {
     Vec2d normal;  // inward unit normal
     double limit;  // normal . p >= limit inside
   };
+  // An axis-aligned box inside the region (every edge's test passes for its points); half sizes
+  // below zero without one.
+  void inscribe_box(const std::vector<Vec2d>& hull);
+
   std::vector<Edge> edges_;
   bool valid_ = false;  // built from a polygon (a default or degenerate region contains nothing)
+  Vec2d box_centre_ = Vec2d::Zero(), box_half_ = Vec2d::Constant(-1.0);
 };
 
 }  // namespace tablegrasp::perception
