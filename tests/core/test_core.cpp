@@ -291,6 +291,25 @@ TEST(Lanes, MinimumMaximumAndMasked) {
   }
 }
 
+// The normals' tangents in integer units: to the nearest, ties to even, as adding and taking away
+// 1.5 * 2^23 rounds, up to the largest unit count 2^22.
+TEST(Lanes, RoundToIntIsNearestTiesToEven) {
+  using detail::FloatLanes;
+  const float shift = 12582912.0f;
+  const FloatLanes values[] = {{0.5f, 1.5f, 2.5f, -0.5f},
+                               {-1.5f, -2.5f, 0.49999997f, -0.49999997f},
+                               {4194304.0f, -4194304.0f, 4194303.5f, -4194302.5f},
+                               {123.456f, -98765.4321f, 0.0f, -0.0f}};
+  for (const FloatLanes& v : values) {
+    const detail::IntLanes rounded = detail::round_to_int(v);
+    for (int k = 0; k < 4; ++k) {
+      volatile float up = v[k] + shift;  // rounded to an integer here, not folded away
+      EXPECT_EQ(rounded[k], int(up - shift)) << v[k];
+      EXPECT_EQ(rounded[k], int(std::nearbyint(v[k]))) << v[k];
+    }
+  }
+}
+
 TEST(Lanes, KeptIndicesArePackedInOrderForEveryPattern) {
   for (int bits = 0; bits < 16; ++bits) {
     std::int32_t out[4] = {-1, -1, -1, -1};

@@ -42,14 +42,13 @@ using detail::FloatLanes;
 inline Lanes half(const std::uint32_t* p) { return detail::load_lanes<Lanes>(p); }
 inline void store(std::uint32_t* p, const Lanes& v) { detail::store_lanes(p, v); }
 
-constexpr float kUnitsPerM = 1e6f;             // integral sums count tangents in micrometres
-constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: x + shift - shift rounds |x| < 2^22 to an integer
+constexpr float kUnitsPerM = 1e6f;  // integral sums count tangents in micrometres
 
 // Metres to integer units, clamped to [low, high]; NaN becomes 0.
-inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high, FloatLanes shift) {
+inline Lanes to_units(FloatLanes t, FloatLanes low, FloatLanes high) {
   t *= kUnitsPerM;
   t = FloatLanes(SignedLanes(t) & (t == t));
-  return (Lanes) __builtin_convertvector((detail::clamp(t, low, high) + shift) - shift, SignedLanes);
+  return (Lanes)detail::round_to_int(detail::clamp(t, low, high));
 }
 // One image row of normals and facing flags from its grid row (a grid pixel serves s pixels),
 // NaN and 0 where the pixel has no depth; either output may be null. Four pixels at a time for the
@@ -280,7 +279,7 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   std::uint8_t* const facing = f.facing;
   const auto build_row = [&, depth, points, num_points](int gv) {
     const bool last_row = gv + 1 == GH;
-    const FloatLanes high = FloatLanes{} + max_units, low = -high, shift = FloatLanes{} + kRoundingShift;
+    const FloatLanes high = FloatLanes{} + max_units, low = -high;
     const Cell* above = ring_row(gv);
     Cell* here = ring_row(gv + 1);
     here[0] = Cell{};
@@ -310,8 +309,8 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
           row_tangent = FloatLanes{pr.x() - p.x(), pr.y() - p.y(), pr.z() - p.z(), pd.x() - p.x()};
           column_tangent = FloatLanes{pd.y() - p.y(), pd.z() - p.z(), 0.0f, 0.0f};
         }
-        run_row += to_units(row_tangent, low, high, shift);
-        run_column += to_units(column_tangent, low, high, shift);
+        run_row += to_units(row_tangent, low, high);
+        run_column += to_units(column_tangent, low, high);
       } else {
         run_column += std::abs(zr - zc) > limit || std::abs(zd - zc) > limit ? jump : hole;
       }
@@ -335,7 +334,6 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
   const float hole_share = f.hole_share, min_cos = f.min_cos;
   const FloatLanes eye_x = FloatLanes{} + f.eye.x(), eye_y = FloatLanes{} + f.eye.y(), eye_z = FloatLanes{} + f.eye.z();
   const FloatLanes up_x = FloatLanes{} + f.up.x(), up_y = FloatLanes{} + f.up.y(), up_z = FloatLanes{} + f.up.z();
-  const FloatLanes no_window = {0.0f, 0.0f, 0.0f, -1.0f};  // a hole limit below zero: no normal
   // A block of four grid pixels whose s x 1 pixels all lie in the image row: read as vectors.
   const auto whole_block = [s, W](int gu) { return (gu + 4) * s <= W; };
   const auto even = [](FloatLanes a, FloatLanes b) { return FloatLanes(__builtin_shufflevector(a, b, 0, 2, 4, 6)); };
@@ -374,13 +372,12 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       detail::store_lanes(radii + gu, r & inside);
     }
     // 1. Each grid pixel's window sums (row tangent, column tangent, jumps, holes) and its point
-    // with the holes its window may hold, three vectors a pixel.
+    // (the fourth lane unused), three vectors a pixel.
     for (int gu = 0; gu < padded; ++gu) {
       FloatLanes* out = sums + std::size_t(gu) * 3;
       const int r = radii[gu];
       if (r == 0) {
-        out[0] = out[1] = FloatLanes{};
-        out[2] = no_window;
+        out[0] = out[1] = out[2] = FloatLanes{};
         continue;
       }
       // Window [gu - r, gu + r) x [gv - r, gv + r): those tangents reach one grid step further.
@@ -391,23 +388,30 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       const Lanes second_half = (half(d.lane + 4) - half(b.lane + 4)) - (half(c.lane + 4) - half(a.lane + 4));
       out[0] = __builtin_convertvector((SignedLanes)first_half, FloatLanes);
       out[1] = __builtin_convertvector((SignedLanes)second_half, FloatLanes);
-      const Vec3f& p = points[first + std::size_t(gu) * s];
-      out[2] = FloatLanes{p.x(), p.y(), p.z(), hole_share * float(r * r)};
+      const std::size_t i = first + std::size_t(gu) * s;
+      if (i + 1 < num_points)  // read as four floats, it takes the next point's x too
+        out[2] = detail::load_lanes<FloatLanes>(points[i].data());
+      else
+        out[2] = FloatLanes{points[i].x(), points[i].y(), points[i].z(), 0.0f};
     }
     // 2. Four normals at a time: the cross product of the window's tangents, normalized, turned
-    // towards the eye; NaN without a window, across a depth jump or with too many holes.
+    // towards the eye; NaN without a window, across a depth jump or with too many holes (a window
+    // of radius r may hold hole_share r^2, r^2 exact in float).
     for (int gu = 0; gu < padded; gu += 4) {
       const FloatLanes* in = sums + std::size_t(gu) * 3;
       FloatLanes rx = in[0], ry = in[3], rz = in[6], cx = in[9];
       FloatLanes cy = in[1], cz = in[4], jumps = in[7], holes = in[10];
-      FloatLanes px = in[2], py = in[5], pz = in[8], hole_limit = in[11];
+      FloatLanes px = in[2], py = in[5], pz = in[8], unused = in[11];
       detail::transpose(rx, ry, rz, cx);
       detail::transpose(cy, cz, jumps, holes);
-      detail::transpose(px, py, pz, hole_limit);
+      detail::transpose(px, py, pz, unused);
+      const SignedLanes radius = detail::load_lanes<SignedLanes>(radii + gu);
+      const FloatLanes float_radius = __builtin_convertvector(radius, FloatLanes);
+      const FloatLanes hole_limit = hole_share * (float_radius * float_radius);
       // The same operations in the same order as Eigen's cross(), norm() and dot() on one pixel.
       FloatLanes nx = ry * cz - rz * cy, ny = rz * cx - rx * cz, nz = rx * cy - ry * cx;
       const FloatLanes length = detail::square_root(nx * nx + (ny * ny + nz * nz));
-      const SignedLanes valid = (jumps <= 0.0f) & (holes <= hole_limit) & (length > 0.0f);
+      const SignedLanes valid = (radius > 0) & (jumps <= 0.0f) & (holes <= hole_limit) & (length > 0.0f);
       const FloatLanes inverse = 1.0f / length;
       nx *= inverse, ny *= inverse, nz *= inverse;
       const SignedLanes away = nx * (eye_x - px) + ((ny * (eye_y - py)) + nz * (eye_z - pz)) < 0.0f;

@@ -97,6 +97,17 @@ inline FloatLanes maximum(FloatLanes a, FloatLanes b) {
 // v clamped to [low, high], lane by lane (v not NaN).
 inline FloatLanes clamp(FloatLanes v, FloatLanes low, FloatLanes high) { return minimum(maximum(v, low), high); }
 
+// Each lane (|v| <= 2^22) rounded to the nearest integer, ties to even, as x + 1.5 * 2^23 - 1.5 * 2^23
+// rounds it: SSE2's cvtps2dq in one instruction (both follow the rounding mode, by default that).
+inline IntLanes round_to_int(FloatLanes v) {
+#if defined(__SSE2__)
+  return IntLanes(_mm_cvtps_epi32(__m128(v)));
+#else
+  constexpr float kShift = 12582912.0f;  // 1.5 * 2^23: from 2^23 up floats are integers
+  return __builtin_convertvector((v + kShift) - kShift, IntLanes);
+#endif
+}
+
 // v where the mask lane is all ones, +0 where it is zero.
 inline FloatLanes masked(IntLanes mask, FloatLanes v) { return FloatLanes(IntLanes(v) & mask); }
 
