@@ -453,17 +453,18 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
         const std::uint8_t* const taken_pixels = is_taken;
         const FloatLanes threshold_lanes = FloatLanes{} + threshold, bridge_lanes = FloatLanes{} + bridge_height,
                          max_r2_lanes = FloatLanes{} + max_r2;
+        const int width = W, cells_wide = cw;  // copies: stores into the counts could change the captures
         int inliers = 0;
         for (int v = first_row; v < end_row; ++v) {
-          int* counts = cell_counts + std::size_t(v / kCell) * cw;
-          int* bridges = bridge_counts + std::size_t(v / kCell) * cw;
-          const int row = v * W;
+          int* counts = cell_counts + std::size_t(v / kCell) * cells_wide;
+          int* bridges = bridge_counts + std::size_t(v / kCell) * cells_wide;
+          const int row = v * width;
           int u = 0;
           // One cell's four pixels at a time, without branches: lanes are -1 where a test holds.
           // Mask 1 + the facing flag: 2 horizontal too, 3 without a normal. The horizontal ones
           // shape the hull, and those without a normal behind things standing on the plane
           // (RegionBoundary::first_along).
-          for (; u + kCell <= W; u += kCell) {
+          for (; u + kCell <= width; u += kCell) {
             const int i = row + u;
             FloatLanes x, y, z;
             load_interleaved(points + 3 * std::size_t(i), x, y, z);
@@ -478,7 +479,7 @@ void SupportPlaneFinder::find(const OrganizedCloud& cloud, const std::vector<std
             bridges[u / kCell] += count_true(bridge);
             inliers += cell_inliers;
           }
-          for (; u < W; ++u) {  // the last pixels of a row whose width is no multiple of kCell
+          for (; u < width; ++u) {  // the last pixels of a row whose width is no multiple of kCell
             const int i = row + u;
             const float* p = points + 3 * std::size_t(i);
             const float h = heights[i] = height_of(p[0], p[1], p[2]);
