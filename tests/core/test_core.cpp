@@ -2,6 +2,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <vector>
 
 #include "tablegrasp/core/camera.hpp"
@@ -288,6 +290,15 @@ TEST(Lanes, MinimumMaximumAndMasked) {
     EXPECT_EQ(low[k], std::min(a[k], b[k]));
     EXPECT_EQ(high[k], std::max(a[k], b[k]));
     EXPECT_EQ(kept[k], mask[k] ? a[k] : 0.0f);
+  }
+  // Negated where the mask holds, bit for bit as unary minus (signed zeros and NaN included).
+  const FloatLanes signs = {0.0f, -0.0f, std::numeric_limits<float>::quiet_NaN(), -2.5f};
+  for (const IntLanes& where : {IntLanes{-1, -1, -1, -1}, IntLanes{0, -1, 0, -1}}) {
+    const FloatLanes flipped = detail::negate_where(where, signs);
+    for (int k = 0; k < 4; ++k) {
+      const float got = flipped[k], expected = where[k] ? -signs[k] : signs[k];
+      EXPECT_EQ(std::memcmp(&got, &expected, sizeof got), 0) << k;
+    }
   }
 }
 

@@ -415,7 +415,7 @@ void NormalEstimator::compute_band(const Frame& f, int g0, int g1, Band& band) c
       const FloatLanes inverse = 1.0f / length;
       nx *= inverse, ny *= inverse, nz *= inverse;
       const SignedLanes away = nx * (eye_x - px) + ((ny * (eye_y - py)) + nz * (eye_z - pz)) < 0.0f;
-      nx = detail::select(away, -nx, nx), ny = detail::select(away, -ny, ny), nz = detail::select(away, -nz, nz);
+      nx = detail::negate_where(away, nx), ny = detail::negate_where(away, ny), nz = detail::negate_where(away, nz);
       const SignedLanes up_facing = valid & (nx * up_x + (ny * up_y + nz * up_z) >= min_cos);
       const FloatLanes none = FloatLanes{} + nan;
       detail::store_interleaved(grid_normals[gu].data(), detail::select(valid, nx, none),

@@ -5,6 +5,7 @@
 // all-ones lanes where true.
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -106,6 +107,11 @@ inline IntLanes round_to_int(FloatLanes v) {
   constexpr float kShift = 12582912.0f;  // 1.5 * 2^23: from 2^23 up floats are integers
   return __builtin_convertvector((v + kShift) - kShift, IntLanes);
 #endif
+}
+
+// -v where the mask lane is all ones, v where it is zero: the sign bit flipped, as negation does.
+inline FloatLanes negate_where(IntLanes mask, FloatLanes v) {
+  return FloatLanes(IntLanes(v) ^ (mask & std::numeric_limits<std::int32_t>::min()));
 }
 
 // v where the mask lane is all ones, +0 where it is zero.
