@@ -95,16 +95,23 @@ void ConvexRegion::assign(const std::vector<Vec2d>& hull, double margin, const s
   inscribe_box(hull);
 }
 
-// Centred on the hull's vertex mean, the box of half sizes t (cos a, sin a) passes edge e's test
+// Centred on the hull's centroid (of its area: its vertices crowd where its outline curves, and
+// their mean with them), the box of half sizes t (cos a, sin a) passes edge e's test
 // while |n_x| t cos a + |n_y| t sin a <= n . centre - limit: the largest t per aspect angle a is the
 // least of those over the edges. Of a few angles the box of largest area is kept. Each edge keeps
 // a margin of 1e-9 of the coordinates' size, far above the rounding of n . p, so that a point in
 // the box passes every edge's test as computed.
 void ConvexRegion::inscribe_box(const std::vector<Vec2d>& hull) {
   if (!valid_ || edges_.empty()) return;
-  Vec2d centre = Vec2d::Zero();
-  for (const Vec2d& p : hull) centre += p;
-  centre /= double(hull.size());
+  Vec2d moment = Vec2d::Zero();
+  double twice_area = 0.0;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Vec2d a = hull[i] - hull[0], b = hull[(i + 1) % hull.size()] - hull[0];
+    const double cross = a.x() * b.y() - a.y() * b.x();
+    twice_area += cross, moment += cross * (a + b);
+  }
+  if (!(twice_area > 0.0)) return;
+  const Vec2d centre = hull[0] + moment / (3.0 * twice_area);
   double scale = 1.0 + centre.cwiseAbs().maxCoeff();
   for (const Edge& e : edges_) scale = std::max(scale, std::abs(e.limit));
   const double room = 1e-9 * scale;
