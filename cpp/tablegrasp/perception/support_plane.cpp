@@ -66,22 +66,35 @@ class RegionBoundary {
   // at its far edge. The feet of walls and objects, near the plane but facing sideways (mask 1),
   // stay out: they would stretch it. Most pixels fail on their mask byte, read through a local
   // pointer: through the members it would be re-read from them for every pixel (the cache of cells
-  // behind things, bytes too, may alias them all).
+  // behind things, bytes too, may alias them all). Of the others most are inliers without a normal
+  // (a window's width along the image's borders and around objects) in a cell found not to lie
+  // behind a thing: once a cell is known to keep them all out, the walk passes the rest of them
+  // in it without asking.
   int first_along(int u, int v, int du, int dv, int steps) const {
     const std::ptrdiff_t stride = std::ptrdiff_t(dv) * cloud_.width + du;
     const std::uint8_t* m = mask_.data() + std::size_t(v) * cloud_.width + u;
     const bool no_normal_too = surface_behind_;
-    for (int k = 0; k < steps; ++k, m += stride)
-      if ((*m == 2 || (*m == 3 && no_normal_too)) && in_region(u + k * du, v + k * dv, *m == 2)) return k;
+    std::size_t ruled_out = std::numeric_limits<std::size_t>::max();  // the last such cell
+    for (int k = 0; k < steps; ++k, m += stride) {
+      const std::uint8_t byte = *m;
+      if (byte != 2 && (byte != 3 || !no_normal_too)) continue;
+      const int x = u + k * du, y = v + k * dv;
+      const std::size_t cell = cell_of(x, y);
+      if (byte == 2) {
+        if (cell_region_[cell] == region_) return k;
+      } else if (cell != ruled_out) {
+        const Shapes shapes = without_normal_shapes_hull(x, y, cell);
+        if (shapes == Shapes::kYes) return k;
+        if (shapes == Shapes::kNoneOfTheCell) ruled_out = cell;
+      }
+    }
     return -1;
   }
 
   // Which image borders pixel (u, v) is at (bits: left, right, top, bottom).
   std::uint8_t borders(int u, int v) const {
-    const int W = cloud_.width, H = cloud_.height;
-    const auto reaches = [&](int du, int dv) {
-      const int to_border = du < 0 ? u : du > 0 ? W - 1 - u : dv < 0 ? v : H - 1 - v;
-      return to_border < search_px_ && first_beyond(u, v, du, dv) == kBorder;  // far borders cannot be reached
+    const auto reaches = [&](int du, int dv) {  // far borders cannot be reached
+      return steps_to_border(u, v, du, dv) < search_px_ && first_beyond(u, v, du, dv) == kBorder;
     };
     return std::uint8_t(reaches(-1, 0) | reaches(1, 0) << 1 | reaches(0, -1) << 2 | reaches(0, 1) << 3);
   }
@@ -106,21 +119,34 @@ class RegionBoundary {
   static constexpr std::ptrdiff_t kBorder = -1, kNothing = -2;
   static constexpr std::uint8_t kUnknown = 0, kBehind = 1, kNotBehind = 2;  // behind_cells_
 
-  bool in_image(int x, int y) const { return x >= 0 && y >= 0 && x < cloud_.width && y < cloud_.height; }
+  // The steps from (u, v) along one axis direction (du, dv) that stay in the image.
+  int steps_to_border(int u, int v, int du, int dv) const {
+    return du < 0 ? u : du > 0 ? cloud_.width - 1 - u : dv < 0 ? v : cloud_.height - 1 - v;
+  }
 
-  // Whether a pixel that may shape the hull (first_along's mask test passed; `horizontal`: mask 2)
-  // is in the region: in one of its cells, and one without a normal behind a thing.
-  bool in_region(int u, int v, bool horizontal) const {
-    const std::size_t cell = std::size_t(v / kCell) * cells_wide_ + u / kCell;
-    if (cell_region_[cell] != region_) return false;
-    if (horizontal) return true;
+  // One unsigned comparison per axis: a negative coordinate wraps past the width.
+  bool in_image(int x, int y) const {
+    return unsigned(x) < unsigned(cloud_.width) && unsigned(y) < unsigned(cloud_.height);
+  }
+
+  // (u, v) in the image: unsigned, the division by kCell is a shift.
+  std::size_t cell_of(int u, int v) const {
+    return std::size_t(unsigned(v) / kCell) * unsigned(cells_wide_) + unsigned(u) / kCell;
+  }
+
+  enum class Shapes { kYes, kNo, kNoneOfTheCell };
+  // Whether an inlier without a normal (mask 3) at (u, v), in `cell`, shapes the hull: in one of
+  // the region's cells, behind a thing, the surface flat around it. The first two hold for the
+  // whole cell or for none of its pixels.
+  Shapes without_normal_shapes_hull(int u, int v, std::size_t cell) const {
+    if (cell_region_[cell] != region_) return Shapes::kNoneOfTheCell;
     // Whether the cell lies behind a thing is found once, by its first pixel without a normal that
     // is asked: the walks cost tens of steps, and the row and column scans ask most pixels of the
     // bands around objects.
     std::uint8_t& behind = behind_cells_[cell];
-    if (behind == kNotBehind) return false;
     if (behind == kUnknown) behind = behind_object(u, v) ? kBehind : kNotBehind;
-    return behind == kBehind && flat_around(u, v, 1, 0) && flat_around(u, v, 0, 1);
+    if (behind == kNotBehind) return Shapes::kNoneOfTheCell;
+    return flat_around(u, v, 1, 0) && flat_around(u, v, 0, 1) ? Shapes::kYes : Shapes::kNo;
   }
 
   // Whether flat_step_px_ along (du, dv) on either side of inlier (u, v) lies another inlier that
@@ -166,15 +192,19 @@ class RegionBoundary {
 
   // From pixel (u, v) along (du, dv), past the pixels on the plane (near the image border their
   // normals are unknown) and those without depth: the first other pixel, kBorder when the walk
-  // leaves the image first, kNothing when neither comes within search_px_.
+  // leaves the image first, kNothing when neither comes within search_px_. The steps inside the
+  // image are counted first, so that each step reads its mask byte and depth through pointers.
   std::ptrdiff_t first_beyond(int u, int v, int du, int dv) const {
-    for (int step = 1; step <= search_px_; ++step) {
-      const int x = u + du * step, y = v + dv * step;
-      if (!in_image(x, y)) return kBorder;
-      const std::size_t i = std::size_t(y) * cloud_.width + x;
-      if (!mask_[i] && cloud_.valid(int(i))) return std::ptrdiff_t(i);
+    const int W = cloud_.width, to_border = steps_to_border(u, v, du, dv);
+    const std::ptrdiff_t stride = std::ptrdiff_t(dv) * W + du, start = std::ptrdiff_t(v) * W + u;
+    const std::uint8_t* const mask = mask_.data() + start;
+    const float* const depth = cloud_.depth_m.data() + start;
+    const int steps = std::min(search_px_, to_border);
+    for (int step = 1; step <= steps; ++step) {
+      const std::ptrdiff_t at = step * stride;
+      if (!mask[at] && depth[at] == depth[at]) return start + at;  // a valid pixel off the plane
     }
-    return kNothing;
+    return to_border < search_px_ ? kBorder : kNothing;
   }
 
   const OrganizedCloud& cloud_;
