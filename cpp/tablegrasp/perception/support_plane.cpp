@@ -600,20 +600,28 @@ int SupportPlaneFinder::largest_inlier_region(int cw, int ch) {
   cell_parent_.resize(std::size_t(cw) * ch);
   for (std::size_t c = 0; c < cell_count_.size(); ++c)  // without a branch: cells in and out alternate at edges
     cell_parent_[c] = (cell_count_[c] > 0) | (bridge_count_[c] >= kMinBridgePixels) ? int(c) : -1;
-  const auto root = [this](int c) {
-    while (cell_parent_[c] != c) c = cell_parent_[c] = cell_parent_[cell_parent_[c]];
+  int* const parent = cell_parent_.data();
+  const auto root = [parent](int c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
     return c;
   };
-  const auto join = [&](int a, int b) {
-    a = root(a), b = root(b);
-    if (a != b) cell_parent_[std::max(a, b)] = std::min(a, b);
-  };
+  // In cell order, each cell of the region joins its left and upper neighbours (done already): it
+  // takes the left one's parent, or the upper one's, and only with both in the region are their
+  // roots compared. A region's root stays its first cell, and a parent comes before its child.
   for (int cy = 0; cy < ch; ++cy)
     for (int cx = 0; cx < cw; ++cx) {
       const int c = cy * cw + cx;
-      if (cell_parent_[c] < 0) continue;
-      if (cx + 1 < cw && cell_parent_[c + 1] >= 0) join(c, c + 1);
-      if (cy + 1 < ch && cell_parent_[c + cw] >= 0) join(c, c + cw);
+      if (parent[c] < 0) continue;
+      const bool left = cx > 0 && parent[c - 1] >= 0, up = cy > 0 && parent[c - cw] >= 0;
+      if (left && up) {
+        const int a = root(c - 1), b = root(c - cw);
+        parent[c] = std::min(a, b);
+        parent[std::max(a, b)] = std::min(a, b);  // the same root when they were one region already
+      } else if (left) {
+        parent[c] = parent[c - 1];
+      } else if (up) {
+        parent[c] = parent[c - cw];
+      }
     }
   // Flatten every cell to its region's root and add the cells' counts up at the roots. A root is
   // its region's first cell, and a parent comes before its child: in cell order the parent is
