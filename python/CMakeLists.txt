@@ -9,6 +9,10 @@ set_target_properties(tablegrasp_python PROPERTIES OUTPUT_NAME tablegrasp LIBRAR
                                                    ${CMAKE_CURRENT_BINARY_DIR} CXX_STANDARD 20)
 target_link_libraries(tablegrasp_python PRIVATE tablegrasp_warnings tablegrasp::pipeline tablegrasp::grasping
                                                 tablegrasp::tracking tablegrasp::io)
+# pybind11 links the module with -flto; GCC's link step then warns that it compiles serially.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_link_options(tablegrasp_python PRIVATE -flto=auto)
+endif()
 # The stub file beside the module, for editors and type checkers.
 configure_file(tablegrasp.pyi ${CMAKE_CURRENT_BINARY_DIR}/tablegrasp.pyi COPYONLY)
 
