@@ -14,11 +14,21 @@ namespace tablegrasp::io {
 namespace {
 
 // libpng reports errors through a callback that must not return; we record the message and
-// longjmp back to the setjmp in the calling function, which then throws. Only plain C state is
+// longjmp back to the setjmp in `guarded`, whose caller then throws. Only plain C state is
 // touched between setjmp and longjmp.
 struct ErrorContext {
   char message[256] = "";
 };
+
+// Runs `libpng_calls` under a setjmp of its own; false when libpng reported an error. Its own
+// frame holds the setjmp, so that no C++ object of the caller lives across it (GCC warns that
+// such locals might be clobbered). Every libpng call that may fail runs in one.
+template <class Calls>
+__attribute__((noinline)) bool guarded(png_structp png, const Calls& libpng_calls) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  libpng_calls();
+  return true;
+}
 
 void on_error(png_structp png, png_const_charp message) {
   auto* context = static_cast<ErrorContext*>(png_get_error_ptr(png));
@@ -61,46 +71,52 @@ Image<T> read_png(const std::string& path, Want want) {
     png_destroy_read_struct(&png, nullptr, nullptr);
     throw IoError(path + ": out of memory creating the PNG reader");
   }
-  Header header;
-  if (setjmp(png_jmpbuf(png))) {
+  const auto corrupt = [&] {
     png_destroy_read_struct(&png, &info, nullptr);
     throw IoError(path + ": corrupt or truncated PNG (" + context.message + ")");
-  }
-  png_init_io(png, file.get());
-  png_set_sig_bytes(png, 8);
-  png_read_info(png, info);
-  header.width = png_get_image_width(png, info);
-  header.height = png_get_image_height(png, info);
-  header.bit_depth = png_get_bit_depth(png, info);
-  header.color_type = png_get_color_type(png, info);
+  };
+  Header header;
+  if (!guarded(png, [&] {
+        png_init_io(png, file.get());
+        png_set_sig_bytes(png, 8);
+        png_read_info(png, info);
+        header.width = png_get_image_width(png, info);
+        header.height = png_get_image_height(png, info);
+        header.bit_depth = png_get_bit_depth(png, info);
+        header.color_type = png_get_color_type(png, info);
+      }))
+    corrupt();
   const bool gray = header.color_type == PNG_COLOR_TYPE_GRAY;
 
   const char* problem = nullptr;
   int channels = 1;
-  if (want == Want::kGray16) {
-    if (!gray)
-      problem = "expected a single-channel (grayscale) PNG";
-    else if (header.bit_depth != 16)
-      problem = "expected 16 bits per pixel";
-    else
-      png_set_swap(png);  // PNG is big-endian
-  } else if (want == Want::kGrayAny) {
-    if (!gray)
-      problem = "expected a single-channel (grayscale) PNG";
-    else if (header.bit_depth == 16)
-      png_set_swap(png);
-    else if (header.bit_depth < 8)
-      png_set_expand_gray_1_2_4_to_8(png);
-  } else {
-    channels = 3;
-    if (header.bit_depth == 16) png_set_strip_16(png);
-    if (header.color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
-    if (gray || header.color_type == PNG_COLOR_TYPE_GRAY_ALPHA) {
-      if (header.bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
-      png_set_gray_to_rgb(png);
+  const auto choose_transforms = [&] {
+    if (want == Want::kGray16) {
+      if (!gray)
+        problem = "expected a single-channel (grayscale) PNG";
+      else if (header.bit_depth != 16)
+        problem = "expected 16 bits per pixel";
+      else
+        png_set_swap(png);  // PNG is big-endian
+    } else if (want == Want::kGrayAny) {
+      if (!gray)
+        problem = "expected a single-channel (grayscale) PNG";
+      else if (header.bit_depth == 16)
+        png_set_swap(png);
+      else if (header.bit_depth < 8)
+        png_set_expand_gray_1_2_4_to_8(png);
+    } else {
+      channels = 3;
+      if (header.bit_depth == 16) png_set_strip_16(png);
+      if (header.color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+      if (gray || header.color_type == PNG_COLOR_TYPE_GRAY_ALPHA) {
+        if (header.bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+        png_set_gray_to_rgb(png);
+      }
+      png_set_strip_alpha(png);
     }
-    png_set_strip_alpha(png);
-  }
+  };
+  if (!guarded(png, choose_transforms)) corrupt();
   if (problem) {
     png_destroy_read_struct(&png, &info, nullptr);
     throw IoError(path + ": " + problem + " (file has color type " + std::to_string(header.color_type) + ", " +
@@ -110,7 +126,7 @@ Image<T> read_png(const std::string& path, Want want) {
     png_destroy_read_struct(&png, &info, nullptr);
     throw IoError(path + ": implausible PNG size");
   }
-  png_read_update_info(png, info);
+  if (!guarded(png, [&] { png_read_update_info(png, info); })) corrupt();
   const std::size_t row_bytes = png_get_rowbytes(png, info);
   // Deflate packs at most 1032 bytes into one: a size no file this long can hold is refused before
   // a buffer is sized by it (a 100-byte file claiming 65535 x 65535).
@@ -135,13 +151,11 @@ Image<T> read_png(const std::string& path, Want want) {
   for (png_uint_32 y = 0; y < header.height; ++y)
     rows[y] = widen ? staging.data() + y * row_bytes
                     : reinterpret_cast<png_bytep>(image.data.data() + std::size_t(y) * header.width * channels);
-  // A second setjmp: the buffers above now exist and are left untouched by any longjmp.
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    throw IoError(path + ": corrupt or truncated PNG (" + context.message + ")");
-  }
-  png_read_image(png, rows.data());
-  png_read_end(png, nullptr);
+  if (!guarded(png, [&] {
+        png_read_image(png, rows.data());
+        png_read_end(png, nullptr);
+      }))
+    corrupt();
   png_destroy_read_struct(&png, &info, nullptr);
   if (widen)
     for (std::size_t i = 0; i < image.data.size(); ++i) image.data[i] = staging[i];

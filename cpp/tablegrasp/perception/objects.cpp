@@ -1151,14 +1151,14 @@ void ObjectExtractor::split_stacked(const OrganizedCloud& cloud, const std::vect
 // shows its lowest points lower: the line of sight falls behind the top's edge. Touching it, the
 // two cannot be told apart from one view.)
 void ObjectExtractor::stand_on_neighbours(const OrganizedCloud& cloud, const std::vector<float>& height) {
-  constexpr float kMinBase_m = 0.02f;     // a base lower than this is the plane's (split_stacked's least top)
-  constexpr double kLowQuantile = 0.02;   // an object's lowest points, past stray ones
-  constexpr double kTopQuantile = 0.9;    // the other one's top, past its front face and its flying pixels
-  constexpr float kFoot_m = 0.015f;       // its foot: its points this far above its lowest
-  constexpr float kSameHeight_m = 0.01f;  // the foot and the top under it differ by less than this...
-  constexpr float kNoiseSigmas = 3.0f;    // ...or this many sigmas of the depth noise there
-  constexpr int kTouch_px = 2;            // a foot pixel this near the other one's pixels touches it
-  constexpr double kMinShare = 0.5;       // of the foot pixels touching it, and of those within its footprint
+  constexpr float kMinBase_m = 0.02f;        // a base lower than this is the plane's (split_stacked's least top)
+  constexpr double kLowQuantile = 0.02;      // an object's lowest points, past stray ones
+  constexpr double kOtherTopQuantile = 0.9;  // the other one's top, past its front face and its flying pixels
+  constexpr float kFoot_m = 0.015f;          // its foot: its points this far above its lowest
+  constexpr float kSameHeight_m = 0.01f;     // the foot and the top under it differ by less than this...
+  constexpr float kNoiseSigmas = 3.0f;       // ...or this many sigmas of the depth noise there
+  constexpr int kTouch_px = 2;               // a foot pixel this near the other one's pixels touches it
+  constexpr double kMinShare = 0.5;          // of the foot pixels touching it, and of those within its footprint
   constexpr double kFootprintMargin_m = 0.01;
   constexpr std::size_t kHullSample = 256;  // points of the other one its footprint's hull is taken from, at most
   constexpr std::size_t kLowSample = 64;    // points of one looked at first for a foot on the plane
@@ -1204,10 +1204,10 @@ void ObjectExtractor::stand_on_neighbours(const OrganizedCloud& cloud, const std
     }
     if (foot == 0) continue;  // (its lowest point is one of its points: never)
     const float same_height = std::max(kSameHeight_m, kNoiseSigmas * noise / float(foot));
-    const float upper_top = sampled_height_quantile(upper, height, kTopQuantile);
+    const float upper_top = sampled_height_quantile(upper, height, kOtherTopQuantile);
     for (std::size_t b = 0; b < n; ++b) {
       if (double(touches_[b]) < kMinShare * foot) continue;
-      const float top = sampled_height_quantile(clusters_[b], height, kTopQuantile);
+      const float top = sampled_height_quantile(clusters_[b], height, kOtherTopQuantile);
       if (top < kMinBase_m || upper_top < top + step || std::abs(top - low) > same_height) continue;
       // Its foot within the other one's footprint: the hull of (an even sample of) its points.
       const std::vector<int>& lower = clusters_[b];

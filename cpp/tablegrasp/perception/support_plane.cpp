@@ -599,7 +599,7 @@ void SupportPlaneFinder::hull_of_largest_region(const OrganizedCloud& cloud, con
 int SupportPlaneFinder::largest_inlier_region(int cw, int ch) {
   cell_parent_.resize(std::size_t(cw) * ch);
   for (std::size_t c = 0; c < cell_count_.size(); ++c)  // without a branch: cells in and out alternate at edges
-    cell_parent_[c] = (cell_count_[c] > 0) | (bridge_count_[c] >= kMinBridgePixels) ? int(c) : -1;
+    cell_parent_[c] = (int(cell_count_[c] > 0) | int(bridge_count_[c] >= kMinBridgePixels)) ? int(c) : -1;
   int* const parent = cell_parent_.data();
   const auto root = [parent](int c) {
     while (parent[c] != c) c = parent[c] = parent[parent[c]];
